@@ -1,0 +1,7 @@
+//! # absrp
+//!
+//! Atmospheric-breathing supersonic retropropulsion (ABSRP) toolkit for Mars entry, descent
+//! and landing. This root crate re-exports the member crates for embedding in other codes.
+
+/// Thermochemistry: species data, equilibrium, rocket performance.
+pub use absrp_thermo as thermo;
