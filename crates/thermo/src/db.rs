@@ -20,14 +20,18 @@ pub struct ThermoDb {
 impl ThermoDb {
     /// The embedded default database.
     pub fn embedded() -> Self {
-        Self::from_nasa9_str(DEFAULT_THERMO_DATA).expect("embedded thermo data parses (checked by tests)")
+        Self::from_nasa9_str(DEFAULT_THERMO_DATA)
+            .expect("embedded thermo data parses (checked by tests)")
     }
 
     /// Parse a NASA-9 file's text. Duplicate names keep the first record (as CEA does).
     pub fn from_nasa9_str(text: &str) -> Result<Self> {
         let list = parse_nasa9(text)?;
         if list.is_empty() {
-            return Err(ThermoError::Parse { line: 1, message: "no species records found".into() });
+            return Err(ThermoError::Parse {
+                line: 1,
+                message: "no species records found".into(),
+            });
         }
         let mut index = HashMap::with_capacity(list.len());
         let mut species = Vec::with_capacity(list.len());
@@ -37,7 +41,11 @@ impl ThermoDb {
                 species.push(sp);
             }
         }
-        Ok(Self { species, index, source_hash: fnv1a64(text.as_bytes()) })
+        Ok(Self {
+            species,
+            index,
+            source_hash: fnv1a64(text.as_bytes()),
+        })
     }
 
     /// Read and parse a NASA-9 file from disk.
@@ -57,7 +65,10 @@ impl ThermoDb {
 
     /// Index of a species by exact name.
     pub fn index_of(&self, name: &str) -> Result<usize> {
-        self.index.get(name).copied().ok_or_else(|| self.unknown(name))
+        self.index
+            .get(name)
+            .copied()
+            .ok_or_else(|| self.unknown(name))
     }
 
     /// A species by exact name.
@@ -89,7 +100,9 @@ impl ThermoDb {
             .iter()
             .filter(|s| {
                 let l = s.name.to_ascii_lowercase();
-                l == lname || l.starts_with(&lname) || lname.starts_with(l.split('(').next().unwrap_or(""))
+                l == lname
+                    || l.starts_with(&lname)
+                    || lname.starts_with(l.split('(').next().unwrap_or(""))
             })
             .map(|s| s.name.as_str())
             .take(6)
@@ -100,7 +113,10 @@ impl ThermoDb {
         } else {
             format!(" (did you mean: {}?)", close.join(", "))
         };
-        ThermoError::UnknownSpecies { name: name.to_string(), hint }
+        ThermoError::UnknownSpecies {
+            name: name.to_string(),
+            hint,
+        }
     }
 }
 
@@ -113,7 +129,11 @@ impl Default for ThermoDb {
 /// True when two records have the same elemental formula.
 pub fn same_formula(a: &Species, b: &Species) -> bool {
     a.elements.len() == b.elements.len()
-        && a.elements.iter().all(|(e, n)| b.elements.iter().any(|(f, m)| f == e && (n - m).abs() < 1e-9))
+        && a.elements.iter().all(|(e, n)| {
+            b.elements
+                .iter()
+                .any(|(f, m)| f == e && (n - m).abs() < 1e-9)
+        })
 }
 
 fn fnv1a64(bytes: &[u8]) -> u64 {

@@ -19,6 +19,7 @@
 use crate::db::{same_formula, ThermoDb};
 use crate::error::{Result, ThermoError};
 use crate::linalg::{SmallSystem, MAXN};
+use crate::lp;
 use crate::species::{Dimensionless, Interval, Species, TPowers, P_STANDARD_PA, R_J_MOL_K};
 use serde::Serialize;
 
@@ -33,6 +34,14 @@ const LN_TRACE_GROWTH: f64 = 9.210_340_371_976_184;
 /// Newton step tolerance on mole-weighted changes (RP-1311 uses 0.5e-5; we go much tighter so
 /// element balance closes to round-off).
 const STEP_TOL: f64 = 1e-10;
+/// Step tolerance while the condensed-phase set is still being decided.
+const LOOSE_TOL: f64 = 1e-4;
+/// Newton iterations on one condensed set before favoured phases may enter early.
+const EARLY_INCLUSION_AFTER: usize = 2;
+/// How strongly (in units of RT) a condensed phase must be favoured to enter early.
+const EARLY_INCLUSION_MARGIN: f64 = 0.5;
+/// ln of [`PRESENT_MOLE_FRACTION`].
+const LN_PRESENT: f64 = -57.564_627_324_851_14;
 /// Gas species with mole fraction above this are "present" for the equilibrium-condition check.
 pub const PRESENT_MOLE_FRACTION: f64 = 1e-25;
 /// Lowest and highest temperature the iteration may visit, K.
@@ -66,7 +75,10 @@ pub enum Constraint {
 
 impl Constraint {
     fn fixed_pressure(&self) -> bool {
-        matches!(self, Constraint::Tp { .. } | Constraint::Hp { .. } | Constraint::Sp { .. })
+        matches!(
+            self,
+            Constraint::Tp { .. } | Constraint::Hp { .. } | Constraint::Sp { .. }
+        )
     }
     fn fixed_temperature(&self) -> Option<f64> {
         match *self {
@@ -79,14 +91,22 @@ impl Constraint {
             if v.is_finite() && v > 0.0 {
                 Ok(())
             } else {
-                Err(ThermoError::InvalidInput { field, value: v, expected: "must be finite and > 0".into() })
+                Err(ThermoError::InvalidInput {
+                    field,
+                    value: v,
+                    expected: "must be finite and > 0".into(),
+                })
             }
         };
         let fin = |field: &'static str, v: f64| -> Result<()> {
             if v.is_finite() {
                 Ok(())
             } else {
-                Err(ThermoError::InvalidInput { field, value: v, expected: "must be finite".into() })
+                Err(ThermoError::InvalidInput {
+                    field,
+                    value: v,
+                    expected: "must be finite".into(),
+                })
             }
         };
         match *self {
@@ -216,14 +236,16 @@ pub struct MixtureProperties {
     /// Frozen heat capacity (all species, fixed composition), J/(kg K).
     pub cp_frozen_j_kg_k: f64,
     pub gamma_frozen: f64,
-    /// Equilibrium (shifting) heat capacity, J/(kg K); infinite on a phase plateau, where
-    /// heat is absorbed at constant temperature (reported as `None`).
+    /// Equilibrium (shifting) heat capacity, J/(kg K). `None` where T is pinned at fixed P
+    /// (a melting plateau, or as many condensed phases as elements): heat is then absorbed at
+    /// constant temperature and cp is unbounded.
     pub cp_equilibrium_j_kg_k: Option<f64>,
-    /// Isentropic exponent γ_s = -(∂ln P/∂ln v)_s with shifting equilibrium.
+    /// Isentropic exponent γ_s = -(∂ln P/∂ln v)_s with shifting equilibrium (frozen γ for
+    /// frozen states).
     pub gamma_s: f64,
-    /// (∂ln v/∂ln T)_P and (∂ln v/∂ln P)_T (RP-1311 Eqs 2.50–2.51).
-    pub dlnv_dlnt_p: f64,
-    pub dlnv_dlnp_t: f64,
+    /// (∂ln v/∂ln T)_P and (∂ln v/∂ln P)_T (RP-1311 Eqs 2.50–2.51); `None` where undefined.
+    pub dlnv_dlnt_p: Option<f64>,
+    pub dlnv_dlnp_t: Option<f64>,
     /// Equilibrium sound speed sqrt(γ_s P/ρ), m/s.
     pub sound_speed_m_s: f64,
     pub sound_speed_frozen_m_s: f64,
@@ -266,7 +288,11 @@ impl ChemicalSystem {
 
     /// Like [`ChemicalSystem::new`] but keeping only species for which `keep(name)` is true
     /// (CEA's `only`/`omit`).
-    pub fn with_filter(db: &ThermoDb, elements: &[&str], keep: impl Fn(&str) -> bool) -> Result<Self> {
+    pub fn with_filter(
+        db: &ThermoDb,
+        elements: &[&str],
+        keep: impl Fn(&str) -> bool,
+    ) -> Result<Self> {
         if elements.is_empty() {
             return Err(ThermoError::InvalidMixture("no elements".into()));
         }
@@ -302,7 +328,9 @@ impl ChemicalSystem {
         let mut cond_group = Vec::new();
         let mut cond = Vec::new();
         for (k, sp) in cond_sp.iter().enumerate() {
-            let g = (0..k).find(|&j| same_formula(cond_sp[j], sp)).map(|j| cond_group[j]);
+            let g = (0..k)
+                .find(|&j| same_formula(cond_sp[j], sp))
+                .map(|j| cond_group[j]);
             let g = match g {
                 Some(g) => g,
                 None => {
@@ -326,7 +354,13 @@ impl ChemicalSystem {
                 MAXN
             )));
         }
-        Ok(Self { elements, gas, cond, cond_group, groups })
+        Ok(Self {
+            elements,
+            gas,
+            cond,
+            cond_group,
+            groups,
+        })
     }
 
     pub fn elements(&self) -> &[String] {
@@ -414,7 +448,9 @@ impl ChemicalSystem {
             let t0 = COLD_START_T_K;
             let tc = match c {
                 Constraint::Uv { v_m3_kg, .. } => Constraint::Tv { t_k: t0, v_m3_kg },
-                Constraint::Hp { p_pa, .. } | Constraint::Sp { p_pa, .. } => Constraint::Tp { t_k: t0, p_pa },
+                Constraint::Hp { p_pa, .. } | Constraint::Sp { p_pa, .. } => {
+                    Constraint::Tp { t_k: t0, p_pa }
+                }
                 _ => unreachable!("fixed-T constraints handled above"),
             };
             let mut w0 = Work::new(self, b0, tc, None);
@@ -450,6 +486,10 @@ struct Work<'a> {
     pi: [f64; MAX_ELEMENTS],
     gp: Vec<Dimensionless>,
     cp: Vec<Dimensionless>,
+    /// Temperature at which `gp` and `cp` were evaluated.
+    t_eval: f64,
+    /// Step tolerance of the current stage (loose while the condensed set may still change).
+    tol: f64,
     gas_n: Vec<f64>,
     gas_mu: Vec<f64>,
     gas_e: Vec<f64>,
@@ -459,7 +499,12 @@ struct Work<'a> {
 }
 
 impl<'a> Work<'a> {
-    fn new(sys: &'a ChemicalSystem, b0: &'a [f64], c: Constraint, guess: Option<&EquilibriumState>) -> Self {
+    fn new(
+        sys: &'a ChemicalSystem,
+        b0: &'a [f64],
+        c: Constraint,
+        guess: Option<&EquilibriumState>,
+    ) -> Self {
         let ng = sys.gas.len();
         let nc = sys.cond.len();
         let t_fixed = c.fixed_temperature().is_some();
@@ -479,6 +524,8 @@ impl<'a> Work<'a> {
             pi: [0.0; MAX_ELEMENTS],
             gp: vec![Dimensionless::default(); ng],
             cp: vec![Dimensionless::default(); nc],
+            t_eval: f64::NAN,
+            tol: LOOSE_TOL,
             gas_n: vec![0.0; ng],
             gas_mu: vec![0.0; ng],
             gas_e: vec![0.0; ng],
@@ -486,6 +533,9 @@ impl<'a> Work<'a> {
             changes: 0,
             last_added: None,
         };
+        if guess.is_none() {
+            w.lp_estimate();
+        }
         if let Some(g) = guess {
             if g.ln_n.len() == ng && g.n_cond.len() == nc {
                 let ln_tot = g.n_var.ln();
@@ -513,6 +563,75 @@ impl<'a> Work<'a> {
             }
         }
         w
+    }
+
+    /// Cold-start estimate from the linear program of [`crate::lp`] at the current T.
+    /// Leaves the uniform estimate in place if the LP fails.
+    fn lp_estimate(&mut self) {
+        let sys = self.sys;
+        let l = sys.elements.len();
+        let p = TPowers::new(self.t);
+        let nbar = 0.5 * self.b0.iter().sum::<f64>();
+        let ln_gas = match self.c {
+            Constraint::Tp { p_pa, .. }
+            | Constraint::Hp { p_pa, .. }
+            | Constraint::Sp { p_pa, .. } => (p_pa / P_STANDARD_PA).ln(),
+            Constraint::Tv { v_m3_kg, .. } | Constraint::Uv { v_m3_kg, .. } => {
+                (R_J_MOL_K * self.t * nbar / (v_m3_kg * P_STANDARD_PA)).ln()
+            }
+        };
+        let mut cols: Vec<&[f64]> = Vec::with_capacity(sys.gas.len() + sys.cond.len());
+        let mut cost = Vec::with_capacity(cols.capacity());
+        let mut gcost = Vec::with_capacity(sys.gas.len());
+        for sp in &sys.gas {
+            cols.push(&sp.a[..l]);
+            let c = sp.eval_clamped(&p).g_rt() + ln_gas;
+            cost.push(c);
+            gcost.push(c);
+        }
+        let mut cond_cols = Vec::new();
+        for (k, sp) in sys.cond.iter().enumerate() {
+            if self.t >= sp.t_min_k && self.t <= sp.t_max_k {
+                cols.push(&sp.a[..l]);
+                cost.push(sp.eval_clamped(&p).g_rt());
+                cond_cols.push(k);
+            }
+        }
+        let Some(sol) = lp::solve_lp(&cols, &cost, self.b0) else {
+            return;
+        };
+        let ng = sys.gas.len();
+        let mut n_tot: f64 = sol.x[..ng].iter().sum();
+        if !(n_tot > 0.0) {
+            n_tot = nbar;
+        }
+        let ln_tot = n_tot.ln();
+        for (j, sp) in sys.gas.iter().enumerate() {
+            let ln_est = if sol.x[j] > 1e-12 * n_tot {
+                sol.x[j].ln()
+            } else {
+                let mut s = 0.0;
+                for i in 0..l {
+                    s += sp.a[i] * sol.pi[i];
+                }
+                ln_tot + (s - gcost[j]).min(0.0)
+            };
+            self.ln_n[j] = ln_est.max(ln_tot - 50.0);
+        }
+        for (k, &c) in cond_cols.iter().enumerate() {
+            let x = sol.x[ng + k];
+            if x > 1e-12 * n_tot {
+                self.active[c] = true;
+                self.n_cond[c] = x;
+                let g = sys.cond_group[c];
+                let pos = sys.groups[g].iter().position(|&m| m == c).unwrap_or(0);
+                self.visited[g] |= 1 << pos;
+            }
+        }
+        self.n_var = self.ln_n.iter().map(|x| x.exp()).sum();
+        for i in 0..l {
+            self.pi[i] = sol.pi[i];
+        }
     }
 
     /// The current iterate as a state usable for a warm start (properties not computed).
@@ -545,12 +664,15 @@ impl<'a> Work<'a> {
 
     /// Evaluate thermo at the current T and the gas chemical potentials.
     fn evaluate(&mut self) {
-        let p = TPowers::new(self.t);
-        for (d, s) in self.gp.iter_mut().zip(&self.sys.gas) {
-            *d = s.eval_clamped(&p);
-        }
-        for (d, s) in self.cp.iter_mut().zip(&self.sys.cond) {
-            *d = s.eval_clamped(&p);
+        if self.t != self.t_eval {
+            let p = TPowers::new(self.t);
+            for (d, s) in self.gp.iter_mut().zip(&self.sys.gas) {
+                *d = s.eval_clamped(&p);
+            }
+            for (d, s) in self.cp.iter_mut().zip(&self.sys.cond) {
+                *d = s.eval_clamped(&p);
+            }
+            self.t_eval = self.t;
         }
         for j in 0..self.ln_n.len() {
             self.gas_n[j] = self.ln_n[j].exp();
@@ -600,9 +722,9 @@ impl<'a> Work<'a> {
 
     fn ln_pn(&self) -> f64 {
         match self.c {
-            Constraint::Tp { p_pa, .. } | Constraint::Hp { p_pa, .. } | Constraint::Sp { p_pa, .. } => {
-                (p_pa / P_STANDARD_PA).ln() - self.n_var.ln()
-            }
+            Constraint::Tp { p_pa, .. }
+            | Constraint::Hp { p_pa, .. }
+            | Constraint::Sp { p_pa, .. } => (p_pa / P_STANDARD_PA).ln() - self.n_var.ln(),
             Constraint::Tv { v_m3_kg, .. } | Constraint::Uv { v_m3_kg, .. } => {
                 (R_J_MOL_K * self.t / (v_m3_kg * P_STANDARD_PA)).ln()
             }
@@ -658,21 +780,24 @@ impl<'a> Work<'a> {
     }
 
     /// One Newton iteration. Returns Ok(true) when converged (step below tolerance).
-    fn newton_step(&mut self) -> std::result::Result<bool, StepFailure> {
+    /// Assemble the Newton matrix and right-hand side of the current iterate (RP-1311
+    /// Eqs 2.24–2.28 and their constant-volume counterparts) into `m`.
+    fn assemble(&mut self, m: &mut SmallSystem) -> Layout {
         self.evaluate();
         let sys = self.sys;
         let l = sys.elements.len();
         let (act, na) = self.active_list();
         let ln_pn = self.ln_pn();
         let t_free = !self.t_fixed && self.plateau.is_none();
-        let energy_row = (!self.t_fixed) && !matches!(self.c, Constraint::Tp { .. } | Constraint::Tv { .. });
+        let energy_row =
+            (!self.t_fixed) && !matches!(self.c, Constraint::Tp { .. } | Constraint::Tv { .. });
         let second_phase = self.plateau.map(|p| p.phases.1);
         // unknown layout
         let col_cond = l;
         let col_n = l + na;
         let col_t = col_n + usize::from(self.fixed_p);
         let nunk = col_t + usize::from(t_free);
-        let mut m = SmallSystem::new(nunk);
+        m.reset(nunk);
         let sum_n: f64 = self.gas_n.iter().sum();
 
         // --- element rows
@@ -688,20 +813,20 @@ impl<'a> Work<'a> {
                 for k in 0..l {
                     let akj = sp.a[k];
                     if akj != 0.0 {
-                        m.a[i][k] += akj * anj;
+                        m[(i, k)] += akj * anj;
                     }
                 }
                 if self.fixed_p {
-                    m.a[i][col_n] += anj;
+                    m[(i, col_n)] += anj;
                 }
                 if t_free {
-                    m.a[i][col_t] += anj * self.gas_e[j];
+                    m[(i, col_t)] += anj * self.gas_e[j];
                 }
                 rhs += anj * (self.gas_mu[j] - 1.0);
             }
             for (k, &c) in act[..na].iter().enumerate() {
                 let aic = sys.cond[c].a[i];
-                m.a[i][col_cond + k] = aic;
+                m[(i, col_cond + k)] = aic;
                 rhs -= aic * self.n_cond[c];
             }
             m.b[i] = rhs;
@@ -714,10 +839,10 @@ impl<'a> Work<'a> {
                 continue;
             }
             for i in 0..l {
-                m.a[row][i] = sys.cond[c].a[i];
+                m[(row, i)] = sys.cond[c].a[i];
             }
             if t_free {
-                m.a[row][col_t] = self.cp[c].h_rt;
+                m[(row, col_t)] = self.cp[c].h_rt;
             }
             m.b[row] = self.cp[c].g_rt();
             row += 1;
@@ -729,14 +854,14 @@ impl<'a> Work<'a> {
             for (j, sp) in sys.gas.iter().enumerate() {
                 let nj = self.gas_n[j];
                 for i in 0..l {
-                    m.a[row][i] += sp.a[i] * nj;
+                    m[(row, i)] += sp.a[i] * nj;
                 }
                 tcoef += nj * self.gas_e[j];
                 rhs += nj * self.gas_mu[j];
             }
-            m.a[row][col_n] = sum_n - self.n_var;
+            m[(row, col_n)] = sum_n - self.n_var;
             if t_free {
-                m.a[row][col_t] = tcoef;
+                m[(row, col_t)] = tcoef;
             }
             m.b[row] = rhs;
             row += 1;
@@ -750,15 +875,19 @@ impl<'a> Work<'a> {
                 let nj = self.gas_n[j];
                 let wj = self.energy_weight_gas(j, ln_pn);
                 for i in 0..l {
-                    m.a[row][i] += sp.a[i] * nj * wj;
+                    m[(row, i)] += sp.a[i] * nj * wj;
                 }
                 lncoef += nj * wj;
                 rhs += nj * wj * self.gas_mu[j];
-                let cpj = if self.fixed_p { self.gp[j].cp_r } else { self.gp[j].cp_r - 1.0 };
+                let cpj = if self.fixed_p {
+                    self.gp[j].cp_r
+                } else {
+                    self.gp[j].cp_r - 1.0
+                };
                 tcoef += nj * cpj + nj * wj * self.gas_e[j];
             }
             for (k, &c) in act[..na].iter().enumerate() {
-                m.a[row][col_cond + k] = self.energy_weight_cond(c);
+                m[(row, col_cond + k)] = self.energy_weight_cond(c);
                 tcoef += self.n_cond[c] * self.cp[c].cp_r;
             }
             if self.fixed_p {
@@ -766,15 +895,39 @@ impl<'a> Work<'a> {
                     lncoef += sum_n - self.n_var;
                     rhs += self.n_var - sum_n;
                 }
-                m.a[row][col_n] = lncoef;
+                m[(row, col_n)] = lncoef;
             }
             if t_free {
-                m.a[row][col_t] = tcoef;
+                m[(row, col_t)] = tcoef;
             }
             m.b[row] = rhs;
             row += 1;
         }
         debug_assert_eq!(row, nunk);
+        Layout {
+            act,
+            na,
+            col_cond,
+            col_n,
+            col_t,
+            t_free,
+            sum_n,
+        }
+    }
+
+    /// One Newton iteration. Returns Ok(true) when converged (step below tolerance).
+    fn newton_step(&mut self, m: &mut SmallSystem) -> std::result::Result<bool, StepFailure> {
+        let Layout {
+            act,
+            na,
+            col_cond,
+            col_n,
+            col_t,
+            t_free,
+            sum_n,
+        } = self.assemble(m);
+        let sys = self.sys;
+        let l = sys.elements.len();
         if !m.solve() {
             return Err(StepFailure::Singular);
         }
@@ -813,8 +966,9 @@ impl<'a> Work<'a> {
             } else if d >= 0.0 && d - dln_n > 0.0 {
                 lam2 = lam2.min(((-lnx - LN_TRACE_GROWTH) / (d - dln_n)).abs());
             }
-            let xj = lnx.exp();
-            if self.gas_n[j] * d.abs() > STEP_TOL * sum_n || (xj > PRESENT_MOLE_FRACTION && d.abs() > 1e-8) {
+            if self.gas_n[j] * d.abs() > self.tol * sum_n
+                || (lnx > LN_PRESENT && d.abs() > 100.0 * self.tol)
+            {
                 conv = false;
             }
         }
@@ -822,11 +976,11 @@ impl<'a> Work<'a> {
         let lam = 1.0f64.min(lam1).min(lam2);
         let tot_all = sum_n + act[..na].iter().map(|&c| self.n_cond[c]).sum::<f64>();
         for (k, _) in act[..na].iter().enumerate() {
-            if x[col_cond + k].abs() > STEP_TOL * tot_all {
+            if x[col_cond + k].abs() > self.tol * tot_all {
                 conv = false;
             }
         }
-        if dln_n.abs() > STEP_TOL || dln_t.abs() > STEP_TOL {
+        if dln_n.abs() > self.tol || dln_t.abs() > self.tol {
             conv = false;
         }
         // apply
@@ -874,15 +1028,26 @@ impl<'a> Work<'a> {
     /// go negative.
     fn converge(&mut self) -> Result<()> {
         let mut it = 0usize;
+        let mut m = SmallSystem::new(0);
         loop {
             if it >= MAX_NEWTON {
                 return Err(self.no_conv("Newton iteration limit reached"));
             }
             it += 1;
             self.iterations += 1;
-            match self.newton_step() {
+            match self.newton_step(&mut m) {
                 Ok(true) => return Ok(()),
-                Ok(false) => {}
+                Ok(false) => {
+                    // Early inclusion: a condensed phase that is strongly favoured by the
+                    // current element potentials enters without waiting for the gas-only
+                    // iteration to converge (the final set is verified after convergence).
+                    if it >= EARLY_INCLUSION_AFTER
+                        && self.tol > STEP_TOL
+                        && self.add_condensed_if(EARLY_INCLUSION_MARGIN)
+                    {
+                        it = 0;
+                    }
+                }
                 Err(StepFailure::NegativeCondensed(c)) => {
                     self.remove_condensed(c);
                     self.bump_changes()?;
@@ -890,9 +1055,10 @@ impl<'a> Work<'a> {
                 }
                 Err(StepFailure::Singular) => {
                     // drop the most recently added condensed species, else the largest-index
-                    let victim = self.last_added.filter(|&c| self.active[c]).or_else(|| {
-                        (0..self.active.len()).rev().find(|&c| self.active[c])
-                    });
+                    let victim = self
+                        .last_added
+                        .filter(|&c| self.active[c])
+                        .or_else(|| (0..self.active.len()).rev().find(|&c| self.active[c]));
                     match victim {
                         Some(c) => {
                             self.remove_condensed(c);
@@ -947,9 +1113,16 @@ impl<'a> Work<'a> {
         loop {
             self.converge()?;
             if self.phase_range_fix()? {
+                self.tol = LOOSE_TOL;
                 continue;
             }
             if self.add_condensed() {
+                self.tol = LOOSE_TOL;
+                continue;
+            }
+            if self.tol > STEP_TOL {
+                // the set looks final: converge tightly, then test the set once more
+                self.tol = STEP_TOL;
                 continue;
             }
             return Ok(());
@@ -976,7 +1149,11 @@ impl<'a> Work<'a> {
             let members = &sys.groups[g];
             let pos = members.iter().position(|&m| m == c).unwrap_or(0);
             let up = self.t > sp.t_max_k;
-            let next = if up { members.get(pos + 1) } else { pos.checked_sub(1).and_then(|p| members.get(p)) };
+            let next = if up {
+                members.get(pos + 1)
+            } else {
+                pos.checked_sub(1).and_then(|p| members.get(p))
+            };
             self.changes += 1;
             self.bump_changes()?;
             match next {
@@ -995,7 +1172,10 @@ impl<'a> Work<'a> {
                         self.n_cond[lo] = 0.5 * n;
                         self.n_cond[hi] = 0.5 * n;
                         self.active[c2] = true;
-                        self.plateau = Some(Plateau { phases: (lo, hi), t_k: t_b });
+                        self.plateau = Some(Plateau {
+                            phases: (lo, hi),
+                            t_k: t_b,
+                        });
                         self.t = t_b;
                     } else {
                         self.n_cond[c2] = self.n_cond[c];
@@ -1014,6 +1194,11 @@ impl<'a> Work<'a> {
 
     /// Add the most favoured absent condensed phase (RP-1311 §3.5). Returns true if added.
     fn add_condensed(&mut self) -> bool {
+        self.add_condensed_if(1e-9)
+    }
+
+    /// Add the absent condensed phase with the most negative δ = g°/RT - Σ a π, if below -margin.
+    fn add_condensed_if(&mut self, margin: f64) -> bool {
         let sys = self.sys;
         let l = sys.elements.len();
         let mut best: Option<(usize, f64)> = None;
@@ -1031,7 +1216,7 @@ impl<'a> Work<'a> {
                     s += sp.a[i] * self.pi[i];
                 }
                 let delta = self.cp[c].g_rt() - s;
-                if delta < -1e-9 && best.is_none_or(|(_, d)| delta < d) {
+                if delta < -margin && best.is_none_or(|(_, d)| delta < d) {
                     best = Some((c, delta));
                 }
             }
@@ -1047,6 +1232,60 @@ impl<'a> Work<'a> {
             return self.changes <= MAX_SET_CHANGES;
         }
         false
+    }
+
+    /// (∂ln v/∂ln P)_s of the converged state with shifting equilibrium: the implicit-function
+    /// derivative of the (S,P) Newton system (RP-1311 Eqs 2.24–2.28) at the solution, for a
+    /// perturbation of ln P at fixed entropy. Valid also where T is pinned (melting plateau) or
+    /// the condensed set is univariant, where the classical (∂/∂T)_P derivatives do not exist.
+    fn isentropic_dlnv_dlnp(&mut self) -> Option<f64> {
+        self.evaluate();
+        let sum_n: f64 = self.gas_n.iter().sum();
+        let p_pa = match self.c {
+            Constraint::Tp { p_pa, .. }
+            | Constraint::Hp { p_pa, .. }
+            | Constraint::Sp { p_pa, .. } => p_pa,
+            Constraint::Tv { v_m3_kg, .. } | Constraint::Uv { v_m3_kg, .. } => {
+                sum_n * R_J_MOL_K * self.t / v_m3_kg
+            }
+        };
+        if !self.fixed_p {
+            self.n_var = sum_n;
+        }
+        self.fixed_p = true;
+        self.t_fixed = false;
+        self.c = Constraint::Sp {
+            s_j_kg_k: 0.0,
+            p_pa,
+        };
+        self.t_eval = f64::NAN;
+        let mut m = SmallSystem::new(0);
+        let lay = self.assemble(&mut m);
+        let sys = self.sys;
+        let l = sys.elements.len();
+        let ln_pn = self.ln_pn();
+        let n_cond_rows = lay.na - usize::from(self.plateau.is_some());
+        for i in 0..m.n {
+            m.b[i] = 0.0;
+        }
+        let mut sum_ns = 0.0;
+        for (j, sp) in sys.gas.iter().enumerate() {
+            let nj = self.gas_n[j];
+            for i in 0..l {
+                m.b[i] += sp.a[i] * nj;
+            }
+            sum_ns += nj * self.energy_weight_gas(j, ln_pn);
+        }
+        let total_row = l + n_cond_rows;
+        m.b[total_row] = sum_n;
+        m.b[total_row + 1] = sum_ns + sum_n;
+        if !m.solve() {
+            return None;
+        }
+        let dlnn = m.b[lay.col_n];
+        let dlnt = if lay.t_free { m.b[lay.col_t] } else { 0.0 };
+        let d = dlnn + dlnt - 1.0;
+        (d.is_finite() && d < 0.0).then_some(d)
     }
 
     /// Verify the converged state independently and assemble the result.
@@ -1096,7 +1335,10 @@ impl<'a> Work<'a> {
                     mu_res = mu_res.max(delta.abs());
                 }
                 if !sp.in_range(self.t) {
-                    return Err(self.no_conv(&format!("condensed {} left at T outside its range", sp.name)));
+                    return Err(self.no_conv(&format!(
+                        "condensed {} left at T outside its range",
+                        sp.name
+                    )));
                 }
                 cond_mass += self.n_cond[c] * sp.molar_mass_kg_mol;
             } else if sp.t_min_k <= self.t && self.t <= sp.t_max_k && delta < -1e-6 {
@@ -1108,7 +1350,11 @@ impl<'a> Work<'a> {
         }
         let gap = self.constraint_gap();
         let cons = (gap / sum_n).abs();
-        let n_cons = if self.fixed_p { ((self.n_var - sum_n) / sum_n).abs() } else { 0.0 };
+        let n_cons = if self.fixed_p {
+            ((self.n_var - sum_n) / sum_n).abs()
+        } else {
+            0.0
+        };
         if elem > VERIFY_ELEMENT_REL
             || mu_res > VERIFY_MU
             || cons > VERIFY_CONSTRAINT_REL
@@ -1132,14 +1378,16 @@ impl<'a> Work<'a> {
             )));
         }
         let (p_pa, v_m3_kg) = match self.c {
-            Constraint::Tp { p_pa, .. } | Constraint::Hp { p_pa, .. } | Constraint::Sp { p_pa, .. } => {
-                (p_pa, sum_n * R_J_MOL_K * self.t / p_pa)
-            }
+            Constraint::Tp { p_pa, .. }
+            | Constraint::Hp { p_pa, .. }
+            | Constraint::Sp { p_pa, .. } => (p_pa, sum_n * R_J_MOL_K * self.t / p_pa),
             Constraint::Tv { v_m3_kg, .. } | Constraint::Uv { v_m3_kg, .. } => {
                 (sum_n * R_J_MOL_K * self.t / v_m3_kg, v_m3_kg)
             }
         };
-        let n_cond: Vec<f64> = (0..sys.cond.len()).map(|c| if self.active[c] { self.n_cond[c] } else { 0.0 }).collect();
+        let n_cond: Vec<f64> = (0..sys.cond.len())
+            .map(|c| if self.active[c] { self.n_cond[c] } else { 0.0 })
+            .collect();
         let mut st = EquilibriumState {
             t_k: self.t,
             p_pa,
@@ -1161,9 +1409,31 @@ impl<'a> Work<'a> {
             n_var: if self.fixed_p { self.n_var } else { sum_n },
             active: self.active.clone(),
         };
-        st.props = sys.properties_with(&st, &self.gp, &self.cp, cond_mass)?;
+        let dlnv_dlnp_s =
+            self.isentropic_dlnv_dlnp()
+                .ok_or_else(|| ThermoError::NoConvergence {
+                    solver: "equilibrium derivatives",
+                    iterations: st.convergence.iterations,
+                    residual: 0.0,
+                    reason: format!(
+                        "singular isentropic derivative system at T {:.1} K, P {:.1} Pa",
+                        st.t_k, st.p_pa
+                    ),
+                })?;
+        st.props = sys.properties_with(&st, &self.gp, &self.cp, cond_mass, Some(dlnv_dlnp_s))?;
         Ok(st)
     }
+}
+
+/// Column layout of an assembled Newton system.
+struct Layout {
+    act: [usize; MAXN],
+    na: usize,
+    col_cond: usize,
+    col_n: usize,
+    col_t: usize,
+    t_free: bool,
+    sum_n: f64,
 }
 
 enum StepFailure {
@@ -1172,13 +1442,55 @@ enum StepFailure {
 }
 
 impl ChemicalSystem {
-    /// Recompute the properties of a state (e.g. after deserialisation).
+    /// Recompute the properties of an equilibrium state (e.g. after deserialisation).
     pub fn properties(&self, st: &EquilibriumState) -> Result<MixtureProperties> {
+        let b = self.element_amounts(st);
+        let c = Constraint::Tp {
+            t_k: st.t_k,
+            p_pa: st.p_pa,
+        };
+        let mut w = Work::new(self, &b, c, None);
+        if st.n_gas.len() != self.gas.len() || st.n_cond.len() != self.cond.len() {
+            return Err(ThermoError::InvalidMixture(
+                "state does not belong to this chemical system".into(),
+            ));
+        }
+        for (d, n) in w.ln_n.iter_mut().zip(&st.n_gas) {
+            *d = n.max(1e-300).ln();
+        }
+        for (c, n) in st.n_cond.iter().enumerate() {
+            w.n_cond[c] = *n;
+            w.active[c] = *n > 0.0
+                || st
+                    .plateau
+                    .is_some_and(|p| p.phases.0 == c || p.phases.1 == c);
+        }
+        w.t = st.t_k;
+        w.n_var = st.n_gas.iter().sum();
+        w.plateau = st.plateau;
+        let d = w.isentropic_dlnv_dlnp();
+        let (gp, cp, cond_mass) = self.eval_at(st);
+        self.properties_with(st, &gp, &cp, cond_mass, d)
+    }
+
+    /// Properties of a state whose composition is frozen (no equilibrium derivatives: the
+    /// isentropic exponent is the frozen one).
+    pub fn frozen_properties(&self, st: &EquilibriumState) -> Result<MixtureProperties> {
+        let (gp, cp, cond_mass) = self.eval_at(st);
+        self.properties_with(st, &gp, &cp, cond_mass, None)
+    }
+
+    fn eval_at(&self, st: &EquilibriumState) -> (Vec<Dimensionless>, Vec<Dimensionless>, f64) {
         let p = TPowers::new(st.t_k);
         let gp: Vec<Dimensionless> = self.gas.iter().map(|s| s.eval_clamped(&p)).collect();
         let cp: Vec<Dimensionless> = self.cond.iter().map(|s| s.eval_clamped(&p)).collect();
-        let cond_mass = self.cond.iter().zip(&st.n_cond).map(|(s, n)| s.molar_mass_kg_mol * n).sum();
-        self.properties_with(st, &gp, &cp, cond_mass)
+        let cond_mass = self
+            .cond
+            .iter()
+            .zip(&st.n_cond)
+            .map(|(s, n)| s.molar_mass_kg_mol * n)
+            .sum();
+        (gp, cp, cond_mass)
     }
 
     /// Mixture properties and equilibrium derivatives (RP-1311 §2.5, Eqs 2.50–2.75).
@@ -1188,6 +1500,7 @@ impl ChemicalSystem {
         gp: &[Dimensionless],
         cp: &[Dimensionless],
         cond_mass: f64,
+        dlnv_dlnp_s: Option<f64>,
     ) -> Result<MixtureProperties> {
         let l = self.elements.len();
         let t = st.t_k;
@@ -1234,49 +1547,42 @@ impl ChemicalSystem {
                     continue;
                 }
                 for k in 0..l {
-                    mt.a[i][k] += sp.a[k] * anj;
+                    mt[(i, k)] += sp.a[k] * anj;
                 }
-                mt.a[i][col_n] += anj;
+                mt[(i, col_n)] += anj;
                 rhs_t[i] -= anj * gp[j].h_rt;
                 rhs_p[i] += anj;
             }
             for (k, &c) in act[..na].iter().enumerate() {
-                mt.a[i][l + k] = self.cond[c].a[i];
+                mt[(i, l + k)] = self.cond[c].a[i];
             }
         }
         for (k, &c) in act[..na].iter().enumerate() {
             for i in 0..l {
-                mt.a[l + k][i] = self.cond[c].a[i];
+                mt[(l + k, i)] = self.cond[c].a[i];
             }
             rhs_t[l + k] = -cp[c].h_rt;
         }
         for (j, sp) in self.gas.iter().enumerate() {
             let nj = st.n_gas[j];
             for i in 0..l {
-                mt.a[col_n][i] += sp.a[i] * nj;
+                mt[(col_n, i)] += sp.a[i] * nj;
             }
             rhs_t[col_n] -= nj * gp[j].h_rt;
             rhs_p[col_n] += nj;
         }
-        let mut mp = SmallSystem::new(nunk);
-        mp.a = mt.a;
+        let mut mp = mt.clone();
         mt.b = rhs_t;
         mp.b = rhs_p;
-        if !mt.solve() || !mp.solve() {
-            return Err(ThermoError::NoConvergence {
-                solver: "equilibrium derivatives",
-                iterations: 0,
-                residual: 0.0,
-                reason: format!("singular derivative matrix at T {t:.1} K, P {:.1} Pa", st.p_pa),
-            });
-        }
-        let dlnn_dlnt = mt.b[col_n];
-        let dlnn_dlnp = mp.b[col_n];
-        let dlnv_dlnt = 1.0 + dlnn_dlnt;
-        let dlnv_dlnp = -1.0 + dlnn_dlnp;
-        let (cp_eq, gamma_s) = if st.plateau.is_some() {
-            // heat goes into melting at fixed T: cp → ∞, cp/cv → 1
-            (None, -1.0 / dlnv_dlnp)
+        // Singular when T is not free at fixed P (as many condensed phases as elements: a
+        // univariant state); then cp and the (∂/∂T)_P derivatives do not exist.
+        let t_ok = mt.solve();
+        let p_ok = mp.solve();
+        let pinned = st.plateau.is_some() || !t_ok;
+        let dlnv_dlnp_t = p_ok.then(|| -1.0 + mp.b[col_n]);
+        let dlnv_dlnt_p = (!pinned).then(|| 1.0 + mt.b[col_n]);
+        let cp_eq = if pinned {
+            None
         } else {
             let mut c = 0.0;
             for i in 0..l {
@@ -1295,15 +1601,22 @@ impl ChemicalSystem {
                 hsum += st.n_gas[j] * g.h_rt;
                 h2 += st.n_gas[j] * g.h_rt * g.h_rt;
             }
-            c += hsum * dlnn_dlnt + cpf + h2;
-            let cp_r = c; // per kg, in units of R
-            let cv_r = cp_r + n * dlnv_dlnt * dlnv_dlnt / dlnv_dlnp;
-            (Some(cp_r * R_J_MOL_K), -(cp_r / cv_r) / dlnv_dlnp)
+            c += hsum * mt.b[col_n] + cpf + h2;
+            Some(c * R_J_MOL_K)
         };
         let cpf_j = cpf * R_J_MOL_K;
         let gamma_f = cpf / (cpf - n);
+        let gamma_s = match dlnv_dlnp_s {
+            Some(d) => -1.0 / d,
+            None => gamma_f,
+        };
         let pv = n * rt; // P v = n R T per kg
-        let total_mass_gas: f64 = self.gas.iter().zip(&st.n_gas).map(|(sp, nj)| sp.molar_mass_kg_mol * nj).sum();
+        let total_mass_gas: f64 = self
+            .gas
+            .iter()
+            .zip(&st.n_gas)
+            .map(|(sp, nj)| sp.molar_mass_kg_mol * nj)
+            .sum();
         let props = MixtureProperties {
             h_j_kg: h * rt,
             s_j_kg_k: s * R_J_MOL_K,
@@ -1316,8 +1629,8 @@ impl ChemicalSystem {
             gamma_frozen: gamma_f,
             cp_equilibrium_j_kg_k: cp_eq,
             gamma_s,
-            dlnv_dlnt_p: dlnv_dlnt,
-            dlnv_dlnp_t: dlnv_dlnp,
+            dlnv_dlnt_p,
+            dlnv_dlnp_t,
             sound_speed_m_s: (gamma_s * pv).sqrt(),
             sound_speed_frozen_m_s: (gamma_f * pv).sqrt(),
         };
@@ -1327,7 +1640,6 @@ impl ChemicalSystem {
             props.gamma_s,
             props.sound_speed_m_s,
             props.gamma_frozen,
-            props.dlnv_dlnp_t,
         ]
         .iter()
         .all(|v| v.is_finite());
@@ -1336,7 +1648,10 @@ impl ChemicalSystem {
                 solver: "equilibrium derivatives",
                 iterations: 0,
                 residual: 0.0,
-                reason: format!("non-physical derivatives at T {t:.1} K, P {:.1} Pa", st.p_pa),
+                reason: format!(
+                    "non-physical derivatives at T {t:.1} K, P {:.1} Pa",
+                    st.p_pa
+                ),
             });
         }
         Ok(props)
@@ -1359,9 +1674,18 @@ impl ChemicalSystem {
     /// Frozen-composition state at pressure `p_pa` with entropy `s_j_kg_k`, composition taken
     /// from `from` (CEA's frozen expansion). Condensed phases keep their identity, so a
     /// temperature outside any present condensed phase's range is an error.
-    pub fn frozen_isentropic(&self, from: &EquilibriumState, s_j_kg_k: f64, p_pa: f64) -> Result<EquilibriumState> {
+    pub fn frozen_isentropic(
+        &self,
+        from: &EquilibriumState,
+        s_j_kg_k: f64,
+        p_pa: f64,
+    ) -> Result<EquilibriumState> {
         if !(p_pa.is_finite() && p_pa > 0.0) {
-            return Err(ThermoError::InvalidInput { field: "pressure (Pa)", value: p_pa, expected: "must be > 0".into() });
+            return Err(ThermoError::InvalidInput {
+                field: "pressure (Pa)",
+                value: p_pa,
+                expected: "must be > 0".into(),
+            });
         }
         let n: f64 = from.n_gas.iter().sum();
         let ln_pn = (p_pa / P_STANDARD_PA).ln() - n.ln();
@@ -1422,8 +1746,12 @@ impl ChemicalSystem {
         st.p_pa = p_pa;
         st.v_m3_kg = n * R_J_MOL_K * t / p_pa;
         st.plateau = None;
-        st.convergence = Convergence { iterations: it, constraint_residual: resid.abs(), ..from.convergence };
-        let mut props = self.properties(&st)?;
+        st.convergence = Convergence {
+            iterations: it,
+            constraint_residual: resid.abs(),
+            ..from.convergence
+        };
+        let mut props = self.frozen_properties(&st)?;
         // frozen flow: the frozen sound speed and exponent govern the nozzle
         props.gamma_s = props.gamma_frozen;
         props.sound_speed_m_s = props.sound_speed_frozen_m_s;

@@ -15,7 +15,9 @@ pub enum ThermoError {
     Parse { line: usize, message: String },
 
     /// A species evaluated at a temperature outside every one of its data intervals.
-    #[error("species `{species}` has no data at {t_k:.2} K (valid {t_min_k:.2}-{t_max_k:.2} K){hint}")]
+    #[error(
+        "species `{species}` has no data at {t_k:.2} K (valid {t_min_k:.2}-{t_max_k:.2} K){hint}"
+    )]
     TemperatureOutOfRange {
         species: String,
         t_k: f64,

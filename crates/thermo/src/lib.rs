@@ -27,6 +27,7 @@ pub mod equilibrium;
 /// Typed errors.
 pub mod error;
 mod linalg;
+mod lp;
 /// Reactant mixtures (fuel, oxidizer, O/F).
 pub mod mixture;
 /// Chamber, throat, nozzle expansion and specific impulse.
@@ -35,7 +36,9 @@ pub mod rocket;
 pub mod species;
 
 pub use db::{ThermoDb, DEFAULT_THERMO_DATA};
-pub use equilibrium::{ChemicalSystem, Constraint, Convergence, EquilibriumState, MixtureProperties, Plateau};
+pub use equilibrium::{
+    ChemicalSystem, Constraint, Convergence, EquilibriumState, MixtureProperties, Plateau,
+};
 pub use error::{Result, ThermoError};
 pub use mixture::{Component, FuelPhase, Oxidizer, Propellant, Reactants, MARS_AIR_MOLE_FRACTIONS};
 pub use rocket::{CombustionModel, Expansion, Rocket, RocketPerformance, Station, Throat, G0_M_S2};

@@ -2,44 +2,69 @@
 //!
 //! The system size changes as condensed phases enter and leave (3–12 unknowns), so a
 //! fixed-size nalgebra type does not fit and a heap `DMatrix` would allocate on every Newton
-//! iteration; this partial-pivoting elimination works in place on a stack buffer.
+//! iteration; this partial-pivoting elimination works in place on a compact stack buffer.
 
 /// Largest system the equilibrium solver assembles: elements + condensed species + 2.
 pub const MAXN: usize = 24;
 
-/// Row-major square matrix with right-hand side, stored on the stack.
+/// Square matrix (row-major, stride `n`) with right-hand side, stored on the stack.
+#[derive(Clone)]
 pub struct SmallSystem {
     pub n: usize,
-    pub a: [[f64; MAXN]; MAXN],
+    a: [f64; MAXN * MAXN],
     pub b: [f64; MAXN],
+}
+
+impl std::ops::Index<(usize, usize)> for SmallSystem {
+    type Output = f64;
+    #[inline]
+    fn index(&self, (r, c): (usize, usize)) -> &f64 {
+        &self.a[r * self.n + c]
+    }
+}
+
+impl std::ops::IndexMut<(usize, usize)> for SmallSystem {
+    #[inline]
+    fn index_mut(&mut self, (r, c): (usize, usize)) -> &mut f64 {
+        &mut self.a[r * self.n + c]
+    }
 }
 
 impl SmallSystem {
     pub fn new(n: usize) -> Self {
-        debug_assert!(n <= MAXN);
-        Self { n, a: [[0.0; MAXN]; MAXN], b: [0.0; MAXN] }
+        assert!(n <= MAXN, "system of {n} equations exceeds {MAXN}");
+        Self {
+            n,
+            a: [0.0; MAXN * MAXN],
+            b: [0.0; MAXN],
+        }
+    }
+
+    /// Reuse the buffer for an `n`-equation system: zero only the used block.
+    pub fn reset(&mut self, n: usize) {
+        assert!(n <= MAXN, "system of {n} equations exceeds {MAXN}");
+        self.n = n;
+        self.a[..n * n].fill(0.0);
+        self.b[..n].fill(0.0);
     }
 
     /// Solve in place by Gaussian elimination with partial pivoting; the solution replaces
-    /// `b`. Returns false when a pivot is negligible against the largest entry of its column
-    /// scale (numerically singular).
+    /// `b`. Returns false when a pivot is negligible against the matrix scale (numerically
+    /// singular) or the solution is not finite.
     pub fn solve(&mut self) -> bool {
         let n = self.n;
-        let mut scale = 0.0f64;
-        for r in 0..n {
-            for c in 0..n {
-                scale = scale.max(self.a[r][c].abs());
-            }
-        }
-        if !(scale > 0.0) || !scale.is_finite() {
+        let a = &mut self.a[..n * n];
+        let b = &mut self.b[..n];
+        let scale = a.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        if !(scale > 0.0 && scale.is_finite()) {
             return false;
         }
         let tiny = scale * 1e-14;
         for k in 0..n {
             let mut p = k;
-            let mut best = self.a[k][k].abs();
+            let mut best = a[k * n + k].abs();
             for r in (k + 1)..n {
-                let v = self.a[r][k].abs();
+                let v = a[r * n + k].abs();
                 if v > best {
                     best = v;
                     p = r;
@@ -49,28 +74,33 @@ impl SmallSystem {
                 return false;
             }
             if p != k {
-                self.a.swap(p, k);
-                self.b.swap(p, k);
+                for c in 0..n {
+                    a.swap(p * n + c, k * n + c);
+                }
+                b.swap(p, k);
             }
-            let inv = 1.0 / self.a[k][k];
-            for r in (k + 1)..n {
-                let f = self.a[r][k] * inv;
+            let inv = 1.0 / a[k * n + k];
+            let (top, bottom) = a.split_at_mut((k + 1) * n);
+            let pivot_row = &top[k * n..k * n + n];
+            for r in 0..(n - k - 1) {
+                let row = &mut bottom[r * n..r * n + n];
+                let f = row[k] * inv;
                 if f != 0.0 {
                     for c in k..n {
-                        self.a[r][c] -= f * self.a[k][c];
+                        row[c] -= f * pivot_row[c];
                     }
-                    self.b[r] -= f * self.b[k];
+                    b[k + 1 + r] -= f * b[k];
                 }
             }
         }
         for k in (0..n).rev() {
-            let mut s = self.b[k];
+            let mut s = b[k];
             for c in (k + 1)..n {
-                s -= self.a[k][c] * self.b[c];
+                s -= a[k * n + c] * b[c];
             }
-            self.b[k] = s / self.a[k][k];
+            b[k] = s / a[k * n + k];
         }
-        self.b[..n].iter().all(|x| x.is_finite())
+        b.iter().all(|x| x.is_finite())
     }
 }
 
@@ -78,12 +108,21 @@ impl SmallSystem {
 mod tests {
     use super::*;
 
+    fn fill(s: &mut SmallSystem, rows: &[&[f64]]) {
+        for (r, row) in rows.iter().enumerate() {
+            for (c, v) in row.iter().enumerate() {
+                s[(r, c)] = *v;
+            }
+        }
+    }
+
     #[test]
     fn solves_pivoting_system() {
         let mut s = SmallSystem::new(3);
-        s.a[0][..3].copy_from_slice(&[0.0, 2.0, 1.0]);
-        s.a[1][..3].copy_from_slice(&[1.0, 1.0, 0.0]);
-        s.a[2][..3].copy_from_slice(&[3.0, 0.0, 1.0]);
+        fill(
+            &mut s,
+            &[&[0.0, 2.0, 1.0], &[1.0, 1.0, 0.0], &[3.0, 0.0, 1.0]],
+        );
         // x = (1, 2, 3)
         s.b[..3].copy_from_slice(&[7.0, 3.0, 6.0]);
         assert!(s.solve());
@@ -95,8 +134,7 @@ mod tests {
     #[test]
     fn detects_singular() {
         let mut s = SmallSystem::new(2);
-        s.a[0][..2].copy_from_slice(&[1.0, 2.0]);
-        s.a[1][..2].copy_from_slice(&[2.0, 4.0]);
+        fill(&mut s, &[&[1.0, 2.0], &[2.0, 4.0]]);
         s.b[..2].copy_from_slice(&[1.0, 2.0]);
         assert!(!s.solve());
     }

@@ -8,7 +8,12 @@ use serde::{Deserialize, Serialize};
 
 /// Mars atmosphere composition by volume (Viking; `shared/data/mars-atmosphere.md`):
 /// 95.32 % CO2, 2.7 % N2, 1.6 % Ar, 0.13 % O2 (normalised to sum 1 when used).
-pub const MARS_AIR_MOLE_FRACTIONS: [(&str, f64); 4] = [("CO2", 0.9532), ("N2", 0.027), ("Ar", 0.016), ("O2", 0.0013)];
+pub const MARS_AIR_MOLE_FRACTIONS: [(&str, f64); 4] = [
+    ("CO2", 0.9532),
+    ("N2", 0.027),
+    ("Ar", 0.016),
+    ("O2", 0.0013),
+];
 
 /// One reactant species: name, mole fraction within its group (fuel or oxidizer; normalised),
 /// and temperature.
@@ -21,7 +26,11 @@ pub struct Component {
 
 impl Component {
     pub fn new(species: &str, mole_fraction: f64, t_k: f64) -> Self {
-        Self { species: species.to_string(), mole_fraction, t_k }
+        Self {
+            species: species.to_string(),
+            mole_fraction,
+            t_k,
+        }
     }
 }
 
@@ -57,7 +66,10 @@ impl Oxidizer {
     pub fn components(&self, t_k: f64) -> Vec<Component> {
         match self {
             Oxidizer::Co2 => vec![Component::new("CO2", 1.0, t_k)],
-            Oxidizer::Mars => MARS_AIR_MOLE_FRACTIONS.iter().map(|(s, x)| Component::new(s, *x, t_k)).collect(),
+            Oxidizer::Mars => MARS_AIR_MOLE_FRACTIONS
+                .iter()
+                .map(|(s, x)| Component::new(s, *x, t_k))
+                .collect(),
         }
     }
 }
@@ -76,7 +88,11 @@ impl Propellant {
             FuelPhase::Gas => "Mg".to_string(),
             FuelPhase::Condensed => condensed_phase_at(db, "Mg(cr)", t_fuel_k)?.name.clone(),
         };
-        Ok(Self { fuel: vec![Component::new(&fuel, 1.0, t_fuel_k)], oxidizer: oxidizer.components(t_ox_k), of_ratio })
+        Ok(Self {
+            fuel: vec![Component::new(&fuel, 1.0, t_fuel_k)],
+            oxidizer: oxidizer.components(t_ox_k),
+            of_ratio,
+        })
     }
 
     /// Evaluate the mixture per kg: element amounts, enthalpy, gas volume terms.
@@ -127,9 +143,17 @@ impl Reactants {
     }
 }
 
-fn add_group(db: &ThermoDb, comps: &[Component], w: f64, group: &str, r: &mut Reactants) -> Result<()> {
+fn add_group(
+    db: &ThermoDb,
+    comps: &[Component],
+    w: f64,
+    group: &str,
+    r: &mut Reactants,
+) -> Result<()> {
     if comps.is_empty() {
-        return Err(ThermoError::InvalidMixture(format!("{group} has no species")));
+        return Err(ThermoError::InvalidMixture(format!(
+            "{group} has no species"
+        )));
     }
     let mut xsum = 0.0;
     let mut mmix = 0.0;
@@ -182,12 +206,26 @@ fn add_group(db: &ThermoDb, comps: &[Component], w: f64, group: &str, r: &mut Re
 pub fn reactant_enthalpy(db: &ThermoDb, sp: &Species, t_k: f64) -> Result<f64> {
     match sp.h_j_mol(t_k) {
         Ok(h) => Ok(h),
-        Err(ThermoError::TemperatureOutOfRange { species, t_k, t_min_k, t_max_k, .. }) => {
+        Err(ThermoError::TemperatureOutOfRange {
+            species,
+            t_k,
+            t_min_k,
+            t_max_k,
+            ..
+        }) => {
             let hint = match condensed_phase_at(db, &sp.name, t_k) {
-                Ok(other) if other.name != sp.name => format!("; use {} at this temperature", other.name),
+                Ok(other) if other.name != sp.name => {
+                    format!("; use {} at this temperature", other.name)
+                }
                 _ => String::new(),
             };
-            Err(ThermoError::TemperatureOutOfRange { species, t_k, t_min_k, t_max_k, hint })
+            Err(ThermoError::TemperatureOutOfRange {
+                species,
+                t_k,
+                t_min_k,
+                t_max_k,
+                hint,
+            })
         }
         Err(e) => Err(e),
     }
@@ -215,7 +253,10 @@ pub fn condensed_phase_at<'a>(db: &'a ThermoDb, name: &str, t_k: f64) -> Result<
             ThermoError::InvalidInput {
                 field: "fuel temperature (K)",
                 value: t_k,
-                expected: format!("no condensed phase of {name} holds it ({})", spans.join(", ")),
+                expected: format!(
+                    "no condensed phase of {name} holds it ({})",
+                    spans.join(", ")
+                ),
             }
         })
 }

@@ -106,7 +106,9 @@ pub struct Throat {
 impl Rocket {
     /// Product system for the elements of `reactants`.
     pub fn new(db: &ThermoDb, reactants: &Reactants) -> Result<Self> {
-        Ok(Self { system: ChemicalSystem::new(db, &reactants.element_names())? })
+        Ok(Self {
+            system: ChemicalSystem::new(db, &reactants.element_names())?,
+        })
     }
 
     fn check_elements(&self, r: &Reactants) -> Result<()> {
@@ -130,17 +132,28 @@ impl Rocket {
     ) -> Result<EquilibriumState> {
         self.check_elements(r)?;
         if !(p_pa.is_finite() && p_pa > 0.0) {
-            return Err(ThermoError::InvalidInput { field: "p_comb (Pa)", value: p_pa, expected: "must be > 0".into() });
+            return Err(ThermoError::InvalidInput {
+                field: "p_comb (Pa)",
+                value: p_pa,
+                expected: "must be > 0".into(),
+            });
         }
         let c = match model {
-            CombustionModel::Cp => Constraint::Hp { h_j_kg: r.h_j_kg, p_pa },
+            CombustionModel::Cp => Constraint::Hp {
+                h_j_kg: r.h_j_kg,
+                p_pa,
+            },
             CombustionModel::Cv => {
                 if r.gas_nrt_j_kg <= 0.0 {
                     return Err(ThermoError::InvalidMixture(
-                        "constant-volume chamber needs a gaseous reactant to define the density".into(),
+                        "constant-volume chamber needs a gaseous reactant to define the density"
+                            .into(),
                     ));
                 }
-                Constraint::Uv { u_j_kg: r.u_j_kg(), v_m3_kg: r.v_m3_kg(p_pa) }
+                Constraint::Uv {
+                    u_j_kg: r.u_j_kg(),
+                    v_m3_kg: r.v_m3_kg(p_pa),
+                }
             }
         };
         self.system.equilibrate_from(&r.b0_mol_kg, c, guess)
@@ -157,9 +170,11 @@ impl Rocket {
     ) -> Result<EquilibriumState> {
         let s = chamber.props.s_j_kg_k;
         match expansion {
-            Expansion::Shifting => {
-                self.system.equilibrate_from(b0, Constraint::Sp { s_j_kg_k: s, p_pa }, guess.or(Some(chamber)))
-            }
+            Expansion::Shifting => self.system.equilibrate_from(
+                b0,
+                Constraint::Sp { s_j_kg_k: s, p_pa },
+                guess.or(Some(chamber)),
+            ),
             Expansion::Frozen => self.system.frozen_isentropic(chamber, s, p_pa),
         }
     }
@@ -167,7 +182,12 @@ impl Rocket {
     /// The throat: the maximum of ṁ/A = ρu along the isentrope, where u equals the (shifting
     /// or frozen) sound speed. Newton on ln P from the ideal-gas estimate, with a golden-section
     /// maximisation of ρu as fallback.
-    pub fn throat(&self, b0: &[f64], chamber: &EquilibriumState, expansion: Expansion) -> Result<Throat> {
+    pub fn throat(
+        &self,
+        b0: &[f64],
+        chamber: &EquilibriumState,
+        expansion: Expansion,
+    ) -> Result<Throat> {
         let h_c = chamber.props.h_j_kg;
         let p_c = chamber.p_pa;
         let g = match expansion {
@@ -188,7 +208,12 @@ impl Rocket {
             let f = (u2 - a2) / a2;
             if f.abs() < 1e-9 {
                 let u = u2.max(0.0).sqrt();
-                return Ok(Throat { mdot_per_area_kg_m2s: st.props.rho_kg_m3 * u, velocity_m_s: u, state: st, iterations: iters });
+                return Ok(Throat {
+                    mdot_per_area_kg_m2s: st.props.rho_kg_m3 * u,
+                    velocity_m_s: u,
+                    state: st,
+                    iterations: iters,
+                });
             }
             let dlnp = ((u2 - a2) / (2.0 * pv + a2 * (gs - 1.0) / gs)).clamp(-0.3, 0.3);
             p = (p * dlnp.exp()).min(p_c * 0.999_999);
@@ -197,7 +222,13 @@ impl Rocket {
         self.throat_golden(b0, chamber, expansion, iters)
     }
 
-    fn throat_golden(&self, b0: &[f64], chamber: &EquilibriumState, expansion: Expansion, start: usize) -> Result<Throat> {
+    fn throat_golden(
+        &self,
+        b0: &[f64],
+        chamber: &EquilibriumState,
+        expansion: Expansion,
+        start: usize,
+    ) -> Result<Throat> {
         let h_c = chamber.props.h_j_kg;
         let p_c = chamber.p_pa;
         let flux = |lnp: f64, guess: &EquilibriumState| -> Result<(f64, EquilibriumState)> {
@@ -245,9 +276,16 @@ impl Rocket {
         let (st, f) = if f1 > f2 { (s1, f1) } else { (s2, f2) };
         let u = (2.0 * (h_c - st.props.h_j_kg)).max(0.0).sqrt();
         if !(f > 0.0) {
-            return Err(ThermoError::Infeasible("no positive mass flux along the expansion".into()));
+            return Err(ThermoError::Infeasible(
+                "no positive mass flux along the expansion".into(),
+            ));
         }
-        Ok(Throat { state: st, velocity_m_s: u, mdot_per_area_kg_m2s: f, iterations: it })
+        Ok(Throat {
+            state: st,
+            velocity_m_s: u,
+            mdot_per_area_kg_m2s: f,
+            iterations: it,
+        })
     }
 
     /// Chamber, throat and exit stations for the given exit pressures (the first one defines
@@ -274,7 +312,10 @@ impl Rocket {
                 return Err(ThermoError::InvalidInput {
                     field: "p_exp (Pa)",
                     value: pe,
-                    expected: format!("must be > 0 and below the chamber pressure {:.6e} Pa", ch.p_pa),
+                    expected: format!(
+                        "must be > 0 and below the chamber pressure {:.6e} Pa",
+                        ch.p_pa
+                    ),
                 });
             }
         }
@@ -290,7 +331,11 @@ impl Rocket {
             iterations += st.convergence.iterations;
             let u = (2.0 * (h_c - st.props.h_j_kg)).max(0.0).sqrt();
             let flux = st.props.rho_kg_m3 * u;
-            let area_ratio = if flux > 0.0 { th.mdot_per_area_kg_m2s / flux } else { f64::INFINITY };
+            let area_ratio = if flux > 0.0 {
+                th.mdot_per_area_kg_m2s / flux
+            } else {
+                f64::INFINITY
+            };
             exits.push(self.station(&st, u, flux, area_ratio));
             prev = st.clone();
             states.push(st);

@@ -30,6 +30,9 @@ pub struct Interval {
     pub a: [f64; 7],
     /// b1 (enthalpy integration constant, K) and b2 (entropy constant).
     pub b: [f64; 2],
+    /// a4/2, a5/3, a6/4, a7/5 (enthalpy polynomial) and a5/2, a6/3, a7/4 (entropy), precomputed.
+    hc: [f64; 4],
+    sc: [f64; 3],
 }
 
 /// Dimensionless standard-state properties of one species at one temperature.
@@ -79,18 +82,42 @@ impl TPowers {
 }
 
 impl Interval {
+    pub fn new(t_min_k: f64, t_max_k: f64, a: [f64; 7], b: [f64; 2]) -> Self {
+        Self {
+            t_min_k,
+            t_max_k,
+            a,
+            b,
+            hc: [a[3] / 2.0, a[4] / 3.0, a[5] / 4.0, a[6] / 5.0],
+            sc: [a[4] / 2.0, a[5] / 3.0, a[6] / 4.0],
+        }
+    }
+
     /// cp/R, H/RT, S/R of this interval's polynomial (NASA/TP-2002-211556 Eqs 1-3).
     #[inline]
     pub fn eval(&self, p: &TPowers) -> Dimensionless {
         let a = &self.a;
-        let cp_r = a[0] * p.inv_t2 + a[1] * p.inv_t + a[2] + a[3] * p.t + a[4] * p.t2 + a[5] * p.t3 + a[6] * p.t4;
-        let h_rt = -a[0] * p.inv_t2 + a[1] * p.ln_t * p.inv_t + a[2] + a[3] * p.t / 2.0 + a[4] * p.t2 / 3.0
-            + a[5] * p.t3 / 4.0
-            + a[6] * p.t4 / 5.0
-            + self.b[0] * p.inv_t;
-        let s_r = -a[0] * p.inv_t2 / 2.0 - a[1] * p.inv_t + a[2] * p.ln_t + a[3] * p.t + a[4] * p.t2 / 2.0
-            + a[5] * p.t3 / 3.0
-            + a[6] * p.t4 / 4.0
+        let cp_r = a[0] * p.inv_t2
+            + a[1] * p.inv_t
+            + a[2]
+            + a[3] * p.t
+            + a[4] * p.t2
+            + a[5] * p.t3
+            + a[6] * p.t4;
+        let (hc, sc) = (&self.hc, &self.sc);
+        let h_rt = -a[0] * p.inv_t2
+            + (a[1] * p.ln_t + self.b[0]) * p.inv_t
+            + a[2]
+            + hc[0] * p.t
+            + hc[1] * p.t2
+            + hc[2] * p.t3
+            + hc[3] * p.t4;
+        let s_r = -0.5 * a[0] * p.inv_t2 - a[1] * p.inv_t
+            + a[2] * p.ln_t
+            + a[3] * p.t
+            + sc[0] * p.t2
+            + sc[1] * p.t3
+            + sc[2] * p.t4
             + self.b[1];
         Dimensionless { cp_r, h_rt, s_r }
     }
@@ -141,7 +168,9 @@ impl Species {
         if n == 0 {
             return None;
         }
-        if t_k < self.intervals[0].t_min_k - slack_k || t_k > self.intervals[n - 1].t_max_k + slack_k {
+        if t_k < self.intervals[0].t_min_k - slack_k
+            || t_k > self.intervals[n - 1].t_max_k + slack_k
+        {
             return None;
         }
         for (i, iv) in self.intervals.iter().enumerate() {
@@ -225,10 +254,12 @@ fn num(line: &str, a: usize, b: usize, lineno: usize, what: &str) -> Result<f64>
     if s.is_empty() {
         return Ok(0.0);
     }
-    s.replace(['D', 'd'], "E").parse::<f64>().map_err(|_| ThermoError::Parse {
-        line: lineno,
-        message: format!("cannot read {what} from `{s}` (columns {}-{})", a + 1, b),
-    })
+    s.replace(['D', 'd'], "E")
+        .parse::<f64>()
+        .map_err(|_| ThermoError::Parse {
+            line: lineno,
+            message: format!("cannot read {what} from `{s}` (columns {}-{})", a + 1, b),
+        })
 }
 
 /// Parse a NASA Glenn thermo file (the `thermo.inp` format of NASA/TP-2002-211556).
@@ -281,7 +312,10 @@ fn parse_record(lines: &[&str], start: usize, reactant_section: bool) -> Result<
     let lineno = start + 1;
     let name = col(l1, 0, 18).trim().to_string();
     if name.is_empty() {
-        return Err(ThermoError::Parse { line: lineno, message: "empty species name".into() });
+        return Err(ThermoError::Parse {
+            line: lineno,
+            message: "empty species name".into(),
+        });
     }
     let comment = col(l1, 18, 80).trim().to_string();
     let l2 = *lines.get(start + 1).ok_or_else(|| ThermoError::Parse {
@@ -303,7 +337,11 @@ fn parse_record(lines: &[&str], start: usize, reactant_section: bool) -> Result<
         }
     }
     let phase_flag = num(l2, 50, 52, lineno + 1, "phase flag")? as i64;
-    let phase = if phase_flag == 0 { Phase::Gas } else { Phase::Condensed(phase_flag.clamp(1, 255) as u8) };
+    let phase = if phase_flag == 0 {
+        Phase::Gas
+    } else {
+        Phase::Condensed(phase_flag.clamp(1, 255) as u8)
+    };
     let mw_g_mol = num(l2, 52, 65, lineno + 1, "molecular weight")?;
     let h_assigned = num(l2, 65, 80, lineno + 1, "assigned enthalpy")?;
     if mw_g_mol <= 0.0 {
@@ -326,10 +364,13 @@ fn parse_record(lines: &[&str], start: usize, reactant_section: bool) -> Result<
         for k in 0..n_intervals {
             let base = start + 2 + 3 * k;
             let get = |j: usize| -> Result<&str> {
-                lines.get(base + j).copied().ok_or_else(|| ThermoError::Parse {
-                    line: base + j + 1,
-                    message: format!("record `{name}`: truncated in interval {}", k + 1),
-                })
+                lines
+                    .get(base + j)
+                    .copied()
+                    .ok_or_else(|| ThermoError::Parse {
+                        line: base + j + 1,
+                        message: format!("record `{name}`: truncated in interval {}", k + 1),
+                    })
             };
             let lt = get(0)?;
             let ln_ = base + 1;
@@ -352,7 +393,9 @@ fn parse_record(lines: &[&str], start: usize, reactant_section: bool) -> Result<
             if ncoef != 7 || t_max <= t_min {
                 return Err(ThermoError::Parse {
                     line: ln_,
-                    message: format!("record `{name}`: bad interval (coefficients {ncoef}, {t_min}-{t_max} K)"),
+                    message: format!(
+                        "record `{name}`: bad interval (coefficients {ncoef}, {t_min}-{t_max} K)"
+                    ),
                 });
             }
             let lc1 = get(1)?;
@@ -363,8 +406,11 @@ fn parse_record(lines: &[&str], start: usize, reactant_section: bool) -> Result<
             }
             a[5] = num(lc2, 0, 16, base + 3, "coefficient a6")?;
             a[6] = num(lc2, 16, 32, base + 3, "coefficient a7")?;
-            let b = [num(lc2, 48, 64, base + 3, "b1")?, num(lc2, 64, 80, base + 3, "b2")?];
-            intervals.push(Interval { t_min_k: t_min, t_max_k: t_max, a, b });
+            let b = [
+                num(lc2, 48, 64, base + 3, "b1")?,
+                num(lc2, 64, 80, base + 3, "b2")?,
+            ];
+            intervals.push(Interval::new(t_min, t_max, a, b));
         }
         used = 2 + 3 * n_intervals;
     }
