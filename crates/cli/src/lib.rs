@@ -1,1 +1,83 @@
+//! Shared pieces of the ABSRP command-line tools: error reporting and exit codes.
+//!
+//! Libraries never print or exit; the binaries own printing, progress and exit codes:
+//! 0 success, 1 a computation that failed (no convergence), 2 bad input.
 
+pub mod point;
+
+use absrp_thermo::ThermoError;
+
+/// Exit code for invalid input (unknown species, malformed value, out-of-range parameter).
+pub const EXIT_BAD_INPUT: i32 = 2;
+/// Exit code for a computation that failed on valid input.
+pub const EXIT_FAILED: i32 = 1;
+
+/// An error with the exit code it maps to.
+#[derive(Debug)]
+pub struct CliError {
+    pub code: i32,
+    pub message: String,
+}
+
+impl CliError {
+    pub fn input(message: impl Into<String>) -> Self {
+        Self {
+            code: EXIT_BAD_INPUT,
+            message: message.into(),
+        }
+    }
+    pub fn failed(message: impl Into<String>) -> Self {
+        Self {
+            code: EXIT_FAILED,
+            message: message.into(),
+        }
+    }
+}
+
+impl From<ThermoError> for CliError {
+    fn from(e: ThermoError) -> Self {
+        let code = match e {
+            ThermoError::NoConvergence { .. } | ThermoError::Infeasible(_) => EXIT_FAILED,
+            _ => EXIT_BAD_INPUT,
+        };
+        Self {
+            code,
+            message: e.to_string(),
+        }
+    }
+}
+
+impl From<std::io::Error> for CliError {
+    fn from(e: std::io::Error) -> Self {
+        Self::failed(format!("i/o: {e}"))
+    }
+}
+
+/// Print a one-line error and exit with its code.
+pub fn exit_with(e: CliError) -> ! {
+    let line = e.message.lines().next().unwrap_or("").trim();
+    eprintln!("error: {line}");
+    std::process::exit(e.code)
+}
+
+/// Parse CLI arguments with clap, turning clap's usage errors into one-line errors (exit 2);
+/// `--help` and `--version` print normally.
+pub fn parse_args<T: clap::Parser>() -> T {
+    match T::try_parse() {
+        Ok(v) => v,
+        Err(e) => match e.kind() {
+            clap::error::ErrorKind::DisplayHelp
+            | clap::error::ErrorKind::DisplayVersion
+            | clap::error::ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand => e.exit(),
+            _ => {
+                let text = e.to_string();
+                let first = text
+                    .lines()
+                    .find(|l| !l.trim().is_empty())
+                    .unwrap_or("invalid arguments");
+                let first = first.trim().trim_start_matches("error:").trim();
+                exit_with(CliError::input(first.to_string()))
+            }
+        },
+    }
+}

@@ -51,9 +51,9 @@ impl ThermoDb {
     /// Read and parse a NASA-9 file from disk.
     pub fn from_path(path: impl AsRef<Path>) -> Result<Self> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|e| ThermoError::Parse {
-            line: 0,
-            message: format!("cannot read {}: {e}", path.display()),
+        let text = std::fs::read_to_string(path).map_err(|e| ThermoError::Io {
+            path: path.display().to_string(),
+            message: e.to_string(),
         })?;
         Self::from_nasa9_str(&text)
     }

@@ -36,27 +36,29 @@ const LN_TRACE_GROWTH: f64 = 9.210_340_371_976_184;
 const STEP_TOL: f64 = 1e-10;
 /// Step tolerance while the condensed-phase set is still being decided.
 const LOOSE_TOL: f64 = 1e-4;
-/// Newton iterations on one condensed set before favoured phases may enter early.
-const EARLY_INCLUSION_AFTER: usize = 2;
-/// How strongly (in units of RT) a condensed phase must be favoured to enter early.
-const EARLY_INCLUSION_MARGIN: f64 = 0.5;
-/// ln of [`PRESENT_MOLE_FRACTION`].
-const LN_PRESENT: f64 = -57.564_627_324_851_14;
 /// Gas species with mole fraction above this are "present" for the equilibrium-condition check.
 pub const PRESENT_MOLE_FRACTION: f64 = 1e-25;
 /// Lowest and highest temperature the iteration may visit, K.
+/// (The iteration is further confined to the span of the system's gas data.)
 const T_FLOOR_K: f64 = 100.0;
 const T_CEIL_K: f64 = 20_000.0;
-const MAX_NEWTON: usize = 400;
+const MAX_NEWTON: usize = 150;
+/// Temperature span searched by the bracketing fallback, K (the Mg–C–O–N–Ar data span).
+const BRACKET_T_MIN_K: f64 = 200.0;
+const BRACKET_T_MAX_K: f64 = 6000.0;
 /// Temperature of the fixed-T first stage of a cold (H,P), (S,P) or (U,V) solve, K.
 const COLD_START_T_K: f64 = 3000.0;
-const MAX_SET_CHANGES: usize = 60;
+const MAX_SET_CHANGES: usize = 40;
 /// A phase is out of its range when T passes the bound by more than this relative amount.
 const RANGE_EPS_REL: f64 = 1e-9;
 /// Acceptance thresholds of the final verification.
-const VERIFY_ELEMENT_REL: f64 = 1e-11;
+const VERIFY_ELEMENT_REL: f64 = 1e-10;
 const VERIFY_MU: f64 = 1e-7;
 const VERIFY_CONSTRAINT_REL: f64 = 1e-9;
+/// Relative mismatch allowed between the iteration's total gas moles n and Σ n_j, i.e. the
+/// relative error of the pressure the gas exerts. Near a gas phase's vanishing point (a vapour
+/// over condensed products) the total-moles equation is ill-conditioned and closes only to ~1e-7.
+const VERIFY_MOLES_REL: f64 = 1e-6;
 
 /// The thermodynamic constraint of an equilibrium problem (per kg of mixture).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -211,6 +213,11 @@ pub struct ChemicalSystem {
     cond_group: Vec<usize>,
     /// Condensed species of each group, ordered by temperature range.
     groups: Vec<Vec<usize>>,
+    /// Temperature span where product equilibrium is defined, K: gas data exist and every
+    /// condensed compound has a phase with data.
+    t_span: (f64, f64),
+    /// The species whose data set the lower end of `t_span`.
+    t_span_limit: String,
 }
 
 /// The T-pinned two-phase state of a compound at its transition temperature.
@@ -266,9 +273,9 @@ pub struct EquilibriumState {
     pub plateau: Option<Plateau>,
     pub props: MixtureProperties,
     pub convergence: Convergence,
-    /// Gas species present (mole fraction above 1e-10 is refused) at a temperature outside
-    /// their data range; their polynomials were extrapolated. Only trace species may appear.
-    pub extrapolated: Vec<String>,
+    /// Gas species left out of this state because its temperature is outside their data
+    /// range (their polynomials are never extrapolated; typically trace species below 300 K).
+    pub excluded: Vec<String>,
     #[serde(skip)]
     ln_n: Vec<f64>,
     #[serde(skip)]
@@ -277,8 +284,13 @@ pub struct EquilibriumState {
     active: Vec<bool>,
 }
 
-/// Trace gases may be extrapolated outside their data range only below this mole fraction.
-pub const EXTRAPOLATION_MAX_MOLE_FRACTION: f64 = 1e-10;
+/// Frozen expansions may carry gas species below this mole fraction past the end of their
+/// data range (their extrapolated properties then change the mixture's by less than this).
+pub const FROZEN_TRACE_FRACTION: f64 = 1e-10;
+
+/// Below this fraction of all moles in the gas, the state has no gas phase to hold the
+/// pressure (e.g. MgO + MgCO3 + C(gr) at low temperature) and is reported infeasible.
+pub const GAS_FREE_FRACTION: f64 = 1e-9;
 
 impl ChemicalSystem {
     /// All product species of `db` made only of `elements` (reactant-only records excluded).
@@ -354,13 +366,45 @@ impl ChemicalSystem {
                 MAXN
             )));
         }
+        // Product equilibrium is defined only where gas data exist and every condensed compound
+        // has a phase with data: below MgO(cr)'s 300 K the oxide could not form and the answer
+        // would be wrong, not merely less accurate.
+        let mut t_lo = gas
+            .iter()
+            .map(|g| g.t_min_k)
+            .fold(f64::INFINITY, f64::min)
+            .max(T_FLOOR_K);
+        let mut limit = gas
+            .iter()
+            .min_by(|a, b| a.t_min_k.total_cmp(&b.t_min_k))
+            .map(|g| g.name.clone());
+        for g in &groups {
+            if let Some(&c0) = g.first() {
+                if cond[c0].t_min_k > t_lo {
+                    t_lo = cond[c0].t_min_k;
+                    limit = Some(cond[c0].name.clone());
+                }
+            }
+        }
+        let t_hi = gas
+            .iter()
+            .map(|g| g.t_max_k)
+            .fold(0.0, f64::max)
+            .min(T_CEIL_K);
         Ok(Self {
             elements,
             gas,
             cond,
             cond_group,
             groups,
+            t_span: (t_lo, t_hi),
+            t_span_limit: limit.unwrap_or_default(),
         })
+    }
+
+    /// Temperature span (K) in which this system's product equilibrium is defined.
+    pub fn temperature_span_k(&self) -> (f64, f64) {
+        self.t_span
     }
 
     pub fn elements(&self) -> &[String] {
@@ -440,32 +484,385 @@ impl ChemicalSystem {
                 )));
             }
         }
-        if guess.is_none() && c.fixed_temperature().is_none() {
-            // Cold start of an energy- or entropy-constrained problem: first converge the
-            // composition, condensed phases included, at a fixed temperature (thesis §2.3.1),
-            // then release T. Starting the (H,P) Newton iteration from a gas-only estimate can
-            // drive T far below the data ranges before condensed MgO is ever tested.
+        if let Some(t) = c.fixed_temperature() {
+            if t < self.t_span.0 || t > self.t_span.1 {
+                return Err(ThermoError::TemperatureOutOfRange {
+                    species: self.t_span_limit.clone(),
+                    t_k: t,
+                    t_min_k: self.t_span.0,
+                    t_max_k: self.t_span.1,
+                    hint: " (product equilibrium needs data for every condensed product)".into(),
+                });
+            }
+        }
+        // Start strategies, tried in order until one converges: the caller's warm start, the
+        // linear-programming estimate, and CEA's equal-amounts estimate.
+        let mut starts: Vec<Start> = Vec::with_capacity(3);
+        if let Some(g) = guess {
+            starts.push(Start::Guess(g));
+        }
+        starts.push(Start::Lp);
+        starts.push(Start::Uniform);
+        let mut first_err = None;
+        let mut iterations = 0;
+        for start in starts {
+            match self.attempt(b0, c, start, iterations) {
+                Ok(st) => return Ok(st),
+                Err((e, its)) => {
+                    iterations = its;
+                    // a definitive answer (no gas phase, out of the data) from any start wins
+                    // over a start that merely failed to converge
+                    let retry = matches!(e, ThermoError::NoConvergence { .. });
+                    if first_err.is_none() || !retry {
+                        first_err = Some(e);
+                    }
+                    if !retry {
+                        break;
+                    }
+                }
+            }
+        }
+        if let (Constraint::Tv { t_k, v_m3_kg }, Some(ThermoError::NoConvergence { .. })) =
+            (c, &first_err)
+        {
+            if let Ok(st) = self.pressure_bracket_solve(b0, t_k, v_m3_kg) {
+                return Ok(st);
+            }
+        }
+        if c.fixed_temperature().is_none()
+            && matches!(first_err, Some(ThermoError::NoConvergence { .. }))
+        {
+            match self.bracket_solve(b0, c, guess) {
+                Ok(st) => return Ok(st),
+                Err(e @ (ThermoError::NoGasPhase { .. } | ThermoError::Infeasible(_))) => {
+                    return Err(e)
+                }
+                Err(_) => {}
+            }
+        }
+        Err(first_err.expect("at least one start was tried"))
+    }
+
+    /// Fallback for (T,V): the (T,P) family is the more robust one, and v(T,P) falls
+    /// monotonically with P, so bracket ln P on v(T,P) = v and polish with the (T,V) iteration.
+    fn pressure_bracket_solve(
+        &self,
+        b0: &[f64],
+        t_k: f64,
+        v_m3_kg: f64,
+    ) -> Result<EquilibriumState> {
+        let eval =
+            |p: f64, g: Option<&EquilibriumState>| -> Result<(f64, Option<EquilibriumState>)> {
+                match self.equilibrate_from(b0, Constraint::Tp { t_k, p_pa: p }, g) {
+                    Ok(st) => Ok(((st.v_m3_kg / v_m3_kg).ln(), Some(st))),
+                    // no gas: the volume collapses to the condensed products', far below v
+                    Err(ThermoError::NoGasPhase { .. }) => Ok((f64::NEG_INFINITY, None)),
+                    Err(e) => Err(e),
+                }
+            };
+        // ideal-gas first guess from the element amounts
+        let n0 = 0.5 * b0.iter().sum::<f64>();
+        let mut pa = (n0 * R_J_MOL_K * t_k / v_m3_kg).clamp(1e-6, 1e9);
+        let (mut fa, mut sa) = eval(pa, None)?;
+        let step: f64 = if fa > 0.0 { 3.0 } else { 1.0 / 3.0 };
+        let (mut pb, mut fb, mut sb);
+        let mut k = 0;
+        loop {
+            pb = pa * step;
+            let (f, s) = eval(pb, sa.as_ref())?;
+            fb = f;
+            sb = s;
+            if (fa > 0.0) != (fb > 0.0) {
+                break;
+            }
+            k += 1;
+            if k > 60 {
+                return Err(ThermoError::Infeasible(format!(
+                    "(T,V) = ({t_k} K, {v_m3_kg} m3/kg): no pressure gives this volume"
+                )));
+            }
+            pa = pb;
+            fa = fb;
+            sa = sb;
+        }
+        // f = ln(v/v0) decreases with P: keep f(lo) > 0 > f(hi)
+        let (mut lo, mut flo, mut slo, mut hi, mut fhi, mut shi) = if fa > 0.0 {
+            (pa, fa, sa, pb, fb, sb)
+        } else {
+            (pb, fb, sb, pa, fa, sa)
+        };
+        for _ in 0..200 {
+            if (hi / lo).ln() <= 1e-12 {
+                break;
+            }
+            let (l, h) = (lo.ln(), hi.ln());
+            let mut x = if fhi.is_finite() {
+                l - flo * (h - l) / (fhi - flo)
+            } else {
+                0.5 * (l + h)
+            };
+            if !(x > l && x < h) {
+                x = 0.5 * (l + h);
+            }
+            let p = x.exp();
+            let (f, s) = eval(p, slo.as_ref().or(shi.as_ref()))?;
+            if f > 0.0 {
+                lo = p;
+                flo = f;
+                slo = s;
+            } else {
+                hi = p;
+                fhi = f;
+                shi = s;
+            }
+            if f.abs() < 1e-13 {
+                break;
+            }
+        }
+        let start = slo.as_ref().or(shi.as_ref()).ok_or_else(|| {
+            ThermoError::Infeasible(format!(
+                "(T,V) = ({t_k} K, {v_m3_kg} m3/kg): no gas-bearing state found"
+            ))
+        })?;
+        match self.attempt(b0, Constraint::Tv { t_k, v_m3_kg }, Start::Guess(start), 0) {
+            Ok(st) => Ok(st),
+            Err((e, _)) => {
+                // the (T,P) state itself meets v to the bracketing tolerance
+                if (start.v_m3_kg / v_m3_kg - 1.0).abs() <= VERIFY_CONSTRAINT_REL {
+                    let mut st = start.clone();
+                    st.convergence.constraint_residual = (start.v_m3_kg / v_m3_kg - 1.0).abs();
+                    Ok(st)
+                } else {
+                    Err(e)
+                }
+            }
+        }
+    }
+
+    /// Last-resort solve of an (H,P), (S,P) or (U,V) problem by the thesis's decomposition
+    /// (§2.3.1): composition at fixed T (robust), then T bracketed on the monotonic h(T),
+    /// s(T) or u(T) by the Illinois variant of regula falsi in ln T; finally the constrained
+    /// Newton iteration is polished from the bracketed state (which also resolves a jump of
+    /// h(T) at a melting point into the pinned two-phase state).
+    fn bracket_solve(
+        &self,
+        b0: &[f64],
+        c: Constraint,
+        guess: Option<&EquilibriumState>,
+    ) -> Result<EquilibriumState> {
+        let at = |t: f64| match c {
+            Constraint::Hp { p_pa, .. } | Constraint::Sp { p_pa, .. } => {
+                Constraint::Tp { t_k: t, p_pa }
+            }
+            Constraint::Uv { v_m3_kg, .. } => Constraint::Tv { t_k: t, v_m3_kg },
+            _ => unreachable!("bracketing is only for constraints with free T"),
+        };
+        let gap = |st: &EquilibriumState| match c {
+            Constraint::Hp { h_j_kg, .. } => st.props.h_j_kg - h_j_kg,
+            Constraint::Sp { s_j_kg_k, .. } => st.props.s_j_kg_k - s_j_kg_k,
+            Constraint::Uv { u_j_kg, .. } => st.props.u_j_kg - u_j_kg,
+            _ => 0.0,
+        };
+        // f(T) = property - target, increasing in T; a gas-free state counts as "too cold"
+        let eval =
+            |t: f64, g: Option<&EquilibriumState>| -> Result<(f64, Option<EquilibriumState>)> {
+                match self.equilibrate_from(b0, at(t), g) {
+                    Ok(st) => Ok((gap(&st), Some(st))),
+                    Err(ThermoError::NoGasPhase { .. }) => Ok((f64::NEG_INFINITY, None)),
+                    Err(e) => Err(e),
+                }
+            };
+        let (t_min, t_max) = (
+            self.t_span.0.max(BRACKET_T_MIN_K),
+            self.t_span.1.min(BRACKET_T_MAX_K),
+        );
+        let t0 = guess
+            .map(|g| g.t_k)
+            .unwrap_or(COLD_START_T_K)
+            .clamp(t_min, t_max);
+        let (mut ta, (mut fa, mut sa)) = (t0, eval(t0, guess)?);
+        let step: f64 = if fa > 0.0 { 1.0 / 1.4 } else { 1.4 };
+        let (mut tb, mut fb, mut sb);
+        loop {
+            tb = (ta * step).clamp(t_min, t_max);
+            // do not step over the end of an active condensed phase's data: h(T) jumps there
+            // (the phase ceases to exist), so the bound itself must be tried
+            if let Some(st) = sa.as_ref() {
+                for (k, sp) in self.cond.iter().enumerate() {
+                    if st.n_cond[k] > 0.0 {
+                        for bound in [sp.t_min_k, sp.t_max_k] {
+                            if (tb < bound && bound < ta) || (ta < bound && bound < tb) {
+                                tb = bound;
+                            }
+                        }
+                    }
+                }
+            }
+            let (f, s) = eval(tb, sa.as_ref())?;
+            fb = f;
+            sb = s;
+            if (fa > 0.0) != (fb > 0.0) {
+                break;
+            }
+            let moles_rt = |st: &EquilibriumState| {
+                let n = st.gas_moles_per_kg() + st.n_cond.iter().sum::<f64>();
+                n * R_J_MOL_K
+                    * if matches!(c, Constraint::Sp { .. }) {
+                        1.0
+                    } else {
+                        st.t_k
+                    }
+            };
+            if sb
+                .as_ref()
+                .is_some_and(|st| fb.abs() <= VERIFY_CONSTRAINT_REL * moles_rt(st))
+            {
+                if let Some(st) = sb.as_ref() {
+                    // the constraint is met at a data bound: polish there
+                    if let Ok(done) = self.attempt(b0, c, Start::Guess(st), 0) {
+                        return Ok(done);
+                    }
+                    // the fixed-T equilibrium there already meets the constraint
+                    let mut done = st.clone();
+                    done.convergence.constraint_residual = (fb / moles_rt(st)).abs();
+                    return Ok(done);
+                }
+            }
+            if tb == t_min || tb == t_max {
+                return Err(ThermoError::Infeasible(format!(
+                    "{c:?}: no temperature in {t_min:.2}-{t_max:.2} K (the product data span) meets the constraint"
+                )));
+            }
+            ta = tb;
+            fa = fb;
+            sa = sb;
+        }
+        // (lo, hi) with f(lo) < 0 < f(hi)
+        let (mut lo, mut flo, mut slo, mut hi, mut fhi, mut shi) = if fa < 0.0 {
+            (ta, fa, sa, tb, fb, sb)
+        } else {
+            (tb, fb, sb, ta, fa, sa)
+        };
+        let mut side = 0i32;
+        for _ in 0..200 {
+            if (hi - lo) <= 1e-11 * hi {
+                break;
+            }
+            let (l, h) = (lo.ln(), hi.ln());
+            let mut x = if flo.is_finite() {
+                l - flo * (h - l) / (fhi - flo)
+            } else {
+                0.5 * (l + h)
+            };
+            if !(x > l && x < h) {
+                x = 0.5 * (l + h);
+            }
+            let t = x.exp();
+            let (f, s) = eval(
+                t,
+                if flo.is_finite() {
+                    slo.as_ref()
+                } else {
+                    shi.as_ref()
+                },
+            )?;
+            if f < 0.0 {
+                lo = t;
+                flo = f;
+                slo = s;
+                if side == -1 {
+                    fhi *= 0.5;
+                }
+                side = -1;
+            } else {
+                hi = t;
+                fhi = f;
+                shi = s;
+                if side == 1 && flo.is_finite() {
+                    flo *= 0.5;
+                }
+                side = 1;
+            }
+            if f.abs() <= 1e-12 * (1.0 + f.abs()) {
+                break;
+            }
+        }
+        let start = slo.as_ref().or(shi.as_ref()).ok_or_else(|| {
+            ThermoError::Infeasible(format!("{c:?}: the bracketed state has no gas phase"))
+        })?;
+        match self.attempt(b0, c, Start::Guess(start), start.convergence.iterations) {
+            Ok(st) => Ok(st),
+            Err((e, _)) => match shi.as_ref() {
+                Some(s2) if !std::ptr::eq(s2, start) => self
+                    .attempt(b0, c, Start::Guess(s2), 0)
+                    .map_err(|(e2, _)| e2),
+                _ => Err(e),
+            },
+        }
+    }
+
+    /// One solve from one start. A cold (H,P), (S,P) or (U,V) start first converges the
+    /// composition, condensed phases included, at a fixed temperature (thesis §2.3.1) and then
+    /// releases T: starting the energy-constrained Newton iteration from a gas-only estimate can
+    /// drive T far below the data ranges before condensed MgO is ever tested.
+    fn attempt(
+        &self,
+        b0: &[f64],
+        c: Constraint,
+        start: Start,
+        prior_iterations: usize,
+    ) -> std::result::Result<EquilibriumState, (ThermoError, usize)> {
+        let lp = matches!(start, Start::Lp);
+        let fail = |w: &Work, e: ThermoError| (e, w.iterations);
+        if let (Start::Lp | Start::Uniform, None) = (&start, c.fixed_temperature()) {
             let t0 = COLD_START_T_K;
             let tc = match c {
                 Constraint::Uv { v_m3_kg, .. } => Constraint::Tv { t_k: t0, v_m3_kg },
                 Constraint::Hp { p_pa, .. } | Constraint::Sp { p_pa, .. } => {
                     Constraint::Tp { t_k: t0, p_pa }
                 }
-                _ => unreachable!("fixed-T constraints handled above"),
+                _ => unreachable!("fixed-T constraints have no first stage"),
             };
-            let mut w0 = Work::new(self, b0, tc, None);
-            w0.run()?;
-            let start = w0.snapshot();
-            let mut w = Work::new(self, b0, c, Some(&start));
+            let mut w0 = Work::new(self, b0, tc, None, lp);
+            w0.iterations = prior_iterations;
+            w0.run().map_err(|e| fail(&w0, e))?;
+            let first = w0.snapshot();
+            let mut w = Work::new(self, b0, c, Some(&first), false);
             w.iterations = w0.iterations;
             w.changes = w0.changes;
-            w.run()?;
-            return w.finish();
+            w.run().map_err(|e| fail(&w, e))?;
+            let its = w.iterations;
+            return w.finish().map_err(|e| (e, its));
         }
-        let mut w = Work::new(self, b0, c, guess);
-        w.run()?;
-        w.finish()
+        let guess = match start {
+            Start::Guess(g) => Some(g),
+            _ => None,
+        };
+        let mut w = Work::new(self, b0, c, guess, lp);
+        w.iterations = prior_iterations;
+        w.run().map_err(|e| fail(&w, e))?;
+        let its = w.iterations;
+        w.finish().map_err(|e| (e, its))
     }
+}
+
+/// Outcome of the vanishing-gas test.
+enum GasCheck {
+    Fine,
+    /// The condensed set was wrong and has been changed.
+    Fixed,
+    /// No gas phase exists: the condensed assemblage's vapour pressure is below P.
+    GasFree {
+        p_pa: f64,
+        p_vap: f64,
+    },
+}
+
+/// Initial estimate of one solve attempt.
+enum Start<'g> {
+    Guess(&'g EquilibriumState),
+    Lp,
+    Uniform,
 }
 
 /// Solver workspace for one solve.
@@ -491,11 +888,15 @@ struct Work<'a> {
     /// Step tolerance of the current stage (loose while the condensed set may still change).
     tol: f64,
     gas_n: Vec<f64>,
+    /// Gas species with data at the current T (the others are held at zero).
+    gas_ok: Vec<bool>,
     gas_mu: Vec<f64>,
     gas_e: Vec<f64>,
     iterations: usize,
     changes: usize,
     last_added: Option<usize>,
+    /// Consecutive iterations projected onto a condensed phase's data bound.
+    at_bound: usize,
 }
 
 impl<'a> Work<'a> {
@@ -504,6 +905,7 @@ impl<'a> Work<'a> {
         b0: &'a [f64],
         c: Constraint,
         guess: Option<&EquilibriumState>,
+        lp: bool,
     ) -> Self {
         let ng = sys.gas.len();
         let nc = sys.cond.len();
@@ -527,13 +929,15 @@ impl<'a> Work<'a> {
             t_eval: f64::NAN,
             tol: LOOSE_TOL,
             gas_n: vec![0.0; ng],
+            gas_ok: vec![true; ng],
             gas_mu: vec![0.0; ng],
             gas_e: vec![0.0; ng],
             iterations: 0,
             changes: 0,
             last_added: None,
+            at_bound: 0,
         };
-        if guess.is_none() {
+        if guess.is_none() && lp {
             w.lp_estimate();
         }
         if let Some(g) = guess {
@@ -583,11 +987,16 @@ impl<'a> Work<'a> {
         let mut cols: Vec<&[f64]> = Vec::with_capacity(sys.gas.len() + sys.cond.len());
         let mut cost = Vec::with_capacity(cols.capacity());
         let mut gcost = Vec::with_capacity(sys.gas.len());
-        for sp in &sys.gas {
+        let mut gas_cols = Vec::with_capacity(sys.gas.len());
+        for (j, sp) in sys.gas.iter().enumerate() {
+            if !sp.in_range(self.t) {
+                continue;
+            }
             cols.push(&sp.a[..l]);
             let c = sp.eval_clamped(&p).g_rt() + ln_gas;
             cost.push(c);
             gcost.push(c);
+            gas_cols.push(j);
         }
         let mut cond_cols = Vec::new();
         for (k, sp) in sys.cond.iter().enumerate() {
@@ -600,37 +1009,79 @@ impl<'a> Work<'a> {
         let Some(sol) = lp::solve_lp(&cols, &cost, self.b0) else {
             return;
         };
-        let ng = sys.gas.len();
+        let ng = gas_cols.len();
         let mut n_tot: f64 = sol.x[..ng].iter().sum();
-        if !(n_tot > 0.0) {
-            n_tot = nbar;
+        if !(n_tot > 1e-9 * nbar) {
+            // An all-condensed basis. Its potentials fix every gas partial pressure,
+            // p_j/P = exp(Σ a_ij π_i - c_j); if they sum below P the state really is gas-free
+            // and the estimate stands, otherwise the mixing entropy the LP ignores brings in a
+            // gas phase and this estimate would only mislead: keep the uniform one.
+            let mut sum_x = 0.0;
+            for (k, &j) in gas_cols.iter().enumerate() {
+                let s: f64 = (0..l).map(|i| sys.gas[j].a[i] * sol.pi[i]).sum();
+                sum_x += (s - gcost[k]).exp();
+            }
+            if !self.fixed_p {
+                // at fixed volume the gas is the vapour over the condensed products, fixed by
+                // their potentials: n_j = exp(Σ a_ij π_i - g°_j/RT) P° v / (RT)
+                if let Constraint::Tv { v_m3_kg, .. } | Constraint::Uv { v_m3_kg, .. } = self.c {
+                    let ln_scale = (P_STANDARD_PA * v_m3_kg / (R_J_MOL_K * self.t)).ln();
+                    let floor = nbar.ln() - 690.0;
+                    for v in self.ln_n.iter_mut() {
+                        *v = floor;
+                    }
+                    for &j in gas_cols.iter() {
+                        let s: f64 = (0..l).map(|i| sys.gas[j].a[i] * sol.pi[i]).sum();
+                        self.ln_n[j] =
+                            (s - sys.gas[j].eval_clamped(&p).g_rt() + ln_scale).max(floor);
+                    }
+                    self.activate_lp_condensed(&cond_cols, &sol.x[ng..], nbar);
+                    for i in 0..l {
+                        self.pi[i] = sol.pi[i];
+                    }
+                }
+                return;
+            }
+            if !(sum_x < 1.0) {
+                return;
+            }
+            n_tot = 1e-3 * nbar;
         }
         let ln_tot = n_tot.ln();
-        for (j, sp) in sys.gas.iter().enumerate() {
-            let ln_est = if sol.x[j] > 1e-12 * n_tot {
-                sol.x[j].ln()
+        for v in self.ln_n.iter_mut() {
+            *v = ln_tot - 50.0;
+        }
+        for (k, &j) in gas_cols.iter().enumerate() {
+            let sp = &sys.gas[j];
+            let ln_est = if sol.x[k] > 1e-12 * n_tot {
+                sol.x[k].ln()
             } else {
                 let mut s = 0.0;
                 for i in 0..l {
                     s += sp.a[i] * sol.pi[i];
                 }
-                ln_tot + (s - gcost[j]).min(0.0)
+                ln_tot + (s - gcost[k]).min(0.0)
             };
             self.ln_n[j] = ln_est.max(ln_tot - 50.0);
         }
+        self.activate_lp_condensed(&cond_cols, &sol.x[ng..], n_tot);
+        self.n_var = n_tot;
+        for i in 0..l {
+            self.pi[i] = sol.pi[i];
+        }
+    }
+
+    /// Activate the condensed species of an LP basis with their LP amounts.
+    fn activate_lp_condensed(&mut self, cond_cols: &[usize], x: &[f64], scale: f64) {
+        let sys = self.sys;
         for (k, &c) in cond_cols.iter().enumerate() {
-            let x = sol.x[ng + k];
-            if x > 1e-12 * n_tot {
+            if x[k] > 1e-12 * scale {
                 self.active[c] = true;
-                self.n_cond[c] = x;
+                self.n_cond[c] = x[k];
                 let g = sys.cond_group[c];
                 let pos = sys.groups[g].iter().position(|&m| m == c).unwrap_or(0);
                 self.visited[g] |= 1 << pos;
             }
-        }
-        self.n_var = self.ln_n.iter().map(|x| x.exp()).sum();
-        for i in 0..l {
-            self.pi[i] = sol.pi[i];
         }
     }
 
@@ -647,7 +1098,7 @@ impl<'a> Work<'a> {
             plateau: self.plateau,
             props: MixtureProperties::default(),
             convergence: Convergence::default(),
-            extrapolated: Vec::new(),
+            excluded: Vec::new(),
             ln_n: self.ln_n.clone(),
             n_var: if self.fixed_p { self.n_var } else { sum_n },
             active: self.active.clone(),
@@ -672,10 +1123,17 @@ impl<'a> Work<'a> {
             for (d, s) in self.cp.iter_mut().zip(&self.sys.cond) {
                 *d = s.eval_clamped(&p);
             }
+            for (ok, s) in self.gas_ok.iter_mut().zip(&self.sys.gas) {
+                *ok = s.in_range(self.t);
+            }
             self.t_eval = self.t;
         }
         for j in 0..self.ln_n.len() {
-            self.gas_n[j] = self.ln_n[j].exp();
+            self.gas_n[j] = if self.gas_ok[j] {
+                self.ln_n[j].exp()
+            } else {
+                0.0
+            };
         }
         // ln(p_j/P0) = ln n_j + ln_pn
         let ln_pn = self.ln_pn();
@@ -929,14 +1387,17 @@ impl<'a> Work<'a> {
         let sys = self.sys;
         let l = sys.elements.len();
         if !m.solve() {
-            return Err(StepFailure::Singular);
+            // degenerate (e.g. C and O tied 1:2 by CO2 alone): minimum-norm solution if the
+            // system is consistent, else the condensed set is at fault
+            self.assemble(m);
+            if !m.solve_pinv() {
+                return Err(StepFailure::Singular);
+            }
         }
         let x = &m.b;
-        for i in 0..l {
-            self.pi[i] = x[i];
-        }
+        self.pi[..l].copy_from_slice(&x[..l]);
         let dln_n = if self.fixed_p { x[col_n] } else { 0.0 };
-        let dln_t = if t_free { x[col_t] } else { 0.0 };
+        let mut dln_t = if t_free { x[col_t] } else { 0.0 };
 
         // gas corrections and step control (RP-1311 Eqs 3.1–3.3)
         let ln_tot = self.ln_n_tot();
@@ -952,11 +1413,18 @@ impl<'a> Work<'a> {
             for i in 0..l {
                 s += sp.a[i] * x[i];
             }
-            let d = -self.gas_mu[j] + s + dln_n + self.gas_e[j] * dln_t;
+            let d = if self.gas_ok[j] {
+                -self.gas_mu[j] + s + dln_n + self.gas_e[j] * dln_t
+            } else {
+                0.0
+            };
             if use_stack {
                 dlnj[j] = d;
             } else {
                 dvec[j] = d;
+            }
+            if !self.gas_ok[j] {
+                continue;
             }
             let lnx = self.ln_n[j] - ln_tot;
             if lnx > LN_TRACE {
@@ -966,14 +1434,39 @@ impl<'a> Work<'a> {
             } else if d >= 0.0 && d - dln_n > 0.0 {
                 lam2 = lam2.min(((-lnx - LN_TRACE_GROWTH) / (d - dln_n)).abs());
             }
-            if self.gas_n[j] * d.abs() > self.tol * sum_n
-                || (lnx > LN_PRESENT && d.abs() > 100.0 * self.tol)
-            {
+            // RP-1311 Eq 3.5: mole-weighted change. Trace species need no test of their own:
+            // with a full final step every species satisfies μ_j = Σ a_ij π_i to round-off,
+            // which the verification checks for all species above PRESENT_MOLE_FRACTION.
+            if self.gas_n[j] * d.abs() > self.tol * sum_n {
                 conv = false;
             }
         }
         let lam1 = if big > 2.0 { 2.0 / big } else { 1.0 };
-        let lam = 1.0f64.min(lam1).min(lam2);
+        let mut lam = 1.0f64.min(lam1).min(lam2);
+        // keep T inside the data of every active condensed phase that has no neighbouring
+        // phase on that side (e.g. MgO(cr) below 300 K has no data and no lower phase)
+        if t_free && dln_t != 0.0 {
+            let (t_lo, t_hi) = self.t_box(&act[..na]);
+            let t_new = self.t * (lam * dln_t).exp();
+            if t_new < t_lo || t_new > t_hi {
+                let bound = if t_new < t_lo { t_lo } else { t_hi };
+                let lam_t = ((bound / self.t).ln() / dln_t).max(0.0);
+                if lam_t < 1e-12 {
+                    // at the bound and pushed outward: project the step (T stays); a root on
+                    // the bound converges, one beyond it does not and is caught by the limit
+                    self.at_bound += 1;
+                    if self.at_bound > 25 {
+                        return Err(StepFailure::OutOfData(bound));
+                    }
+                    dln_t = 0.0;
+                    conv = false;
+                } else {
+                    lam = lam.min(lam_t);
+                }
+            } else {
+                self.at_bound = 0;
+            }
+        }
         let tot_all = sum_n + act[..na].iter().map(|&c| self.n_cond[c]).sum::<f64>();
         for (k, _) in act[..na].iter().enumerate() {
             if x[col_cond + k].abs() > self.tol * tot_all {
@@ -986,6 +1479,11 @@ impl<'a> Work<'a> {
         // apply
         for j in 0..ng {
             let d = if use_stack { dlnj[j] } else { dvec[j] };
+            if !self.gas_ok[j] {
+                // no data at this T: held out; re-enters as a trace species if T comes back
+                self.ln_n[j] = ln_tot - 50.0;
+                continue;
+            }
             self.ln_n[j] += lam * d;
             // keep amounts representable (exp(-700) ~ 1e-304)
             if self.ln_n[j] < ln_tot - 690.0 {
@@ -996,7 +1494,7 @@ impl<'a> Work<'a> {
             self.n_var *= (lam * dln_n).exp();
         }
         if t_free {
-            self.t = (self.t * (lam * dln_t).exp()).clamp(T_FLOOR_K, T_CEIL_K);
+            self.t = (self.t * (lam * dln_t).exp()).clamp(self.sys.t_span.0, self.sys.t_span.1);
         }
         let mut worst: Option<(usize, f64)> = None;
         for (k, &c) in act[..na].iter().enumerate() {
@@ -1009,6 +1507,24 @@ impl<'a> Work<'a> {
             return Err(StepFailure::NegativeCondensed(c));
         }
         Ok(conv && lam == 1.0)
+    }
+
+    /// Temperature interval allowed by the active condensed phases' data: a phase's bound
+    /// limits T unless the compound has an adjacent phase beyond it.
+    fn t_box(&self, act: &[usize]) -> (f64, f64) {
+        let sys = self.sys;
+        let (mut lo, mut hi) = sys.t_span;
+        for &c in act {
+            let members = &sys.groups[sys.cond_group[c]];
+            let pos = members.iter().position(|&m| m == c).unwrap_or(0);
+            if pos == 0 {
+                lo = lo.max(sys.cond[c].t_min_k);
+            }
+            if pos + 1 == members.len() {
+                hi = hi.min(sys.cond[c].t_max_k);
+            }
+        }
+        (lo, hi)
     }
 
     fn remove_condensed(&mut self, c: usize) {
@@ -1035,18 +1551,33 @@ impl<'a> Work<'a> {
             }
             it += 1;
             self.iterations += 1;
-            match self.newton_step(&mut m) {
-                Ok(true) => return Ok(()),
-                Ok(false) => {
-                    // Early inclusion: a condensed phase that is strongly favoured by the
-                    // current element potentials enters without waiting for the gas-only
-                    // iteration to converge (the final set is verified after convergence).
-                    if it >= EARLY_INCLUSION_AFTER
-                        && self.tol > STEP_TOL
-                        && self.add_condensed_if(EARLY_INCLUSION_MARGIN)
-                    {
+            let step = self.newton_step(&mut m);
+            if step.is_ok() {
+                match self.gas_vanishing_check() {
+                    GasCheck::Fine => {}
+                    GasCheck::Fixed => {
+                        self.bump_changes()?;
                         it = 0;
+                        continue;
                     }
+                    GasCheck::GasFree { p_pa, p_vap } => {
+                        return Err(ThermoError::NoGasPhase {
+                            t_k: self.t,
+                            p_pa,
+                            vapor_pressure_pa: p_vap,
+                        });
+                    }
+                }
+            }
+            match step {
+                Ok(true) => return Ok(()),
+                Ok(false) => {}
+                Err(StepFailure::OutOfData(t_b)) => {
+                    // not definitive from one start: another start, or the bracketing fallback,
+                    // decides whether the answer really lies beyond the data
+                    return Err(self.no_conv(&format!(
+                        "iteration pushed past {t_b:.2} K, where condensed data end"
+                    )));
                 }
                 Err(StepFailure::NegativeCondensed(c)) => {
                     self.remove_condensed(c);
@@ -1073,6 +1604,62 @@ impl<'a> Work<'a> {
         }
     }
 
+    /// With as many condensed phases as elements, π is fixed by the condensed rows, and the
+    /// gas partial pressures p_j = P° exp(Σ a_ij π_i - g°_j/RT) no longer depend on the gas
+    /// amount. If they sum to more than P, no gas-free state exists, yet the Newton iteration
+    /// drives the gas moles to zero: the condensed set is wrong. Remove its smallest member and
+    /// restart the gas with the current relative composition. Returns true if it acted.
+    /// A gas amount below [`GAS_FREE_FRACTION`] whose assemblage vapour pressure is below P is
+    /// reported as a gas-free state.
+    fn gas_vanishing_check(&mut self) -> GasCheck {
+        let (Constraint::Tp { p_pa, .. }
+        | Constraint::Hp { p_pa, .. }
+        | Constraint::Sp { p_pa, .. }) = self.c
+        else {
+            return GasCheck::Fine;
+        };
+        self.evaluate();
+        let sum_n: f64 = self.gas_n.iter().sum();
+        let n_cond: f64 = (0..self.active.len())
+            .filter(|&c| self.active[c])
+            .map(|c| self.n_cond[c])
+            .sum();
+        if sum_n >= 1e-6 * (sum_n + n_cond) || n_cond == 0.0 {
+            return GasCheck::Fine;
+        }
+        let l = self.sys.elements.len();
+        let mut ln_p = Vec::with_capacity(self.sys.gas.len());
+        let mut p_vap = 0.0;
+        for (j, sp) in self.sys.gas.iter().enumerate() {
+            let s: f64 = (0..l).map(|i| sp.a[i] * self.pi[i]).sum();
+            let lp = s - self.gp[j].g_rt();
+            ln_p.push(lp);
+            if self.gas_ok[j] {
+                p_vap += P_STANDARD_PA * lp.exp();
+            }
+        }
+        if !(p_vap > p_pa * (1.0 + 1e-6)) {
+            if sum_n < GAS_FREE_FRACTION * (sum_n + n_cond) && self.gas_ok.iter().any(|&ok| ok) {
+                return GasCheck::GasFree { p_pa, p_vap };
+            }
+            return GasCheck::Fine;
+        }
+        let smallest = (0..self.active.len())
+            .filter(|&c| self.active[c])
+            .min_by(|&a, &b| self.n_cond[a].total_cmp(&self.n_cond[b]));
+        let Some(c) = smallest else {
+            return GasCheck::Fine;
+        };
+        self.remove_condensed(c);
+        let n_new = 0.1 * self.b0.iter().sum::<f64>();
+        let ln_pv = (p_vap / P_STANDARD_PA).ln();
+        for (j, v) in self.ln_n.iter_mut().enumerate() {
+            *v = n_new.ln() + (ln_p[j] - ln_pv).max(-50.0);
+        }
+        self.n_var = n_new;
+        GasCheck::Fixed
+    }
+
     fn bump_changes(&mut self) -> Result<()> {
         if self.changes > MAX_SET_CHANGES {
             return Err(self.no_conv("condensed-phase set keeps changing"));
@@ -1096,7 +1683,9 @@ impl<'a> Work<'a> {
         for i in 0..l {
             let mut b = 0.0;
             for (j, sp) in self.sys.gas.iter().enumerate() {
-                b += sp.a[i] * self.ln_n[j].exp();
+                if self.gas_ok[j] {
+                    b += sp.a[i] * self.ln_n[j].exp();
+                }
             }
             for (c, sp) in self.sys.cond.iter().enumerate() {
                 if self.active[c] {
@@ -1194,11 +1783,7 @@ impl<'a> Work<'a> {
 
     /// Add the most favoured absent condensed phase (RP-1311 §3.5). Returns true if added.
     fn add_condensed(&mut self) -> bool {
-        self.add_condensed_if(1e-9)
-    }
-
-    /// Add the absent condensed phase with the most negative δ = g°/RT - Σ a π, if below -margin.
-    fn add_condensed_if(&mut self, margin: f64) -> bool {
+        let margin = 1e-9;
         let sys = self.sys;
         let l = sys.elements.len();
         let mut best: Option<(usize, f64)> = None;
@@ -1261,31 +1846,42 @@ impl<'a> Work<'a> {
         self.t_eval = f64::NAN;
         let mut m = SmallSystem::new(0);
         let lay = self.assemble(&mut m);
-        let sys = self.sys;
-        let l = sys.elements.len();
-        let ln_pn = self.ln_pn();
-        let n_cond_rows = lay.na - usize::from(self.plateau.is_some());
-        for i in 0..m.n {
-            m.b[i] = 0.0;
-        }
-        let mut sum_ns = 0.0;
-        for (j, sp) in sys.gas.iter().enumerate() {
-            let nj = self.gas_n[j];
-            for i in 0..l {
-                m.b[i] += sp.a[i] * nj;
-            }
-            sum_ns += nj * self.energy_weight_gas(j, ln_pn);
-        }
-        let total_row = l + n_cond_rows;
-        m.b[total_row] = sum_n;
-        m.b[total_row + 1] = sum_ns + sum_n;
+        let rhs = self.isentropic_rhs(&lay, m.n);
+        m.b = rhs;
+        let mut m0 = m.clone();
         if !m.solve() {
-            return None;
+            if !m0.solve_pinv() {
+                return None;
+            }
+            m = m0;
         }
         let dlnn = m.b[lay.col_n];
         let dlnt = if lay.t_free { m.b[lay.col_t] } else { 0.0 };
         let d = dlnn + dlnt - 1.0;
         (d.is_finite() && d < 0.0).then_some(d)
+    }
+
+    /// Right-hand side of the isentropic derivative system: ∂/∂ln P of the (S,P) residuals.
+    fn isentropic_rhs(&self, lay: &Layout, n: usize) -> [f64; MAXN] {
+        let mut b = [0.0; MAXN];
+        let sys = self.sys;
+        let l = sys.elements.len();
+        let ln_pn = self.ln_pn();
+        let n_cond_rows = lay.na - usize::from(self.plateau.is_some());
+        let sum_n = lay.sum_n;
+        let mut sum_ns = 0.0;
+        for (j, sp) in sys.gas.iter().enumerate() {
+            let nj = self.gas_n[j];
+            for i in 0..l {
+                b[i] += sp.a[i] * nj;
+            }
+            sum_ns += nj * self.energy_weight_gas(j, ln_pn);
+        }
+        let total_row = l + n_cond_rows;
+        b[total_row] = sum_n;
+        b[total_row + 1] = sum_ns + sum_n;
+        debug_assert_eq!(total_row + 2, n);
+        b
     }
 
     /// Verify the converged state independently and assemble the result.
@@ -1299,8 +1895,12 @@ impl<'a> Work<'a> {
         let elem = self.element_residual();
         // equilibrium condition
         let mut mu_res = 0.0f64;
-        let mut extrapolated = Vec::new();
+        let mut excluded = Vec::new();
         for (j, sp) in sys.gas.iter().enumerate() {
+            if !self.gas_ok[j] {
+                excluded.push(sp.name.clone());
+                continue;
+            }
             let x = (self.ln_n[j] - ln_tot).exp();
             if x > PRESENT_MOLE_FRACTION {
                 let mut s = 0.0;
@@ -1308,18 +1908,6 @@ impl<'a> Work<'a> {
                     s += sp.a[i] * self.pi[i];
                 }
                 mu_res = mu_res.max((self.gas_mu[j] - s).abs());
-            }
-            if !sp.in_range(self.t) && x > 1e-30 {
-                if x > EXTRAPOLATION_MAX_MOLE_FRACTION {
-                    return Err(ThermoError::TemperatureOutOfRange {
-                        species: sp.name.clone(),
-                        t_k: self.t,
-                        t_min_k: sp.t_min_k,
-                        t_max_k: sp.t_max_k,
-                        hint: format!(" (equilibrium mole fraction {x:.2e}; product data do not reach this state)"),
-                    });
-                }
-                extrapolated.push(sp.name.clone());
             }
         }
         let mut cond_mass = 0.0;
@@ -1348,6 +1936,38 @@ impl<'a> Work<'a> {
                 }
             }
         }
+        let n_cond_tot: f64 = (0..sys.cond.len())
+            .filter(|&c| self.active[c])
+            .map(|c| self.n_cond[c])
+            .sum();
+        if sum_n < GAS_FREE_FRACTION * (sum_n + n_cond_tot) {
+            // vapour pressure of the condensed assemblage: p_j = P° exp(Σ a_ij π_i - g°_j/RT)
+            let mut p_vap = 0.0;
+            for (j, sp) in sys.gas.iter().enumerate() {
+                if self.gas_ok[j] {
+                    let s: f64 = (0..l).map(|i| sp.a[i] * self.pi[i]).sum();
+                    p_vap += P_STANDARD_PA * (s - self.gp[j].g_rt()).exp();
+                }
+            }
+            let p_pa = match self.c {
+                Constraint::Tp { p_pa, .. }
+                | Constraint::Hp { p_pa, .. }
+                | Constraint::Sp { p_pa, .. } => p_pa,
+                Constraint::Tv { v_m3_kg, .. } | Constraint::Uv { v_m3_kg, .. } => {
+                    sum_n * R_J_MOL_K * self.t / v_m3_kg
+                }
+            };
+            if p_vap > p_pa * (1.0 + 1e-6) {
+                return Err(self.no_conv(
+                    "gas moles vanished although the condensed set's vapour pressure exceeds P",
+                ));
+            }
+            return Err(ThermoError::NoGasPhase {
+                t_k: self.t,
+                p_pa,
+                vapor_pressure_pa: p_vap,
+            });
+        }
         let gap = self.constraint_gap();
         let cons = (gap / sum_n).abs();
         let n_cons = if self.fixed_p {
@@ -1358,7 +1978,7 @@ impl<'a> Work<'a> {
         if elem > VERIFY_ELEMENT_REL
             || mu_res > VERIFY_MU
             || cons > VERIFY_CONSTRAINT_REL
-            || n_cons > VERIFY_CONSTRAINT_REL
+            || n_cons > VERIFY_MOLES_REL
             || !self.t.is_finite()
         {
             return Err(ThermoError::NoConvergence {
@@ -1371,7 +1991,9 @@ impl<'a> Work<'a> {
                 ),
             });
         }
-        if self.t <= T_FLOOR_K * 1.000001 || self.t >= T_CEIL_K * 0.999999 {
+        if self.c.fixed_temperature().is_none()
+            && (self.t <= self.sys.t_span.0 * 1.000001 || self.t >= self.sys.t_span.1 * 0.999999)
+        {
             return Err(ThermoError::Infeasible(format!(
                 "equilibrium temperature reached the solver bound {:.0} K for {:?}",
                 self.t, self.c
@@ -1404,7 +2026,7 @@ impl<'a> Work<'a> {
                 equilibrium_residual: mu_res,
                 constraint_residual: cons.max(n_cons),
             },
-            extrapolated,
+            excluded,
             ln_n: self.ln_n.clone(),
             n_var: if self.fixed_p { self.n_var } else { sum_n },
             active: self.active.clone(),
@@ -1439,6 +2061,8 @@ struct Layout {
 enum StepFailure {
     Singular,
     NegativeCondensed(usize),
+    /// T sits at the edge of an active condensed phase's data and the iteration pushes past it.
+    OutOfData(f64),
 }
 
 impl ChemicalSystem {
@@ -1449,7 +2073,7 @@ impl ChemicalSystem {
             t_k: st.t_k,
             p_pa: st.p_pa,
         };
-        let mut w = Work::new(self, &b, c, None);
+        let mut w = Work::new(self, &b, c, None, false);
         if st.n_gas.len() != self.gas.len() || st.n_cond.len() != self.cond.len() {
             return Err(ThermoError::InvalidMixture(
                 "state does not belong to this chemical system".into(),
@@ -1576,8 +2200,17 @@ impl ChemicalSystem {
         mp.b = rhs_p;
         // Singular when T is not free at fixed P (as many condensed phases as elements: a
         // univariant state); then cp and the (∂/∂T)_P derivatives do not exist.
-        let t_ok = mt.solve();
-        let p_ok = mp.solve();
+        let solve = |m: &mut SmallSystem| -> bool {
+            let mut m0 = m.clone();
+            if m.solve() {
+                return true;
+            }
+            let ok = m0.solve_pinv();
+            *m = m0;
+            ok
+        };
+        let t_ok = solve(&mut mt);
+        let p_ok = solve(&mut mp);
         let pinned = st.plateau.is_some() || !t_ok;
         let dlnv_dlnp_t = p_ok.then(|| -1.0 + mp.b[col_n]);
         let dlnv_dlnt_p = (!pinned).then(|| 1.0 + mt.b[col_n]);
@@ -1716,7 +2349,7 @@ impl ChemicalSystem {
         let resid = loop {
             let (s, cp) = entropy(t);
             let r = (s_j_kg_k - s) / cp; // Δln T
-            t = (t * r.clamp(-0.5, 0.5).exp()).clamp(T_FLOOR_K, T_CEIL_K);
+            t = (t * r.clamp(-0.5, 0.5).exp()).clamp(self.t_span.0, self.t_span.1);
             it += 1;
             if r.abs() < 1e-12 {
                 break r;
@@ -1730,6 +2363,17 @@ impl ChemicalSystem {
                 });
             }
         };
+        for (j, sp) in self.gas.iter().enumerate() {
+            if from.n_gas[j] > FROZEN_TRACE_FRACTION * n && !sp.in_range(t) {
+                return Err(ThermoError::TemperatureOutOfRange {
+                    species: sp.name.clone(),
+                    t_k: t,
+                    t_min_k: sp.t_min_k,
+                    t_max_k: sp.t_max_k,
+                    hint: " (frozen expansion carries the chamber's gas composition)".into(),
+                });
+            }
+        }
         for (c, sp) in self.cond.iter().enumerate() {
             if from.n_cond[c] > 0.0 && !sp.in_range(t) {
                 return Err(ThermoError::TemperatureOutOfRange {

@@ -10,6 +10,10 @@ pub enum ThermoError {
     #[error("unknown species `{name}`{hint}")]
     UnknownSpecies { name: String, hint: String },
 
+    /// A thermo file that cannot be read.
+    #[error("cannot read thermo file {path}: {message}")]
+    Io { path: String, message: String },
+
     /// A malformed record in a NASA-9 thermo file.
     #[error("thermo data line {line}: {message}")]
     Parse { line: usize, message: String },
@@ -37,6 +41,15 @@ pub enum ThermoError {
     /// A mixture that cannot be formed (empty, no elements, unknown element in products).
     #[error("invalid mixture: {0}")]
     InvalidMixture(String),
+
+    /// At this temperature the condensed products hold every element and their combined
+    /// vapour pressure is below the requested pressure: no gas phase exists.
+    #[error("no gas phase at {t_k:.2} K and {p_pa:.6e} Pa: the condensed products hold every element and their vapour pressure is only {vapor_pressure_pa:.3e} Pa")]
+    NoGasPhase {
+        t_k: f64,
+        p_pa: f64,
+        vapor_pressure_pa: f64,
+    },
 
     /// A state that no equilibrium can satisfy (e.g. constraint outside the data's temperature span).
     #[error("infeasible state: {0}")]

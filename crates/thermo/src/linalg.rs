@@ -104,6 +104,30 @@ impl SmallSystem {
     }
 }
 
+impl SmallSystem {
+    /// Minimum-norm least-squares solution by SVD (nalgebra), for systems that partial
+    /// pivoting finds singular. Writes the solution into `b` and returns true when it satisfies
+    /// the system (a consistent but degenerate system, e.g. two elements fixed in one ratio by a
+    /// single major species), false when the system is inconsistent.
+    pub fn solve_pinv(&mut self) -> bool {
+        let n = self.n;
+        let a = nalgebra::DMatrix::from_fn(n, n, |r, c| self.a[r * n + c]);
+        let b = nalgebra::DVector::from_fn(n, |r, _| self.b[r]);
+        let anorm = a.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let svd = a.clone().svd(true, true);
+        let Ok(x) = svd.solve(&b, anorm * 1e-13) else {
+            return false;
+        };
+        let resid = (&a * &x - &b).amax();
+        for r in 0..n {
+            self.b[r] = x[r];
+        }
+        // consistent: the residual is small against the right-hand side (a dropped direction that
+        // carries only round-off), not of its size (an incompatible condensed set)
+        x.iter().all(|v| v.is_finite()) && resid <= 1e-4 * b.amax() + 1e-10 * anorm * x.amax()
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -129,6 +153,19 @@ mod tests {
         for (i, want) in [1.0, 2.0, 3.0].iter().enumerate() {
             assert!((s.b[i] - want).abs() < 1e-14);
         }
+    }
+
+    #[test]
+    fn pinv_solves_consistent_degenerate_system() {
+        let mut s = SmallSystem::new(2);
+        fill(&mut s, &[&[1.0, 2.0], &[2.0, 4.0]]);
+        s.b[..2].copy_from_slice(&[1.0, 2.0]);
+        assert!(s.solve_pinv());
+        assert!((s.b[0] + 2.0 * s.b[1] - 1.0).abs() < 1e-12);
+        let mut s = SmallSystem::new(2);
+        fill(&mut s, &[&[1.0, 2.0], &[2.0, 4.0]]);
+        s.b[..2].copy_from_slice(&[1.0, 3.0]);
+        assert!(!s.solve_pinv(), "inconsistent system is reported");
     }
 
     #[test]

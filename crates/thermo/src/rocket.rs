@@ -53,10 +53,19 @@ pub struct Station {
     /// A/A_throat (infinite for the chamber, reported as 0).
     pub area_ratio: f64,
     pub condensed_mass_fraction: f64,
-    /// Largest mole fractions (gas and condensed), above 1e-6.
+    /// Largest mole fractions (gas and condensed), above 1e-6, largest first (serialised as
+    /// a name → fraction map).
+    #[serde(serialize_with = "serialize_as_map")]
     pub composition: Vec<(String, f64)>,
     /// Compound pinned at its transition temperature, if any.
     pub plateau: Option<String>,
+}
+
+fn serialize_as_map<S: serde::Serializer>(
+    v: &[(String, f64)],
+    s: S,
+) -> std::result::Result<S::Ok, S::Error> {
+    s.collect_map(v.iter().map(|(k, x)| (k, x)))
 }
 
 /// Full rocket solution.

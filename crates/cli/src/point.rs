@@ -1,0 +1,294 @@
+//! `absrp-map point`: one rocket point, printed as a CEA-like table or JSON.
+
+use crate::CliError;
+use absrp_thermo::{
+    CombustionModel, Expansion, FuelPhase, Oxidizer, Propellant, Rocket, RocketPerformance,
+    Station, ThermoDb,
+};
+use clap::Args;
+use serde::Serialize;
+use std::fmt::Write as _;
+
+/// Arguments of `absrp-map point` (SI units: Pa, K).
+#[derive(Debug, Args)]
+pub struct PointArgs {
+    /// Oxidizer-to-fuel mass ratio (> 0).
+    #[arg(long)]
+    pub of: f64,
+    /// Combustion (chamber) pressure, Pa.
+    #[arg(long = "p-comb")]
+    pub p_comb: f64,
+    /// Nozzle exit pressure, Pa (below the chamber pressure).
+    #[arg(long = "p-exp")]
+    pub p_exp: f64,
+    /// Fuel temperature, K.
+    #[arg(long = "t-fuel", default_value_t = 298.15)]
+    pub t_fuel: f64,
+    /// Oxidizer temperature, K.
+    #[arg(long = "t-ox", default_value_t = 200.0)]
+    pub t_ox: f64,
+    /// Magnesium phase: `condensed` (Mg(cr) to 923 K, then Mg(L)) or `gas`.
+    #[arg(long = "fuel-phase", value_enum, default_value_t = FuelPhaseArg::Condensed)]
+    pub fuel_phase: FuelPhaseArg,
+    /// Oxidizer: `co2`, or `mars` (95.32 % CO2, 2.7 % N2, 1.6 % Ar, 0.13 % O2 by volume).
+    #[arg(long, value_enum, default_value_t = OxidizerArg::Co2)]
+    pub oxidizer: OxidizerArg,
+    /// Chamber model: `cp` (constant pressure) or `cv` (constant volume).
+    #[arg(long, value_enum, default_value_t = ModelArg::Cp)]
+    pub model: ModelArg,
+    /// Freeze the composition at the chamber instead of shifting equilibrium.
+    #[arg(long)]
+    pub frozen: bool,
+    /// NASA-9 thermo file to use instead of the embedded Mg–C–O–N–Ar database.
+    #[arg(long)]
+    pub thermo: Option<std::path::PathBuf>,
+    /// Print one JSON object instead of the table.
+    #[arg(long)]
+    pub json: bool,
+}
+
+#[derive(Debug, Clone, Copy, clap::ValueEnum)]
+pub enum FuelPhaseArg {
+    Condensed,
+    Gas,
+}
+#[derive(Debug, Clone, Copy, clap::ValueEnum)]
+pub enum OxidizerArg {
+    Co2,
+    Mars,
+}
+#[derive(Debug, Clone, Copy, clap::ValueEnum)]
+pub enum ModelArg {
+    Cp,
+    Cv,
+}
+
+#[derive(Serialize)]
+struct PointJson<'a> {
+    inputs: Inputs<'a>,
+    chamber: &'a Station,
+    throat: &'a Station,
+    exit: &'a Station,
+    isp_s: f64,
+    isp_eff_s: f64,
+    isp_vac_s: f64,
+    cstar_m_s: f64,
+    cf: f64,
+    supersonic: bool,
+    converged: bool,
+    iterations: usize,
+}
+
+#[derive(Serialize)]
+struct Inputs<'a> {
+    fuel: &'a str,
+    oxidizer: &'a str,
+    of: f64,
+    p_comb_pa: f64,
+    p_exp_pa: f64,
+    t_fuel_k: f64,
+    t_ox_k: f64,
+    model: CombustionModel,
+    expansion: Expansion,
+}
+
+fn positive(field: &str, v: f64, what: &str) -> Result<(), CliError> {
+    if v.is_finite() && v > 0.0 {
+        Ok(())
+    } else {
+        Err(CliError::input(format!(
+            "invalid {field} = {v}: {what} must be finite and > 0"
+        )))
+    }
+}
+
+/// Run the point calculation; returns the text to print.
+pub fn run(a: &PointArgs) -> Result<String, CliError> {
+    positive("--of", a.of, "oxidizer-to-fuel mass ratio")?;
+    positive("--p-comb", a.p_comb, "combustion pressure (Pa)")?;
+    positive("--p-exp", a.p_exp, "expansion pressure (Pa)")?;
+    positive("--t-fuel", a.t_fuel, "fuel temperature (K)")?;
+    positive("--t-ox", a.t_ox, "oxidizer temperature (K)")?;
+    if a.p_exp >= a.p_comb {
+        return Err(CliError::input(format!(
+            "invalid --p-exp = {} Pa: must be below --p-comb = {} Pa for a supersonic nozzle",
+            a.p_exp, a.p_comb
+        )));
+    }
+    let db = match &a.thermo {
+        Some(p) => ThermoDb::from_path(p)?,
+        None => ThermoDb::embedded(),
+    };
+    let fuel_phase = match a.fuel_phase {
+        FuelPhaseArg::Condensed => FuelPhase::Condensed,
+        FuelPhaseArg::Gas => FuelPhase::Gas,
+    };
+    let ox = match a.oxidizer {
+        OxidizerArg::Co2 => Oxidizer::Co2,
+        OxidizerArg::Mars => Oxidizer::Mars,
+    };
+    let model = match a.model {
+        ModelArg::Cp => CombustionModel::Cp,
+        ModelArg::Cv => CombustionModel::Cv,
+    };
+    let expansion = if a.frozen {
+        Expansion::Frozen
+    } else {
+        Expansion::Shifting
+    };
+    let prop = Propellant::magnesium(&db, fuel_phase, a.t_fuel, ox, a.t_ox, a.of)?;
+    let r = prop.reactants(&db)?;
+    let rocket = Rocket::new(&db, &r)?;
+    let perf = rocket.performance(&r, a.of, a.p_comb, &[a.p_exp], model, expansion)?;
+    let fuel = prop.fuel[0].species.as_str();
+    let oxs = match ox {
+        Oxidizer::Co2 => "CO2",
+        Oxidizer::Mars => "Mars air",
+    };
+    if a.json {
+        let j = PointJson {
+            inputs: Inputs {
+                fuel,
+                oxidizer: oxs,
+                of: a.of,
+                p_comb_pa: a.p_comb,
+                p_exp_pa: a.p_exp,
+                t_fuel_k: a.t_fuel,
+                t_ox_k: a.t_ox,
+                model,
+                expansion,
+            },
+            chamber: &perf.chamber,
+            throat: &perf.throat,
+            exit: &perf.exits[0],
+            isp_s: perf.isp_s,
+            isp_eff_s: perf.isp_eff_s,
+            isp_vac_s: perf.isp_vac_s,
+            cstar_m_s: perf.cstar_m_s,
+            cf: perf.cf,
+            supersonic: perf.supersonic,
+            converged: perf.converged,
+            iterations: perf.iterations,
+        };
+        return serde_json::to_string_pretty(&j).map_err(|e| CliError::failed(e.to_string()));
+    }
+    Ok(table(&perf, fuel, a.t_fuel, oxs, a.t_ox))
+}
+
+fn table(p: &RocketPerformance, fuel: &str, t_fuel: f64, ox: &str, t_ox: f64) -> String {
+    let mut s = String::new();
+    let model = match p.model {
+        CombustionModel::Cp => "constant-pressure",
+        CombustionModel::Cv => "constant-volume",
+    };
+    let exp = match p.expansion {
+        Expansion::Shifting => "shifting equilibrium",
+        Expansion::Frozen => "frozen composition",
+    };
+    let _ = writeln!(
+        s,
+        " ABSRP rocket point: {fuel} at {t_fuel:.2} K + {ox} at {t_ox:.2} K, O/F {:.4}\n {model} chamber, {exp} expansion\n",
+        p.of_ratio
+    );
+    let st = [&p.chamber, &p.throat, &p.exits[0]];
+    let _ = writeln!(
+        s,
+        " {:<26}{:>13}{:>13}{:>13}",
+        "", "CHAMBER", "THROAT", "EXIT"
+    );
+    let mut row = |name: &str, f: &dyn Fn(&Station) -> String| {
+        let _ = writeln!(
+            s,
+            " {:<26}{:>13}{:>13}{:>13}",
+            name,
+            f(st[0]),
+            f(st[1]),
+            f(st[2])
+        );
+    };
+    row("P, bar", &|x| format!("{:.5}", x.p_pa * 1e-5));
+    row("T, K", &|x| format!("{:.2}", x.t_k));
+    row("RHO, kg/m^3", &|x| format!("{:.5e}", x.rho_kg_m3));
+    row("H, kJ/kg", &|x| format!("{:.2}", x.h_j_kg * 1e-3));
+    row("S, kJ/(kg K)", &|x| format!("{:.4}", x.s_j_kg_k * 1e-3));
+    row("M, (1/n) kg/kmol", &|x| {
+        format!("{:.3}", x.molar_mass_kg_mol * 1e3)
+    });
+    row("MW gas, kg/kmol", &|x| {
+        format!("{:.3}", x.gas_molar_mass_kg_mol * 1e3)
+    });
+    row("Cp eq, kJ/(kg K)", &|x| match x.cp_equilibrium_j_kg_k {
+        Some(c) => format!("{:.4}", c * 1e-3),
+        None => "plateau".into(),
+    });
+    row("Cp frozen, kJ/(kg K)", &|x| {
+        format!("{:.4}", x.cp_frozen_j_kg_k * 1e-3)
+    });
+    row("GAMMAs", &|x| format!("{:.4}", x.gamma_s));
+    row("SON VEL, m/s", &|x| format!("{:.2}", x.sound_speed_m_s));
+    row("VELOCITY, m/s", &|x| format!("{:.2}", x.velocity_m_s));
+    row("MACH", &|x| format!("{:.4}", x.mach));
+    row("MDOT/A, kg/(m^2 s)", &|x| {
+        format!("{:.3}", x.mdot_per_area_kg_m2s)
+    });
+    row("AE/AT", &|x| {
+        if x.area_ratio > 0.0 {
+            format!("{:.4}", x.area_ratio)
+        } else {
+            "-".into()
+        }
+    });
+    row("CONDENSED MASS FRACTION", &|x| {
+        format!("{:.5}", x.condensed_mass_fraction)
+    });
+    row("PHASE PLATEAU", &|x| {
+        x.plateau.clone().unwrap_or_else(|| "-".into())
+    });
+    let _ = writeln!(s, "\n PERFORMANCE");
+    let _ = writeln!(s, " {:<26}{:>13.2}", "CSTAR, m/s", p.cstar_m_s);
+    let _ = writeln!(s, " {:<26}{:>13.4}", "CF", p.cf);
+    let _ = writeln!(s, " {:<26}{:>13.2}", "ISP, s", p.isp_s);
+    let _ = writeln!(s, " {:<26}{:>13.2}", "ISP vac, s", p.isp_vac_s);
+    let _ = writeln!(s, " {:<26}{:>13.2}", "ISP eff = ISP (1+OF), s", p.isp_eff_s);
+    if !p.supersonic {
+        let _ = writeln!(
+            s,
+            " note: the exit pressure is above the throat pressure (subsonic nozzle)"
+        );
+    }
+    let _ = writeln!(s, "\n MOLE FRACTIONS (> 1e-5)");
+    let names: Vec<String> = {
+        let mut v: Vec<String> = Vec::new();
+        for x in st {
+            for (n, f) in &x.composition {
+                if *f > 1e-5 && !v.contains(n) {
+                    v.push(n.clone());
+                }
+            }
+        }
+        v
+    };
+    for n in names {
+        let get = |x: &Station| {
+            x.composition
+                .iter()
+                .find(|(m, _)| *m == n)
+                .map(|(_, f)| *f)
+                .unwrap_or(0.0)
+        };
+        let _ = writeln!(
+            s,
+            " {:<26}{:>13.5e}{:>13.5e}{:>13.5e}",
+            n,
+            get(st[0]),
+            get(st[1]),
+            get(st[2])
+        );
+    }
+    let _ = writeln!(
+        s,
+        "\n converged: {} ({} equilibrium iterations)",
+        p.converged, p.iterations
+    );
+    s
+}
