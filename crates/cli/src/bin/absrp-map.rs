@@ -14,6 +14,7 @@ struct Cli {
 #[derive(Debug, Subcommand)]
 enum Command {
     /// One rocket point: chamber, throat and exit table (or JSON) with I_SP and c*.
+    #[command(allow_negative_numbers = true)]
     Point(point::PointArgs),
 }
 
