@@ -24,7 +24,7 @@ use crate::species::{Dimensionless, Interval, Species, TPowers, P_STANDARD_PA, R
 use serde::Serialize;
 
 /// Most elements a system may hold.
-pub const MAX_ELEMENTS: usize = 8;
+pub const MAX_ELEMENTS: usize = 6;
 
 /// ln(1e8): gas species below this mole-fraction logarithm are "trace" for the step control
 /// (RP-1311 Eq 3.2).
@@ -357,13 +357,13 @@ impl ChemicalSystem {
         for g in groups.iter_mut() {
             g.sort_by(|&a, &b| cond[a].t_min_k.total_cmp(&cond[b].t_min_k));
         }
-        let nrows = elements.len() + cond.len() + 2;
+        // phase rule: at most elements + 1 condensed species are active at once
+        let nrows = 2 * elements.len() + 3;
         if nrows > MAXN {
             return Err(ThermoError::InvalidMixture(format!(
-                "system too large: {} elements and {} condensed species (at most {} equations)",
+                "{} elements: at most {} are supported by the Newton system size",
                 elements.len(),
-                cond.len(),
-                MAXN
+                (MAXN - 3) / 2
             )));
         }
         // Product equilibrium is defined only where gas data exist and every condensed compound
@@ -825,6 +825,8 @@ impl ChemicalSystem {
             };
             let mut w0 = Work::new(self, b0, tc, None, lp);
             w0.iterations = prior_iterations;
+            // a starting point only: the loose stage suffices
+            w0.loose_only = true;
             w0.run().map_err(|e| fail(&w0, e))?;
             let first = w0.snapshot();
             let mut w = Work::new(self, b0, c, Some(&first), false);
@@ -897,6 +899,11 @@ struct Work<'a> {
     last_added: Option<usize>,
     /// Consecutive iterations projected onto a condensed phase's data bound.
     at_bound: usize,
+    /// Stop after the loose stage (first stage of a cold start).
+    loose_only: bool,
+    /// ln(P/(n P°)) (or ln(RT/(v P°))) cached for the (T, n) at which it was computed.
+    ln_pn_c: f64,
+    ln_pn_at: (f64, f64),
 }
 
 impl<'a> Work<'a> {
@@ -936,6 +943,9 @@ impl<'a> Work<'a> {
             changes: 0,
             last_added: None,
             at_bound: 0,
+            loose_only: false,
+            ln_pn_c: 0.0,
+            ln_pn_at: (f64::NAN, f64::NAN),
         };
         if guess.is_none() && lp {
             w.lp_estimate();
@@ -1136,7 +1146,9 @@ impl<'a> Work<'a> {
             };
         }
         // ln(p_j/P0) = ln n_j + ln_pn
-        let ln_pn = self.ln_pn();
+        let ln_pn = self.ln_pn_uncached();
+        self.ln_pn_c = ln_pn;
+        self.ln_pn_at = (self.t, self.n_var);
         let v_family = !self.fixed_p;
         for j in 0..self.ln_n.len() {
             let g = &self.gp[j];
@@ -1179,6 +1191,13 @@ impl<'a> Work<'a> {
     }
 
     fn ln_pn(&self) -> f64 {
+        if self.ln_pn_at == (self.t, self.n_var) {
+            return self.ln_pn_c;
+        }
+        self.ln_pn_uncached()
+    }
+
+    fn ln_pn_uncached(&self) -> f64 {
         match self.c {
             Constraint::Tp { p_pa, .. }
             | Constraint::Hp { p_pa, .. }
@@ -1258,30 +1277,42 @@ impl<'a> Work<'a> {
         m.reset(nunk);
         let sum_n: f64 = self.gas_n.iter().sum();
 
-        // --- element rows
-        for i in 0..l {
-            let mut rhs = self.b0[i];
-            for (j, sp) in sys.gas.iter().enumerate() {
-                let aij = sp.a[i];
-                if aij == 0.0 {
+        // --- element rows: one pass over the gas, symmetric l x l block
+        let mut blk = [[0.0f64; MAX_ELEMENTS]; MAX_ELEMENTS];
+        let mut wn = [0.0f64; MAX_ELEMENTS];
+        let mut we = [0.0f64; MAX_ELEMENTS];
+        let mut rhs_e = [0.0f64; MAX_ELEMENTS];
+        for (j, sp) in sys.gas.iter().enumerate() {
+            let nj = self.gas_n[j];
+            if nj == 0.0 {
+                continue;
+            }
+            let (ej, mj) = (self.gas_e[j], self.gas_mu[j] - 1.0);
+            for i in 0..l {
+                let anj = sp.a[i] * nj;
+                if anj == 0.0 {
                     continue;
                 }
-                let nj = self.gas_n[j];
-                let anj = aij * nj;
-                for k in 0..l {
-                    let akj = sp.a[k];
-                    if akj != 0.0 {
-                        m[(i, k)] += akj * anj;
-                    }
+                for k in 0..=i {
+                    blk[i][k] += sp.a[k] * anj;
                 }
-                if self.fixed_p {
-                    m[(i, col_n)] += anj;
-                }
-                if t_free {
-                    m[(i, col_t)] += anj * self.gas_e[j];
-                }
-                rhs += anj * (self.gas_mu[j] - 1.0);
+                wn[i] += anj;
+                we[i] += anj * ej;
+                rhs_e[i] += anj * mj;
             }
+        }
+        for i in 0..l {
+            for k in 0..=i {
+                m[(i, k)] = blk[i][k];
+                m[(k, i)] = blk[i][k];
+            }
+            if self.fixed_p {
+                m[(i, col_n)] = wn[i];
+            }
+            if t_free {
+                m[(i, col_t)] = we[i];
+            }
+            let mut rhs = self.b0[i] + rhs_e[i];
             for (k, &c) in act[..na].iter().enumerate() {
                 let aic = sys.cond[c].a[i];
                 m[(i, col_cond + k)] = aic;
@@ -1709,7 +1740,7 @@ impl<'a> Work<'a> {
                 self.tol = LOOSE_TOL;
                 continue;
             }
-            if self.tol > STEP_TOL {
+            if self.tol > STEP_TOL && !self.loose_only {
                 // the set looks final: converge tightly, then test the set once more
                 self.tol = STEP_TOL;
                 continue;
@@ -1806,6 +1837,10 @@ impl<'a> Work<'a> {
                 }
             }
         }
+        let n_active = self.active.iter().filter(|&&a| a).count();
+        if n_active > sys.elements.len() {
+            return false; // the phase rule allows no more
+        }
         if let Some((c, _)) = best {
             self.active[c] = true;
             self.n_cond[c] = 0.0;
@@ -1846,14 +1881,14 @@ impl<'a> Work<'a> {
         self.t_eval = f64::NAN;
         let mut m = SmallSystem::new(0);
         let lay = self.assemble(&mut m);
-        let rhs = self.isentropic_rhs(&lay, m.n);
-        m.b = rhs;
-        let mut m0 = m.clone();
+        m.b = self.isentropic_rhs(&lay, m.n);
         if !m.solve() {
-            if !m0.solve_pinv() {
+            // degenerate system: rebuild (elimination overwrote it) and take the SVD solution
+            let lay = self.assemble(&mut m);
+            m.b = self.isentropic_rhs(&lay, m.n);
+            if !m.solve_pinv() {
                 return None;
             }
-            m = m0;
         }
         let dlnn = m.b[lay.col_n];
         let dlnt = if lay.t_free { m.b[lay.col_t] } else { 0.0 };
@@ -2160,59 +2195,63 @@ impl ChemicalSystem {
         }
         // derivative system: TP Newton matrix, two right-hand sides (RP-1311 Eqs 2.56–2.58)
         let nunk = l + na + 1;
-        let mut mt = SmallSystem::new(nunk);
         let col_n = l + na;
-        let mut rhs_t = [0.0; MAXN];
-        let mut rhs_p = [0.0; MAXN];
-        for i in 0..l {
-            for (j, sp) in self.gas.iter().enumerate() {
-                let anj = sp.a[i] * st.n_gas[j];
-                if anj == 0.0 {
-                    continue;
+        let build = || {
+            let mut mt = SmallSystem::new(nunk);
+            let mut rhs_t = [0.0; MAXN];
+            let mut rhs_p = [0.0; MAXN];
+            for i in 0..l {
+                for (j, sp) in self.gas.iter().enumerate() {
+                    let anj = sp.a[i] * st.n_gas[j];
+                    if anj == 0.0 {
+                        continue;
+                    }
+                    for k in 0..l {
+                        mt[(i, k)] += sp.a[k] * anj;
+                    }
+                    mt[(i, col_n)] += anj;
+                    rhs_t[i] -= anj * gp[j].h_rt;
+                    rhs_p[i] += anj;
                 }
-                for k in 0..l {
-                    mt[(i, k)] += sp.a[k] * anj;
+                for (k, &c) in act[..na].iter().enumerate() {
+                    mt[(i, l + k)] = self.cond[c].a[i];
                 }
-                mt[(i, col_n)] += anj;
-                rhs_t[i] -= anj * gp[j].h_rt;
-                rhs_p[i] += anj;
             }
             for (k, &c) in act[..na].iter().enumerate() {
-                mt[(i, l + k)] = self.cond[c].a[i];
+                for i in 0..l {
+                    mt[(l + k, i)] = self.cond[c].a[i];
+                }
+                rhs_t[l + k] = -cp[c].h_rt;
             }
-        }
-        for (k, &c) in act[..na].iter().enumerate() {
-            for i in 0..l {
-                mt[(l + k, i)] = self.cond[c].a[i];
+            for (j, sp) in self.gas.iter().enumerate() {
+                let nj = st.n_gas[j];
+                for i in 0..l {
+                    mt[(col_n, i)] += sp.a[i] * nj;
+                }
+                rhs_t[col_n] -= nj * gp[j].h_rt;
+                rhs_p[col_n] += nj;
             }
-            rhs_t[l + k] = -cp[c].h_rt;
-        }
-        for (j, sp) in self.gas.iter().enumerate() {
-            let nj = st.n_gas[j];
-            for i in 0..l {
-                mt[(col_n, i)] += sp.a[i] * nj;
-            }
-            rhs_t[col_n] -= nj * gp[j].h_rt;
-            rhs_p[col_n] += nj;
-        }
-        let mut mp = mt.clone();
-        mt.b = rhs_t;
-        mp.b = rhs_p;
+            mt.b = rhs_t;
+            (mt, rhs_p)
+        };
         // Singular when T is not free at fixed P (as many condensed phases as elements: a
         // univariant state); then cp and the (∂/∂T)_P derivatives do not exist.
-        let solve = |m: &mut SmallSystem| -> bool {
-            let mut m0 = m.clone();
-            if m.solve() {
-                return true;
-            }
-            let ok = m0.solve_pinv();
-            *m = m0;
-            ok
+        let (mut mt, mut rp) = build();
+        let (t_ok, p_ok) = if mt.solve_with(Some(&mut rp)) {
+            (true, true)
+        } else {
+            let (mut m1, _) = build();
+            let t_ok = m1.solve_pinv();
+            mt = m1;
+            let (mut m2, rp2) = build();
+            m2.b = rp2;
+            let p_ok = m2.solve_pinv();
+            rp = m2.b;
+            (t_ok, p_ok)
         };
-        let t_ok = solve(&mut mt);
-        let p_ok = solve(&mut mp);
+        let mp_b = rp;
         let pinned = st.plateau.is_some() || !t_ok;
-        let dlnv_dlnp_t = p_ok.then(|| -1.0 + mp.b[col_n]);
+        let dlnv_dlnp_t = p_ok.then(|| -1.0 + mp_b[col_n]);
         let dlnv_dlnt_p = (!pinned).then(|| 1.0 + mt.b[col_n]);
         let cp_eq = if pinned {
             None

@@ -4,8 +4,9 @@
 //! fixed-size nalgebra type does not fit and a heap `DMatrix` would allocate on every Newton
 //! iteration; this partial-pivoting elimination works in place on a compact stack buffer.
 
-/// Largest system the equilibrium solver assembles: elements + condensed species + 2.
-pub const MAXN: usize = 24;
+/// Largest system the equilibrium solver assembles: elements + active condensed species + 2
+/// (the phase rule keeps active condensed species at most elements + 1).
+pub const MAXN: usize = 16;
 
 /// Square matrix (row-major, stride `n`) with right-hand side, stored on the stack.
 #[derive(Clone)]
@@ -52,6 +53,12 @@ impl SmallSystem {
     /// `b`. Returns false when a pivot is negligible against the matrix scale (numerically
     /// singular) or the solution is not finite.
     pub fn solve(&mut self) -> bool {
+        self.solve_with(None)
+    }
+
+    /// Like [`SmallSystem::solve`], also solving for a second right-hand side `extra` with the
+    /// same elimination.
+    pub fn solve_with(&mut self, mut extra: Option<&mut [f64; MAXN]>) -> bool {
         let n = self.n;
         let a = &mut self.a[..n * n];
         let b = &mut self.b[..n];
@@ -78,6 +85,9 @@ impl SmallSystem {
                     a.swap(p * n + c, k * n + c);
                 }
                 b.swap(p, k);
+                if let Some(e) = extra.as_deref_mut() {
+                    e.swap(p, k);
+                }
             }
             let inv = 1.0 / a[k * n + k];
             let (top, bottom) = a.split_at_mut((k + 1) * n);
@@ -90,6 +100,9 @@ impl SmallSystem {
                         row[c] -= f * pivot_row[c];
                     }
                     b[k + 1 + r] -= f * b[k];
+                    if let Some(e) = extra.as_deref_mut() {
+                        e[k + 1 + r] -= f * e[k];
+                    }
                 }
             }
         }
@@ -99,6 +112,18 @@ impl SmallSystem {
                 s -= a[k * n + c] * b[c];
             }
             b[k] = s / a[k * n + k];
+        }
+        if let Some(e) = extra.as_deref_mut() {
+            for k in (0..n).rev() {
+                let mut s = e[k];
+                for c in (k + 1)..n {
+                    s -= a[k * n + c] * e[c];
+                }
+                e[k] = s / a[k * n + k];
+            }
+            if !e[..n].iter().all(|x| x.is_finite()) {
+                return false;
+            }
         }
         b.iter().all(|x| x.is_finite())
     }
