@@ -113,7 +113,7 @@ impl SmallSystem {
             }
             b[k] = s / a[k * n + k];
         }
-        if let Some(e) = extra.as_deref_mut() {
+        if let Some(e) = extra {
             for k in (0..n).rev() {
                 let mut s = e[k];
                 for c in (k + 1)..n {
