@@ -3,5 +3,7 @@
 //! Atmospheric-breathing supersonic retropropulsion (ABSRP) toolkit for Mars entry, descent
 //! and landing. This root crate re-exports the member crates for embedding in other codes.
 
+/// Propulsion maps: supersonic-only I_SP, mass flux and expansion-pressure tables.
+pub use absrp_propmap as propmap;
 /// Thermochemistry: species data, equilibrium, rocket performance.
 pub use absrp_thermo as thermo;
