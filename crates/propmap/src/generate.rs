@@ -466,15 +466,20 @@ fn roundtrip(map: &mut PropMap) {
 
 /// File name of a map: `mg_<oxidizer>_of<OF>_<model>.map`.
 pub fn map_file_name(map: &PropMap) -> String {
-    let ox = match map.header.config.propellant.oxidizer {
+    map_file_name_for(
+        map.header.config.propellant.oxidizer,
+        map.of_ratio(),
+        map.model(),
+    )
+}
+
+/// File name of the map for an oxidizer, O/F and model.
+pub fn map_file_name_for(ox: absrp_thermo::Oxidizer, of: f64, model: MapModel) -> String {
+    let ox = match ox {
         absrp_thermo::Oxidizer::Co2 => "co2",
         absrp_thermo::Oxidizer::Mars => "mars",
     };
-    format!(
-        "mg_{ox}_of{}_{}.map",
-        fmt_of(map.of_ratio()),
-        map.model().name()
-    )
+    format!("mg_{ox}_of{}_{}.map", fmt_of(of), model.name())
 }
 
 fn fmt_of(of: f64) -> String {

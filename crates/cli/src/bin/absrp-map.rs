@@ -1,18 +1,46 @@
-//! `absrp-map`: Mg/CO2 propulsion tables and single rocket points.
+//! `absrp-map`: Mg/CO2 propulsion maps and single rocket points.
+//!
+//! With no arguments it generates the default map set (the values of
+//! `data/config/maps.toml`, built in) into `out/maps/`.
 
+use absrp_cli::maps::{load_config, run_generate, run_inspect, GenerateOptions};
 use absrp_cli::{exit_with, parse_args, point};
+use absrp_propmap::MapConfig;
 use clap::{Parser, Subcommand};
+use std::path::PathBuf;
 
-/// ABSRP propulsion maps: equilibrium Mg/CO2 engine performance.
+/// ABSRP propulsion maps: equilibrium Mg/CO2 engine performance tables.
 #[derive(Debug, Parser)]
-#[command(name = "absrp-map", version, about)]
+#[command(name = "absrp-map", version, about, long_about = None)]
 struct Cli {
     #[command(subcommand)]
-    command: Command,
+    command: Option<Command>,
 }
 
 #[derive(Debug, Subcommand)]
 enum Command {
+    /// Generate a map set from a TOML config (default: the built-in default set).
+    Generate {
+        /// Map-set config (see data/config/maps.toml).
+        #[arg(long)]
+        config: Option<PathBuf>,
+        /// Output directory (overrides output.dir).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// NASA-9 thermo file instead of the embedded database.
+        #[arg(long)]
+        thermo: Option<PathBuf>,
+        /// No progress bar.
+        #[arg(long)]
+        quiet: bool,
+    },
+    /// Print the header of a map file.
+    Inspect {
+        file: PathBuf,
+        /// Print the header as JSON.
+        #[arg(long)]
+        json: bool,
+    },
     /// One rocket point: chamber, throat and exit table (or JSON) with I_SP and c*.
     #[command(allow_negative_numbers = true)]
     Point(point::PointArgs),
@@ -20,11 +48,32 @@ enum Command {
 
 fn main() {
     let cli: Cli = parse_args();
-    let out = match &cli.command {
-        Command::Point(a) => point::run(a),
+    let out = match cli.command {
+        None => run_generate(GenerateOptions {
+            config: MapConfig::default(),
+            out_dir: None,
+            thermo: None,
+            progress: true,
+        }),
+        Some(Command::Generate {
+            config,
+            out,
+            thermo,
+            quiet,
+        }) => match config.as_deref().map(load_config).transpose() {
+            Ok(c) => run_generate(GenerateOptions {
+                config: c.unwrap_or_default(),
+                out_dir: out,
+                thermo,
+                progress: !quiet,
+            }),
+            Err(e) => Err(e),
+        },
+        Some(Command::Inspect { file, json }) => run_inspect(&file, json),
+        Some(Command::Point(a)) => point::run(&a),
     };
     match out {
-        Ok(text) => println!("{text}"),
+        Ok(text) => println!("{}", text.trim_end()),
         Err(e) => exit_with(e),
     }
 }

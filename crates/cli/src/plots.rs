@@ -1,0 +1,236 @@
+//! PNG plots with plotters' bitmap backend and the bundled DejaVu Sans font.
+
+use crate::CliError;
+use absrp_propmap::PropMap;
+use plotters::prelude::*;
+use plotters::style::{register_font, FontStyle};
+use std::path::Path;
+use std::sync::Once;
+
+static FONT: Once = Once::new();
+
+/// Register the bundled font once per process (plotters' ab_glyph backend has no system fonts).
+pub fn init_font() {
+    FONT.call_once(|| {
+        let bytes: &'static [u8] = include_bytes!("../../../data/fonts/DejaVuSans.ttf");
+        // the font is embedded and valid; a failure here would only mean it was registered
+        let _ = register_font("sans-serif", FontStyle::Normal, bytes);
+    });
+}
+
+fn perr(e: impl std::fmt::Display) -> CliError {
+    CliError::failed(format!("plot: {e}"))
+}
+
+/// A heat map of `values[i][j]` on cells bounded by `x_edges` (log axis) and per-row
+/// `y_edges(i)` (log axis), like thesis Figs 35–37.
+pub struct Heatmap<'a> {
+    pub title: String,
+    pub x_label: &'a str,
+    pub y_label: &'a str,
+    pub colorbar_label: String,
+    pub x_nodes: Vec<f64>,
+    /// y node values of row i (absolute, > 0)
+    pub y_nodes: Vec<Vec<f64>>,
+    /// values[i][j]; NaN cells are left blank
+    pub values: Vec<Vec<f64>>,
+}
+
+fn edges(nodes: &[f64]) -> Vec<f64> {
+    // geometric mid-points, extended by half a cell at both ends
+    let n = nodes.len();
+    let mut e = Vec::with_capacity(n + 1);
+    e.push(nodes[0] * (nodes[0] / nodes[1]).sqrt());
+    for k in 0..n - 1 {
+        e.push((nodes[k] * nodes[k + 1]).sqrt());
+    }
+    e.push(nodes[n - 1] * (nodes[n - 1] / nodes[n - 2]).sqrt());
+    e
+}
+
+pub fn heatmap(path: &Path, h: &Heatmap) -> Result<(), CliError> {
+    init_font();
+    let root = BitMapBackend::new(path, (960, 720)).into_drawing_area();
+    root.fill(&WHITE).map_err(perr)?;
+    let (plot, bar) = root.split_horizontally(820);
+    let xe = edges(&h.x_nodes);
+    let ye: Vec<Vec<f64>> = h.y_nodes.iter().map(|r| edges(r)).collect();
+    let (ymin, ymax) = ye
+        .iter()
+        .flat_map(|r| r.iter().copied())
+        .filter(|v| v.is_finite() && *v > 0.0)
+        .fold((f64::INFINITY, 0.0f64), |(a, b), v| (a.min(v), b.max(v)));
+    let (vmin, vmax) = h
+        .values
+        .iter()
+        .flat_map(|r| r.iter().copied())
+        .filter(|v| v.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+            (a.min(v), b.max(v))
+        });
+    if !(vmin.is_finite() && vmax.is_finite() && ymin < ymax) {
+        return Err(CliError::failed(format!(
+            "plot {}: no finite data",
+            path.display()
+        )));
+    }
+    let span = (vmax - vmin).max(1e-300);
+    let mut chart = ChartBuilder::on(&plot)
+        .caption(&h.title, ("sans-serif", 22))
+        .margin(12)
+        .x_label_area_size(50)
+        .y_label_area_size(80)
+        .build_cartesian_2d(
+            (xe[0]..xe[xe.len() - 1]).log_scale(),
+            (ymin..ymax).log_scale(),
+        )
+        .map_err(perr)?;
+    chart
+        .configure_mesh()
+        .x_desc(h.x_label)
+        .y_desc(h.y_label)
+        .x_label_formatter(&|v| format!("{v:.0e}"))
+        .y_label_formatter(&|v| format!("{v:.0e}"))
+        .label_style(("sans-serif", 14))
+        .draw()
+        .map_err(perr)?;
+    let cells = h.values.iter().enumerate().flat_map(|(i, row)| {
+        let (xe, ye) = (&xe, &ye);
+        row.iter()
+            .enumerate()
+            .filter(|(_, v)| v.is_finite())
+            .map(move |(j, v)| {
+                let c = ViridisRGB::get_color((v - vmin) / span);
+                Rectangle::new([(xe[i], ye[i][j]), (xe[i + 1], ye[i][j + 1])], c.filled())
+            })
+    });
+    chart.draw_series(cells).map_err(perr)?;
+    // colour bar
+    let mut cb = ChartBuilder::on(&bar)
+        .margin_top(50)
+        .margin_bottom(62)
+        .margin_right(10)
+        .y_label_area_size(60)
+        .caption(&h.colorbar_label, ("sans-serif", 13))
+        .build_cartesian_2d(0.0..1.0, vmin..vmax)
+        .map_err(perr)?;
+    cb.configure_mesh()
+        .disable_x_mesh()
+        .disable_x_axis()
+        .y_label_formatter(&|v| {
+            let s = format!("{v:.3}");
+            s.trim_end_matches('0').trim_end_matches('.').to_string()
+        })
+        .label_style(("sans-serif", 12))
+        .draw()
+        .map_err(perr)?;
+    let steps = 100;
+    cb.draw_series((0..steps).map(|k| {
+        let a = vmin + span * k as f64 / steps as f64;
+        let b = vmin + span * (k + 1) as f64 / steps as f64;
+        Rectangle::new(
+            [(0.0, a), (1.0, b)],
+            ViridisRGB::get_color(k as f64 / steps as f64).filled(),
+        )
+    }))
+    .map_err(perr)?;
+    root.present().map_err(perr)?;
+    Ok(())
+}
+
+/// The three figures of one map: I_SP and ṁ/A over (P_comb, P_exp) on the supersonic branch
+/// (thesis Fig 36) and the inverted P_exp over (P_comb, ṁ/A) (Fig 37).
+pub fn map_figures(
+    dir: &Path,
+    stem: &str,
+    m: &PropMap,
+) -> Result<Vec<std::path::PathBuf>, CliError> {
+    let h = &m.header;
+    let (n1, n2, n3) = (h.p_comb_axis.n, h.p_exp_ratio_axis.n, h.mdot_ratio_axis.n);
+    let pc: Vec<f64> = (0..n1).map(|i| h.p_comb_axis.value_at(i)).collect();
+    let pe_rows: Vec<Vec<f64>> = (0..n1)
+        .map(|i| {
+            (0..n2)
+                .map(|j| m.p_ref_pa[i] * h.p_exp_ratio_axis.value_at(j))
+                .collect()
+        })
+        .collect();
+    let tag = format!("O/F {}, {} model", h.of_ratio, h.model.name());
+    let mut out = Vec::new();
+    let isp: Vec<Vec<f64>> = (0..n1)
+        .map(|i| m.isp_s[i * n2..(i + 1) * n2].to_vec())
+        .collect();
+    let p = dir.join(format!("{stem}_isp.png"));
+    heatmap(
+        &p,
+        &Heatmap {
+            title: format!("I_SP, supersonic branch ({tag})"),
+            x_label: "combustion pressure P_comb (Pa)",
+            y_label: "expansion pressure P_exp (Pa)",
+            colorbar_label: "I_SP (s)".into(),
+            x_nodes: pc.clone(),
+            y_nodes: pe_rows.clone(),
+            values: isp,
+        },
+    )?;
+    out.push(p);
+    let flux: Vec<Vec<f64>> = (0..n1)
+        .map(|i| {
+            m.mdot_per_area[i * n2..(i + 1) * n2]
+                .iter()
+                .map(|v| v.log10())
+                .collect()
+        })
+        .collect();
+    let p = dir.join(format!("{stem}_mdot.png"));
+    heatmap(
+        &p,
+        &Heatmap {
+            title: format!("exit mass flux, supersonic branch ({tag})"),
+            x_label: "combustion pressure P_comb (Pa)",
+            y_label: "expansion pressure P_exp (Pa)",
+            colorbar_label: "log10 mdot/A (kg/(m^2 s))".into(),
+            x_nodes: pc.clone(),
+            y_nodes: pe_rows,
+            values: flux,
+        },
+    )?;
+    out.push(p);
+    // inverted table on absolute ṁ/A: node k of row i sits at φ(u_k) · choke_i
+    let flux_rows: Vec<Vec<f64>> = (0..n1)
+        .map(|i| {
+            (0..n3)
+                .map(|k| {
+                    let w = h.mdot_ratio_axis.u_at(k) * m.w_max[i];
+                    let s = 1.0 - (-w).exp();
+                    m.mdot_per_area_choke[i] * (1.0 - s * s)
+                })
+                .rev()
+                .collect()
+        })
+        .collect();
+    let pexp: Vec<Vec<f64>> = (0..n1)
+        .map(|i| {
+            m.p_exp_inv_pa[i * n3..(i + 1) * n3]
+                .iter()
+                .rev()
+                .map(|v| v.log10())
+                .collect()
+        })
+        .collect();
+    let p = dir.join(format!("{stem}_pexp.png"));
+    heatmap(
+        &p,
+        &Heatmap {
+            title: format!("expansion pressure map ({tag})"),
+            x_label: "combustion pressure P_comb (Pa)",
+            y_label: "exit mass flux mdot/A (kg/(m^2 s))",
+            colorbar_label: "log10 P_exp (Pa)".into(),
+            x_nodes: pc,
+            y_nodes: flux_rows,
+            values: pexp,
+        },
+    )?;
+    out.push(p);
+    Ok(out)
+}
