@@ -164,10 +164,10 @@ impl MapConfig {
             let line = e
                 .span()
                 .map(|s| {
-                    format!(
-                        " (line {})",
-                        text[..s.start.min(text.len())].lines().count().max(1)
-                    )
+                    let start = s.start.min(text.len());
+                    let no = text[..start].matches('\n').count() + 1;
+                    let src = text.lines().nth(no - 1).unwrap_or("").trim();
+                    format!(" (line {no}: `{src}`)")
                 })
                 .unwrap_or_default();
             PropMapError::Config(format!("malformed TOML{line}: {msg}"))

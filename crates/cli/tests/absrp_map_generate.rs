@@ -1,0 +1,161 @@
+//! End-to-end: `absrp-map` (default job), `generate --config`, `inspect`, and bad input.
+
+use std::path::Path;
+use std::process::Command;
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_absrp-map"))
+}
+
+fn tmpdir(tag: &str) -> std::path::PathBuf {
+    let d = std::env::temp_dir().join(format!("absrp-map-e2e-{tag}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// No arguments: the built-in default set into ./out/maps with summary and plots.
+#[test]
+fn default_job_writes_maps_summary_and_plots() {
+    let d = tmpdir("default");
+    let out = bin().current_dir(&d).output().unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("equilibrium failures: 0"), "{text}");
+    let maps = d.join("out/maps");
+    let n = std::fs::read_dir(&maps)
+        .unwrap()
+        .filter(|e| {
+            e.as_ref()
+                .unwrap()
+                .path()
+                .extension()
+                .is_some_and(|x| x == "map")
+        })
+        .count();
+    assert_eq!(n, 27, "9 O/F x 3 models");
+    let summary: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(maps.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["failures"], 0);
+    assert!(
+        summary["maps"][0]["roundtrip_p_exp_max_rel"]
+            .as_f64()
+            .unwrap()
+            < 0.05
+    );
+    let png = maps.join("plots/mg_co2_of4_cp_isp.png");
+    let bytes = std::fs::read(&png).unwrap();
+    assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n");
+    // inspect reads a written map
+    let out = bin()
+        .args(["inspect"])
+        .arg(maps.join("mg_co2_of4_mean.map"))
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let t = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        t.contains("O/F 4") && t.contains("model mean") && t.contains("p_exp_inv_pa"),
+        "{t}"
+    );
+    std::fs::remove_dir_all(&d).unwrap();
+}
+
+fn write(p: &Path, s: &str) {
+    std::fs::write(p, s).unwrap();
+}
+
+#[test]
+fn generate_small_config_and_refuse_overwrite() {
+    let d = tmpdir("small");
+    let cfg = d.join("maps.toml");
+    write(
+        &cfg,
+        "[grid]\nn_p_comb = 8\nn_p_exp = 10\nn_mdot = 12\n[propellant]\nof = [4.0, 8.0]\noxidizer = \"mars\"\nmodels = [\"cp\"]\n[output]\ndir = \"maps\"\noverwrite = false\nplots = false\n",
+    );
+    let run = || {
+        bin()
+            .current_dir(&d)
+            .args(["generate", "--quiet", "--config", "maps.toml"])
+            .output()
+            .unwrap()
+    };
+    let out = run();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(
+        d.join("maps/mg_mars_of4_cp.map").exists() && d.join("maps/mg_mars_of8_cp.map").exists()
+    );
+    // second run: refuses to overwrite, exit 2, one line naming the file
+    let out = run();
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(err.trim().lines().count(), 1, "{err}");
+    assert!(
+        err.contains("mg_mars_of4_cp.map") && err.contains("overwrite"),
+        "{err}"
+    );
+    std::fs::remove_dir_all(&d).unwrap();
+}
+
+#[test]
+fn bad_config_and_corrupt_map() {
+    let d = tmpdir("bad");
+    for (text, needle) in [
+        ("[grid\n", "malformed TOML"),
+        ("[propellant]\nof = [50.0, 200.0]\n", "propellant.of"),
+        ("[grid]\np_comb_min_pa = -1.0\n", "grid.p_comb_min_pa"),
+        ("[propellant]\noxidizer = \"air\"\n", "oxidizer"),
+    ] {
+        let cfg = d.join("bad.toml");
+        write(&cfg, text);
+        let out = bin()
+            .current_dir(&d)
+            .args(["generate", "--quiet", "--config", "bad.toml"])
+            .output()
+            .unwrap();
+        assert_eq!(out.status.code(), Some(2), "{text}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(err.trim().lines().count(), 1, "{err}");
+        assert!(err.contains(needle), "{text:?}: {err}");
+        assert!(!d.join("out").exists(), "nothing written on bad input");
+    }
+    let out = bin()
+        .args(["generate", "--config", "/no/such.toml"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    // corrupt map: one-line error naming the checksum
+    let good = tmpdir("bad-gen");
+    write(&good.join("m.toml"), "[grid]\nn_p_comb = 4\nn_p_exp = 4\nn_mdot = 4\n[propellant]\nof = [4.0]\nmodels = [\"cp\"]\n[output]\ndir = \"m\"\nplots = false\n");
+    assert!(bin()
+        .current_dir(&good)
+        .args(["generate", "--quiet", "--config", "m.toml"])
+        .status()
+        .unwrap()
+        .success());
+    let p = good.join("m/mg_co2_of4_cp.map");
+    let mut bytes = std::fs::read(&p).unwrap();
+    let k = bytes.len() - 20;
+    bytes[k] ^= 1;
+    std::fs::write(&p, &bytes).unwrap();
+    let out = bin().arg("inspect").arg(&p).output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("checksum") && err.trim().lines().count() == 1,
+        "{err}"
+    );
+    std::fs::write(&p, b"not a map").unwrap();
+    let out = bin().arg("inspect").arg(&p).output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    std::fs::remove_dir_all(&d).unwrap();
+    std::fs::remove_dir_all(&good).unwrap();
+}
