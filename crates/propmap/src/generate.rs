@@ -8,7 +8,7 @@ use crate::axis::{flux_coordinate, FluxAxis, LogAxis};
 use crate::config::{MapConfig, MapModel};
 use crate::error::Result;
 use crate::format::{FORMAT_NAME, FORMAT_VERSION};
-use crate::map::{ArrayDesc, MapHeader, MapStats, OutOfRange, PropMap, ARRAYS};
+use crate::map::{ArrayDesc, AxisUnits, MapHeader, MapStats, OutOfRange, PropMap, ARRAYS};
 use absrp_thermo::{
     CombustionModel, EquilibriumState, Expansion, Propellant, Reactants, Rocket, ThermoDb,
     ThermoError, G0_M_S2,
@@ -413,6 +413,7 @@ fn assemble(
         thermo_hash: format!("{:016x}", db.source_hash()),
         tool_version: env!("CARGO_PKG_VERSION").into(),
         config: cfg.clone(),
+        axis_units: AxisUnits::default(),
         p_comb_axis: pc_axis,
         p_exp_ratio_axis: ratio_axis,
         mdot_ratio_axis: phi_axis,

@@ -66,6 +66,8 @@ pub struct MapHeader {
     pub thermo_hash: String,
     pub tool_version: String,
     pub config: MapConfig,
+    /// Units and meaning of the three axes.
+    pub axis_units: AxisUnits,
     /// ln P_comb axis (P in Pa).
     pub p_comb_axis: LogAxis,
     /// ln(P_exp / P_ref) axis, from ln(ratio_min) to 0.
@@ -76,6 +78,25 @@ pub struct MapHeader {
     /// Payload arrays, in order.
     pub arrays: Vec<ArrayDesc>,
     pub stats: MapStats,
+}
+
+/// Units and meaning of the map axes (stored in the header for readers).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct AxisUnits {
+    pub p_comb: String,
+    pub p_exp_ratio: String,
+    pub mdot_ratio: String,
+}
+
+impl Default for AxisUnits {
+    fn default() -> Self {
+        Self {
+            p_comb: "ln(P_comb / 1 Pa)".into(),
+            p_exp_ratio: "ln(P_exp / P_ref), P_ref = p_ref_pa of the row (throat)".into(),
+            mdot_ratio:
+                "u = w / w_max, w = -ln(1 - sqrt(1 - phi)), phi = (mdot/A) / (mdot/A)_choke".into(),
+        }
+    }
 }
 
 /// One payload array: name, units, shape (row-major), offset in f64 elements.

@@ -165,8 +165,9 @@ fn val_thesis_realistic_isp() {
     let m = map(MapModel::Mean);
     for pc in [5e4, 1e5, 2e5, 4e5] {
         let v = m.isp_s(pc, pc / 10.0).unwrap();
-        assert!((120.0..=190.0).contains(&v), "pc {pc}: {v}");
-        assert!((600.0..=950.0).contains(&(5.0 * v)));
+        // measured 150.5-158.9 s
+        assert!((120.0..=160.0).contains(&v), "pc {pc}: {v}");
+        assert!((600.0..=800.0).contains(&(5.0 * v)), "I_SP,eff {}", 5.0 * v);
     }
 }
 
