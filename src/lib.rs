@@ -7,3 +7,5 @@
 pub use absrp_propmap as propmap;
 /// Thermochemistry: species data, equilibrium, rocket performance.
 pub use absrp_thermo as thermo;
+/// Trajectories: Mars environment, 3DOF equations of motion, ABSRP engine, impulsive maneuver.
+pub use absrp_traj as traj;

@@ -1,0 +1,218 @@
+//! Mars atmosphere models. Altitude is above the 3389.5 km mean-radius sphere
+//! ([`crate::planet::MARS_MEAN_RADIUS_M`]), the datum of every trajectory in this crate.
+
+use crate::error::{Result, TrajError};
+
+/// Gas constant of pure CO2, J/(kg K), and its ratio of specific heats (mars-atmosphere.md).
+pub const R_CO2_J_KG_K: f64 = 188.92;
+pub const GAMMA_CO2: f64 = 1.30;
+
+/// Local atmospheric state.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct AtmState {
+    pub rho_kg_m3: f64,
+    pub p_pa: f64,
+    pub t_k: f64,
+    pub sound_speed_m_s: f64,
+}
+
+/// An atmosphere: state as a function of altitude (m).
+pub trait Atmosphere: Send + Sync {
+    fn state(&self, h_m: f64) -> AtmState;
+}
+
+fn from_rho_t(rho: f64, t: f64) -> AtmState {
+    AtmState {
+        rho_kg_m3: rho,
+        p_pa: rho * R_CO2_J_KG_K * t,
+        t_k: t,
+        sound_speed_m_s: (GAMMA_CO2 * R_CO2_J_KG_K * t).sqrt(),
+    }
+}
+
+/// Layered exponential density with piecewise-linear temperature (the embedded default:
+/// `data/atmosphere/mars_mean_layered.csv`, a fit to the Mars-GRAM mean profile).
+#[derive(Debug, Clone)]
+pub struct LayeredExponential {
+    /// (h_b m, rho_b, H m, T_b K) per layer, increasing h_b.
+    layers: Vec<(f64, f64, f64, f64)>,
+    /// Temperature at the top node (above it, T is held).
+    t_top: (f64, f64),
+}
+
+/// The default layer table, embedded.
+pub const DEFAULT_LAYERS_CSV: &str = include_str!("../../../data/atmosphere/mars_mean_layered.csv");
+
+impl LayeredExponential {
+    /// The embedded Mars mean atmosphere.
+    pub fn mars_mean() -> Self {
+        Self::from_csv(DEFAULT_LAYERS_CSV).expect("embedded atmosphere table parses (tested)")
+    }
+
+    /// Parse `h_b_km, rho_b, H_km, T_b` rows; the last row may give only the top T.
+    pub fn from_csv(text: &str) -> Result<Self> {
+        let mut layers = Vec::new();
+        let mut top = None;
+        for (k, line) in text.lines().enumerate() {
+            let l = line.trim();
+            if l.is_empty() || l.starts_with('#') {
+                continue;
+            }
+            let f: Vec<&str> = l.split(',').map(|s| s.trim()).collect();
+            let num = |s: &str| s.parse::<f64>().ok();
+            let bad = |m: &str| TrajError::AtmosphereTable {
+                line: k + 1,
+                message: m.to_string(),
+            };
+            if f.len() != 4 {
+                return Err(bad("expected 4 columns: h_b_km, rho_b_kg_m3, H_km, T_b_K"));
+            }
+            let h = num(f[0]).ok_or_else(|| bad("bad altitude"))? * 1e3;
+            let t = num(f[3]).ok_or_else(|| bad("bad temperature"))?;
+            match (num(f[1]), num(f[2])) {
+                (Some(rho), Some(hs)) if rho > 0.0 && hs > 0.0 => {
+                    layers.push((h, rho, hs * 1e3, t))
+                }
+                (None, None) => top = Some((h, t)),
+                _ => return Err(bad(
+                    "density and scale height must both be positive, or both empty on the top row",
+                )),
+            }
+        }
+        if layers.is_empty() {
+            return Err(TrajError::AtmosphereTable {
+                line: 0,
+                message: "no layers".into(),
+            });
+        }
+        let last = *layers.last().unwrap();
+        Ok(Self {
+            t_top: top.unwrap_or((last.0, last.3)),
+            layers,
+        })
+    }
+}
+
+impl Atmosphere for LayeredExponential {
+    fn state(&self, h_m: f64) -> AtmState {
+        let h = h_m.max(self.layers[0].0);
+        let k = self.layers.partition_point(|l| l.0 <= h).saturating_sub(1);
+        let (hb, rho_b, hs, tb) = self.layers[k];
+        let rho = rho_b * (-(h - hb) / hs).exp();
+        let (h1, t1) = self
+            .layers
+            .get(k + 1)
+            .map(|l| (l.0, l.3))
+            .unwrap_or(self.t_top);
+        let t = if h1 > hb && h < h1 {
+            tb + (t1 - tb) * (h - hb) / (h1 - hb)
+        } else {
+            t1
+        };
+        from_rho_t(rho, t)
+    }
+}
+
+/// Single exponential density at constant temperature (the thesis's §3.2 study).
+#[derive(Debug, Clone, Copy)]
+pub struct Exponential {
+    pub rho0_kg_m3: f64,
+    pub scale_height_m: f64,
+    pub t_k: f64,
+}
+
+impl Exponential {
+    /// Defaults: the surface layer of the embedded mean atmosphere (0.0132 kg/m³, 12.075 km,
+    /// 227.5 K).
+    pub fn mars_surface_layer() -> Self {
+        Self {
+            rho0_kg_m3: 1.319e-2,
+            scale_height_m: 12_075.0,
+            t_k: 227.5,
+        }
+    }
+}
+
+impl Atmosphere for Exponential {
+    fn state(&self, h_m: f64) -> AtmState {
+        from_rho_t(
+            self.rho0_kg_m3 * (-h_m / self.scale_height_m).exp(),
+            self.t_k,
+        )
+    }
+}
+
+/// A user table (e.g. an exported Mars-GRAM profile): CSV columns altitude m, T K, p Pa,
+/// ρ kg/m³; log-linear interpolation of p and ρ, linear of T; held constant past the ends.
+#[derive(Debug, Clone)]
+pub struct TableAtmosphere {
+    h: Vec<f64>,
+    t: Vec<f64>,
+    ln_p: Vec<f64>,
+    ln_rho: Vec<f64>,
+}
+
+impl TableAtmosphere {
+    pub fn from_csv(text: &str) -> Result<Self> {
+        let (mut h, mut t, mut ln_p, mut ln_rho) = (vec![], vec![], vec![], vec![]);
+        for (k, line) in text.lines().enumerate() {
+            let l = line.trim();
+            if l.is_empty() || l.starts_with('#') {
+                continue;
+            }
+            let f: Vec<f64> = match l.split(',').map(|s| s.trim().parse::<f64>()).collect() {
+                Ok(v) => v,
+                Err(_) if h.is_empty() => continue, // header row
+                Err(_) => {
+                    return Err(TrajError::AtmosphereTable {
+                        line: k + 1,
+                        message: "non-numeric value".into(),
+                    })
+                }
+            };
+            if f.len() != 4 || !(f[1] > 0.0 && f[2] > 0.0 && f[3] > 0.0) {
+                return Err(TrajError::AtmosphereTable {
+                    line: k + 1,
+                    message: "expected altitude_m, T_K, p_Pa, rho_kg_m3 with positive T, p, rho"
+                        .into(),
+                });
+            }
+            if let Some(&last) = h.last() {
+                if f[0] <= last {
+                    return Err(TrajError::AtmosphereTable {
+                        line: k + 1,
+                        message: "altitudes must increase".into(),
+                    });
+                }
+            }
+            h.push(f[0]);
+            t.push(f[1]);
+            ln_p.push(f[2].ln());
+            ln_rho.push(f[3].ln());
+        }
+        if h.len() < 2 {
+            return Err(TrajError::AtmosphereTable {
+                line: 0,
+                message: "need at least two rows".into(),
+            });
+        }
+        Ok(Self { h, t, ln_p, ln_rho })
+    }
+}
+
+impl Atmosphere for TableAtmosphere {
+    fn state(&self, h_m: f64) -> AtmState {
+        let n = self.h.len();
+        let hc = h_m.clamp(self.h[0], self.h[n - 1]);
+        let k = self.h.partition_point(|&x| x <= hc).clamp(1, n - 1);
+        let w = (hc - self.h[k - 1]) / (self.h[k] - self.h[k - 1]);
+        let lerp = |v: &[f64]| v[k - 1] + w * (v[k] - v[k - 1]);
+        let t = lerp(&self.t);
+        AtmState {
+            rho_kg_m3: lerp(&self.ln_rho).exp(),
+            p_pa: lerp(&self.ln_p).exp(),
+            t_k: t,
+            sound_speed_m_s: (GAMMA_CO2 * R_CO2_J_KG_K * t).sqrt(),
+        }
+    }
+}

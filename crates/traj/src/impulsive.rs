@@ -1,0 +1,86 @@
+//! Impulsive maneuver (thesis §3.3.4.4, Eqs 61–71): the rocket equation with gravity loss and
+//! the exit-pressure correction, the propellant mass of maximum Δv, the propellant for a
+//! required Δv, and the altitude the burn really needs (which the thesis ignored).
+
+use crate::engine::{ImpulsiveEngine, G0_M_S2};
+use crate::error::{Result, TrajError};
+
+/// Δv of an impulsive burn of `m_prop_kg` ending at `m_final_kg` (Eq 68), m/s.
+pub fn delta_v(engine: &ImpulsiveEngine, m_final_kg: f64, m_prop_kg: f64, g_m_s2: f64) -> f64 {
+    G0_M_S2 * engine.isp_eff_s() * ((m_final_kg + m_prop_kg) / m_final_kg).ln()
+        - g_m_s2 * m_prop_kg / engine.mdot_kg_s
+}
+
+/// Propellant mass of maximum Δv (Eq 71); `None` when ≤ 0 (thrust-to-weight below one:
+/// infeasible).
+pub fn m_prop_at_max_dv(engine: &ImpulsiveEngine, m_final_kg: f64, g_m_s2: f64) -> Option<f64> {
+    let m = engine.mdot_kg_s * engine.isp_eff_s() * G0_M_S2 / g_m_s2 - m_final_kg;
+    (m > 0.0).then_some(m)
+}
+
+/// The solved impulsive burn.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ImpulsiveBurn {
+    pub m_prop_kg: f64,
+    pub duration_s: f64,
+    pub delta_v_m_s: f64,
+    /// Distance flown during the burn along a vertical descent with constant gravity and no
+    /// drag, m: the altitude the burn needs.
+    pub altitude_needed_m: f64,
+}
+
+/// Propellant for a required Δv `dv_m_s` at initial speed `v0_m_s` (for the altitude
+/// estimate), ending at mass `m_final_kg`. Errors when the engine cannot deliver it
+/// (Δv above the maximum of Eq 68, or thrust-to-weight below one).
+pub fn solve_burn(
+    engine: &ImpulsiveEngine,
+    m_final_kg: f64,
+    dv_m_s: f64,
+    v0_m_s: f64,
+    g_m_s2: f64,
+) -> Result<ImpulsiveBurn> {
+    let infeasible = |why: String| TrajError::InvalidInput {
+        field: "impulsive delta-v (m/s)",
+        value: dv_m_s,
+        expected: why,
+    };
+    let Some(m_max) = m_prop_at_max_dv(engine, m_final_kg, g_m_s2) else {
+        return Err(infeasible(
+            "infeasible: impulsive thrust-to-weight is below one (Eq 71 <= 0)".into(),
+        ));
+    };
+    let dv_max = delta_v(engine, m_final_kg, m_max, g_m_s2);
+    if dv_m_s > dv_max {
+        return Err(infeasible(format!(
+            "exceeds the engine's maximum {dv_max:.2} m/s (at {m_max:.1} kg)"
+        )));
+    }
+    let (mut lo, mut hi) = (0.0, m_max);
+    let mut it = 0;
+    while hi - lo > 1e-9 * (1.0 + hi) {
+        let mid = 0.5 * (lo + hi);
+        if delta_v(engine, m_final_kg, mid, g_m_s2) < dv_m_s {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+        it += 1;
+        if it > 200 {
+            return Err(TrajError::Integrator(
+                "impulsive propellant bisection did not converge".into(),
+            ));
+        }
+    }
+    let m_prop = 0.5 * (lo + hi);
+    let t = m_prop / engine.mdot_kg_s;
+    let (m0, m1) = (m_final_kg + m_prop, m_final_kg);
+    // ∫0^t ln(m0/m(s)) ds = ((m0 - m1) - m1 ln(m0/m1)) / ṁ
+    let int_ln = ((m0 - m1) - m1 * (m0 / m1).ln()) / engine.mdot_kg_s;
+    let dist = v0_m_s * t - (G0_M_S2 * engine.isp_eff_s() * int_ln - 0.5 * g_m_s2 * t * t);
+    Ok(ImpulsiveBurn {
+        m_prop_kg: m_prop,
+        duration_s: t,
+        delta_v_m_s: delta_v(engine, m_final_kg, m_prop, g_m_s2),
+        altitude_needed_m: dist,
+    })
+}

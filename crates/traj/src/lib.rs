@@ -1,0 +1,30 @@
+//! # absrp-traj
+//!
+//! Mars entry and ABSRP powered descent (thesis §3.2–3.3.4.4, Eqs 29–71): the planet and its
+//! atmosphere, 3DOF point-mass flight in planet-fixed Cartesian coordinates integrated by
+//! adaptive Dormand–Prince 5(4) with event location, aerodynamics and Sutton–Graves heating,
+//! the bank profile on Mach nodes, the ABSRP engine flown on propulsion maps (normal shock,
+//! stagnation, compression, the two flow limits, thrust, ram drag and pressure terms, net
+//! force per Eq 36), oxidizer ingestion, the rocket, and the impulsive maneuver.
+//! Trajectories read map files only; they never call the equilibrium solver.
+
+/// Atmosphere models (layered default, exponential, user table).
+pub mod atmosphere;
+/// The ABSRP and impulsive engines.
+pub mod engine;
+/// Typed errors.
+pub mod error;
+/// The impulsive maneuver (Eqs 61–71).
+pub mod impulsive;
+/// Dormand–Prince 5(4) with dense output and events.
+pub mod integrator;
+/// Mars constants and gravity.
+pub mod planet;
+/// Normal shock and stagnation (Eqs 38–44).
+pub mod shock;
+/// Equations of motion, phases, trajectories.
+pub mod sim;
+/// Aeroshells, heating, bank profile.
+pub mod vehicle;
+
+pub use error::{Result, TrajError};

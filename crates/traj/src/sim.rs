@@ -1,0 +1,418 @@
+//! 3DOF point-mass flight over a rotating spherical planet (thesis §3.2–3.3), in Cartesian
+//! planet-fixed coordinates: position r and velocity v relative to the rotating planet, so
+//! the equations stay well-conditioned in vertical powered descent (γ → −90°), where the
+//! classical (r, λ, φ, V, γ, ψ) form divides by cos γ.
+//!
+//! dr/dt = v;  dv/dt = (D + L + F_prop)/m + g(r) − 2Ω×v − Ω×(Ω×r);
+//! dm/dt = −ṁ_fuel (ABSRP), −ṁ (rocket), +ṁ_ox (oxidizer ingestion and storage);
+//! dQ/dt = q_conv (Sutton–Graves).
+//! State: [r (3), v (3), m, Q, stored oxidizer, fuel used].
+
+use crate::atmosphere::{AtmState, Atmosphere, GAMMA_CO2};
+use crate::engine::{AbsrpEngine, G0_M_S2};
+use crate::error::{Result, TrajError};
+use crate::integrator::{integrate, Settings, Step};
+use crate::planet::Planet;
+use crate::shock::normal_shock;
+use crate::vehicle::{Aeroshell, BankProfile};
+use nalgebra::{SVector, Vector3};
+
+/// State vector length.
+pub const NS: usize = 10;
+pub type State = SVector<f64, NS>;
+
+/// Propulsion active in a phase.
+#[derive(Debug, Clone)]
+pub enum Propulsion {
+    None,
+    /// Steady-state ABSRP on a propulsion map (Eqs 38–60, net force Eq 36).
+    Absrp(AbsrpEngine),
+    /// Oxidizer ingestion and storage: mass grows by ρ v A_inlet; ram drag and the inlet
+    /// pressure term act; no thrust.
+    Ingest {
+        inlet_area_m2: f64,
+    },
+    /// Constant-thrust rocket.
+    Rocket {
+        thrust_n: f64,
+        isp_s: f64,
+    },
+    /// The thesis's §3.2 first-order ABSRP: thrust g_e I_SP (OF+1)/OF ρ v A_inlet (Eqs 29–30).
+    FirstOrder {
+        isp_s: f64,
+        of: f64,
+        inlet_area_m2: f64,
+    },
+}
+
+/// When a phase ends.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Stop {
+    MachBelow(f64),
+    AltitudeBelow(f64),
+    SpeedBelow(f64),
+    /// Vehicle mass at or below (propellant exhausted).
+    MassBelow(f64),
+    /// Stored oxidizer at or above.
+    OxidizerStoredAbove(f64),
+    /// Phase duration, s.
+    Duration(f64),
+}
+
+/// One flight phase.
+#[derive(Debug, Clone)]
+pub struct Phase {
+    pub name: String,
+    pub propulsion: Propulsion,
+    /// Fly with lift (bank profile); powered phases fly at L/D = 0 (thesis §4.2).
+    pub bank: Option<BankProfile>,
+    pub stops: Vec<Stop>,
+}
+
+/// Initial condition in flight-path terms.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Initial {
+    pub altitude_m: f64,
+    pub latitude_rad: f64,
+    pub longitude_rad: f64,
+    /// Planet-relative speed, m/s.
+    pub speed_m_s: f64,
+    /// Flight-path angle, rad (negative below the horizon).
+    pub gamma_rad: f64,
+    /// Heading, rad from north toward east.
+    pub heading_rad: f64,
+    pub mass_kg: f64,
+}
+
+/// A logged point (at each accepted step end).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct Sample {
+    pub phase: usize,
+    pub t_s: f64,
+    pub altitude_m: f64,
+    pub latitude_deg: f64,
+    pub longitude_deg: f64,
+    pub speed_m_s: f64,
+    pub gamma_deg: f64,
+    pub heading_deg: f64,
+    pub mach: f64,
+    pub dynamic_pressure_pa: f64,
+    pub heat_flux_w_cm2: f64,
+    pub heat_load_j_cm2: f64,
+    pub mass_kg: f64,
+    pub oxidizer_stored_kg: f64,
+    pub fuel_used_kg: f64,
+    pub drag_n: f64,
+    pub lift_n: f64,
+    pub thrust_n: f64,
+    pub ram_drag_n: f64,
+    pub inlet_pressure_n: f64,
+    pub exit_pressure_n: f64,
+    pub deceleration_g: f64,
+    pub isp_s: f64,
+    pub p_comb_pa: f64,
+    pub map_clamped: bool,
+}
+
+/// A phase end.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct EventRecord {
+    pub phase: usize,
+    pub phase_name: String,
+    pub t_s: f64,
+    pub what: String,
+}
+
+/// A flown trajectory.
+#[derive(Debug, Clone)]
+pub struct Trajectory {
+    pub samples: Vec<Sample>,
+    pub events: Vec<EventRecord>,
+    pub final_state: State,
+    pub final_time_s: f64,
+    pub steps: usize,
+    pub rejected: usize,
+}
+
+impl Trajectory {
+    pub fn peak<F: Fn(&Sample) -> f64>(&self, f: F) -> f64 {
+        self.samples.iter().map(f).fold(f64::NEG_INFINITY, f64::max)
+    }
+    pub fn last(&self) -> &Sample {
+        self.samples.last().expect("a trajectory has samples")
+    }
+}
+
+/// Everything the right-hand side needs.
+pub struct Flight<'a> {
+    pub planet: Planet,
+    pub atmosphere: &'a dyn Atmosphere,
+    pub aeroshell: Aeroshell,
+    pub settings: Settings,
+}
+
+/// Forces and rates at one state (shared by the equations of motion and the log).
+struct Eval {
+    deriv: State,
+    sample: Sample,
+}
+
+impl<'a> Flight<'a> {
+    /// Planet-fixed Cartesian state from flight-path coordinates.
+    pub fn state_from(&self, ic: &Initial) -> State {
+        let r = self.planet.radius_m + ic.altitude_m;
+        let (sl, cl) = ic.latitude_rad.sin_cos();
+        let (so, co) = ic.longitude_rad.sin_cos();
+        let up = Vector3::new(cl * co, cl * so, sl);
+        let east = Vector3::new(-so, co, 0.0);
+        let north = up.cross(&east);
+        let (sg, cg) = ic.gamma_rad.sin_cos();
+        let (sh, ch) = ic.heading_rad.sin_cos();
+        let v = ic.speed_m_s * (sg * up + cg * (ch * north + sh * east));
+        let mut y = State::zeros();
+        y.fixed_rows_mut::<3>(0).copy_from(&(r * up));
+        y.fixed_rows_mut::<3>(3).copy_from(&v);
+        y[6] = ic.mass_kg;
+        y
+    }
+
+    fn eval(&self, phase: usize, p: &Phase, t: f64, y: &State) -> Result<Eval> {
+        let r = Vector3::new(y[0], y[1], y[2]);
+        let v = Vector3::new(y[3], y[4], y[5]);
+        let m = y[6];
+        let rn = r.norm();
+        let h = rn - self.planet.radius_m;
+        let atm: AtmState = self.atmosphere.state(h);
+        let speed = v.norm();
+        let mach = speed / atm.sound_speed_m_s;
+        let qdyn = 0.5 * atm.rho_kg_m3 * speed * speed;
+        let a = &self.aeroshell;
+        let drag = qdyn * a.cd * a.reference_area_m2;
+        let mut acc = self.planet.gravity(&r);
+        let om = self.planet.omega();
+        acc -= 2.0 * om.cross(&v) + om.cross(&om.cross(&r));
+        let mut lift = 0.0;
+        let (mut thrust, mut ram, mut pin, mut pex, mut isp, mut pcomb, mut clamped) =
+            (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, false);
+        let (mut dm, mut dox, mut dfuel) = (0.0, 0.0, 0.0);
+        let mut prop_force = 0.0;
+        match &p.propulsion {
+            Propulsion::None => {}
+            Propulsion::Absrp(e) => {
+                if speed > 1e-3 {
+                    let s = e.evaluate(&atm, speed)?;
+                    thrust = s.thrust_n;
+                    ram = s.ram_drag_n;
+                    pin = s.inlet_pressure_n;
+                    pex = s.exit_pressure_n;
+                    isp = s.isp_s;
+                    pcomb = s.p_comb_pa;
+                    clamped = s.clamped;
+                    prop_force = s.propulsive_force_n();
+                    dm = -s.mdot_fuel_kg_s;
+                    dfuel = s.mdot_fuel_kg_s;
+                }
+            }
+            Propulsion::Ingest { inlet_area_m2 } => {
+                let mdot = atm.rho_kg_m3 * speed * inlet_area_m2;
+                let sh = normal_shock(mach, atm.p_pa, atm.t_k, speed, GAMMA_CO2);
+                ram = sh.v_ps_m_s * mdot;
+                pin = (sh.p_ps_pa - atm.p_pa) * inlet_area_m2;
+                prop_force = ram + pin;
+                dm = mdot;
+                dox = mdot;
+            }
+            Propulsion::Rocket { thrust_n, isp_s } => {
+                thrust = *thrust_n;
+                isp = *isp_s;
+                prop_force = *thrust_n;
+                dm = -thrust_n / (G0_M_S2 * isp_s);
+                dfuel = -dm;
+            }
+            Propulsion::FirstOrder {
+                isp_s,
+                of,
+                inlet_area_m2,
+            } => {
+                let mdot_ox = atm.rho_kg_m3 * speed * inlet_area_m2;
+                thrust = G0_M_S2 * isp_s * (of + 1.0) / of * mdot_ox;
+                isp = *isp_s;
+                prop_force = thrust;
+                dm = -mdot_ox / of;
+                dfuel = -dm;
+            }
+        }
+        if speed > 1e-6 {
+            let vh = v / speed;
+            acc -= vh * ((drag + prop_force) / m);
+            if let Some(bank) = &p.bank {
+                lift = a.l_over_d * drag;
+                let hv = r.cross(&v);
+                let hn = hv.norm();
+                if hn > 1e-9 * rn * speed {
+                    let hhat = hv / hn;
+                    let up = vh.cross(&hhat);
+                    let sigma = bank.at(mach);
+                    acc += (up * sigma.cos() + hhat * sigma.sin()) * (lift / m);
+                }
+            }
+        }
+        let q_conv = a.heat_flux_w_m2(atm.rho_kg_m3, speed);
+        let mut d = State::zeros();
+        d.fixed_rows_mut::<3>(0).copy_from(&v);
+        d.fixed_rows_mut::<3>(3).copy_from(&acc);
+        d[6] = dm;
+        d[7] = q_conv;
+        d[8] = dox;
+        d[9] = dfuel;
+        // flight-path quantities for the log
+        let up = r / rn;
+        let vr = v.dot(&up);
+        let gamma = if speed > 0.0 {
+            (vr / speed).clamp(-1.0, 1.0).asin()
+        } else {
+            0.0
+        };
+        let lat = (r.z / rn).asin();
+        let lon = r.y.atan2(r.x);
+        let east = Vector3::new(-lon.sin(), lon.cos(), 0.0);
+        let north = up.cross(&east);
+        let heading = v.dot(&east).atan2(v.dot(&north));
+        let non_grav = (drag + prop_force) / m;
+        let sample = Sample {
+            phase,
+            t_s: t,
+            altitude_m: h,
+            latitude_deg: lat.to_degrees(),
+            longitude_deg: lon.to_degrees(),
+            speed_m_s: speed,
+            gamma_deg: gamma.to_degrees(),
+            heading_deg: heading.to_degrees(),
+            mach,
+            dynamic_pressure_pa: qdyn,
+            heat_flux_w_cm2: q_conv * 1e-4,
+            heat_load_j_cm2: y[7] * 1e-4,
+            mass_kg: m,
+            oxidizer_stored_kg: y[8],
+            fuel_used_kg: y[9],
+            drag_n: drag,
+            lift_n: lift,
+            thrust_n: thrust,
+            ram_drag_n: ram,
+            inlet_pressure_n: pin,
+            exit_pressure_n: pex,
+            deceleration_g: (non_grav * non_grav + (lift / m).powi(2)).sqrt() / G0_M_S2,
+            isp_s: isp,
+            p_comb_pa: pcomb,
+            map_clamped: clamped,
+        };
+        Ok(Eval { deriv: d, sample })
+    }
+
+    /// Fly the phases in order from `ic`. Every phase also stops at the ground.
+    pub fn fly(&self, ic: &Initial, phases: &[Phase], t_max_s: f64) -> Result<Trajectory> {
+        if !(ic.mass_kg > 0.0 && ic.speed_m_s >= 0.0) {
+            return Err(TrajError::InvalidInput {
+                field: "initial mass/speed",
+                value: ic.mass_kg,
+                expected: "mass > 0, speed >= 0".into(),
+            });
+        }
+        let mut y = self.state_from(ic);
+        let mut t = 0.0;
+        let mut samples = Vec::new();
+        let mut events = Vec::new();
+        let (mut steps, mut rejected) = (0, 0);
+        samples.push(
+            self.eval(
+                0,
+                phases.first().ok_or_else(|| TrajError::InvalidInput {
+                    field: "phases",
+                    value: 0.0,
+                    expected: "at least one phase".into(),
+                })?,
+                t,
+                &y,
+            )?
+            .sample,
+        );
+        for (k, p) in phases.iter().enumerate() {
+            let t_phase = t;
+            let n_ev = p.stops.len() + 1;
+            let planet = self.planet;
+            let atm = self.atmosphere;
+            let ev = |tt: f64, s: &State, out: &mut [f64]| {
+                let r = Vector3::new(s[0], s[1], s[2]);
+                let h = r.norm() - planet.radius_m;
+                let speed = Vector3::new(s[3], s[4], s[5]).norm();
+                out[0] = h; // ground
+                for (i, st) in p.stops.iter().enumerate() {
+                    out[i + 1] = match *st {
+                        Stop::MachBelow(mm) => speed / atm.state(h).sound_speed_m_s - mm,
+                        Stop::AltitudeBelow(hh) => h - hh,
+                        Stop::SpeedBelow(vv) => speed - vv,
+                        Stop::MassBelow(mm) => s[6] - mm,
+                        Stop::OxidizerStoredAbove(x) => x - s[8],
+                        Stop::Duration(d) => t_phase + d - tt,
+                    };
+                }
+            };
+            let mut err: Option<TrajError> = None;
+            let out = integrate(
+                |tt, s| self.eval(k, p, tt, s).map(|e| e.deriv),
+                t,
+                y,
+                t_max_s,
+                n_ev,
+                ev,
+                &self.settings,
+                |st: &Step<NS>| {
+                    if err.is_none() {
+                        match self.eval(k, p, st.t1(), &st.at(st.t1())) {
+                            Ok(e) => samples.push(e.sample),
+                            Err(e) => err = Some(e),
+                        }
+                    }
+                },
+            )?;
+            if let Some(e) = err {
+                return Err(e);
+            }
+            steps += out.steps;
+            rejected += out.rejected;
+            t = out.t;
+            y = out.y;
+            let what = match out.event {
+                Some(0) => "ground".to_string(),
+                Some(i) => format!("{:?}", p.stops[i - 1]),
+                None => "time limit".to_string(),
+            };
+            events.push(EventRecord {
+                phase: k,
+                phase_name: p.name.clone(),
+                t_s: t,
+                what: what.clone(),
+            });
+            if out.event == Some(0) || out.event.is_none() {
+                break;
+            }
+        }
+        Ok(Trajectory {
+            samples,
+            events,
+            final_state: y,
+            final_time_s: t,
+            steps,
+            rejected,
+        })
+    }
+
+    /// Specific mechanical energy (rotating frame: kinetic + gravitational + centrifugal
+    /// potential, the Jacobi integral), J/kg — conserved without aerodynamics and thrust.
+    pub fn specific_energy(&self, y: &State) -> f64 {
+        let r = Vector3::new(y[0], y[1], y[2]);
+        let v = Vector3::new(y[3], y[4], y[5]);
+        let om = self.planet.omega();
+        0.5 * v.norm_squared() + self.planet.potential(&r) - 0.5 * om.cross(&r).norm_squared()
+    }
+}
