@@ -18,6 +18,8 @@ pub mod error;
 pub mod impulsive;
 /// Dormand–Prince 5(4) with dense output and events.
 pub mod integrator;
+/// Whole flights from TOML: phases, engines, impulsive maneuver.
+pub mod mission;
 /// Mars constants and gravity.
 pub mod planet;
 /// Normal shock and stagnation (Eqs 38–44).

@@ -1,0 +1,392 @@
+//! `absrp-sweep fly --config vehicle.toml`: one trajectory, with CSV, MCAP (Foxglove) and PNG
+//! outputs and a text summary.
+
+use crate::{plots, CliError};
+use absrp_propmap::PropMap;
+use absrp_traj::mission::{MissionConfig, MissionResult};
+use absrp_traj::sim::Sample;
+use absrp_traj::TrajError;
+use serde::Serialize;
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+impl From<TrajError> for CliError {
+    fn from(e: TrajError) -> Self {
+        match e {
+            TrajError::InvalidInput { .. } | TrajError::AtmosphereTable { .. } => {
+                CliError::input(e.to_string())
+            }
+            TrajError::Map(m) => m.into(),
+            TrajError::Integrator(_) => CliError::failed(e.to_string()),
+        }
+    }
+}
+
+pub struct FlyOptions {
+    pub config: PathBuf,
+    pub out_dir: PathBuf,
+    pub map: Option<PathBuf>,
+}
+
+#[derive(Serialize)]
+struct FlySummary<'a> {
+    name: &'a str,
+    events: &'a [absrp_traj::sim::EventRecord],
+    peak_heat_flux_w_cm2: f64,
+    heat_load_j_cm2: f64,
+    peak_dynamic_pressure_pa: f64,
+    peak_deceleration_g: f64,
+    final_altitude_m: f64,
+    final_speed_m_s: f64,
+    final_mass_kg: f64,
+    fuel_used_kg: f64,
+    oxidizer_stored_kg: f64,
+    map_clamped_samples: usize,
+    impulsive: Option<&'a absrp_traj::mission::ImpulsiveOutcome>,
+    steps: usize,
+    files: Vec<String>,
+}
+
+/// Fly, write the files, return the summary text.
+pub fn run_fly(o: FlyOptions) -> Result<String, CliError> {
+    let text = std::fs::read_to_string(&o.config)
+        .map_err(|e| CliError::input(format!("cannot read config {}: {e}", o.config.display())))?;
+    let cfg = MissionConfig::from_toml(&text)
+        .map_err(|e| CliError::input(format!("{}: {e}", o.config.display())))?;
+    let map = match (&o.map, cfg.engine.as_ref()) {
+        (Some(p), _) => Some(Arc::new(PropMap::open(p)?)),
+        (None, Some(e)) if e.map_file.is_none() => {
+            // generate the engine's map in memory with the default grid
+            let db = absrp_thermo::ThermoDb::embedded();
+            let mut mc = absrp_propmap::MapConfig::default();
+            mc.propellant.of = vec![e.of];
+            mc.propellant.models = vec![e.model];
+            mc.validate()?;
+            Some(Arc::new(
+                absrp_propmap::generate(&db, &mc, &|_, _| {})?.remove(0),
+            ))
+        }
+        _ => None,
+    };
+    let res = cfg.run(map)?;
+    std::fs::create_dir_all(&o.out_dir)
+        .map_err(|e| CliError::input(format!("cannot create {}: {e}", o.out_dir.display())))?;
+    let stem = sanitize(&cfg.name);
+    let mut files = Vec::new();
+    let csv_path = o.out_dir.join(format!("{stem}.csv"));
+    write_csv(&csv_path, &res.trajectory.samples)?;
+    files.push(csv_path.display().to_string());
+    let mcap_path = o.out_dir.join(format!("{stem}.mcap"));
+    write_mcap(&mcap_path, &text, &res)?;
+    files.push(mcap_path.display().to_string());
+    for p in trajectory_plots(&o.out_dir, &stem, &res.trajectory.samples)? {
+        files.push(p.display().to_string());
+    }
+    let tr = &res.trajectory;
+    let end = tr.last();
+    let summary = FlySummary {
+        name: &cfg.name,
+        events: &tr.events,
+        peak_heat_flux_w_cm2: tr.peak(|s| s.heat_flux_w_cm2),
+        heat_load_j_cm2: end.heat_load_j_cm2,
+        peak_dynamic_pressure_pa: tr.peak(|s| s.dynamic_pressure_pa),
+        peak_deceleration_g: tr.peak(|s| s.deceleration_g),
+        final_altitude_m: end.altitude_m,
+        final_speed_m_s: end.speed_m_s,
+        final_mass_kg: end.mass_kg,
+        fuel_used_kg: end.fuel_used_kg,
+        oxidizer_stored_kg: end.oxidizer_stored_kg,
+        map_clamped_samples: tr.samples.iter().filter(|s| s.map_clamped).count(),
+        impulsive: res.impulsive.as_ref(),
+        steps: tr.steps,
+        files: files.clone(),
+    };
+    let json = serde_json::to_vec_pretty(&summary).map_err(|e| CliError::failed(e.to_string()))?;
+    let jpath = o.out_dir.join(format!("{stem}_summary.json"));
+    absrp_propmap::format::write_atomic(&jpath, &json, true)?;
+    let mut t = String::new();
+    let _ = writeln!(
+        t,
+        "absrp-sweep fly: {} ({} steps, {} samples)",
+        cfg.name,
+        tr.steps,
+        tr.samples.len()
+    );
+    for e in &tr.events {
+        let s = tr
+            .samples
+            .iter()
+            .rev()
+            .find(|s| s.t_s <= e.t_s + 1e-9)
+            .unwrap_or(end);
+        let _ = writeln!(
+            t,
+            "  {:<16} ends at t {:>8.2} s: {:<28} h {:>9.1} m, V {:>8.2} m/s, Mach {:>5.2}, m {:>9.1} kg",
+            e.phase_name, e.t_s, e.what, s.altitude_m, s.speed_m_s, s.mach, s.mass_kg
+        );
+    }
+    let _ = writeln!(
+        t,
+        "  peak heating {:.1} W/cm^2, heat load {:.0} J/cm^2, q_max {:.0} Pa, peak deceleration {:.2} g",
+        summary.peak_heat_flux_w_cm2, summary.heat_load_j_cm2, summary.peak_dynamic_pressure_pa, summary.peak_deceleration_g
+    );
+    let _ = writeln!(
+        t,
+        "  fuel used {:.1} kg, oxidizer stored {:.1} kg",
+        end.fuel_used_kg, end.oxidizer_stored_kg
+    );
+    if summary.map_clamped_samples > 0 {
+        let _ = writeln!(
+            t,
+            "  note: {} samples were clamped to the propulsion map's edge",
+            summary.map_clamped_samples
+        );
+    }
+    if let Some(im) = &res.impulsive {
+        match &im.burn {
+            Some(b) if im.feasible => {
+                let _ = writeln!(
+                    t,
+                    "  impulsive: {:.1} kg propellant, {:.2} s, Δv {:.2} m/s, thrust {:.0} N, I_SP,eff {:.1} s; needs {:.0} m of altitude ({:.0} m available){}",
+                    b.m_prop_kg,
+                    b.duration_s,
+                    b.delta_v_m_s,
+                    im.thrust_n,
+                    im.isp_eff_s,
+                    b.altitude_needed_m,
+                    im.altitude_available_m,
+                    if im.reason.is_empty() { String::new() } else { format!(" — {}", im.reason) }
+                );
+            }
+            _ => {
+                let _ = writeln!(t, "  impulsive: infeasible: {}", im.reason);
+            }
+        }
+    }
+    let _ = writeln!(t, "  files: {}", files.join(", "));
+    Ok(t)
+}
+
+fn sanitize(s: &str) -> String {
+    let x: String = s
+        .chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || c == '-' || c == '_' {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect();
+    if x.is_empty() {
+        "trajectory".into()
+    } else {
+        x
+    }
+}
+
+fn write_csv(path: &Path, samples: &[Sample]) -> Result<(), CliError> {
+    let mut w = csv::Writer::from_writer(Vec::new());
+    for s in samples {
+        w.serialize(s)
+            .map_err(|e| CliError::failed(format!("csv: {e}")))?;
+    }
+    let bytes = w
+        .into_inner()
+        .map_err(|e| CliError::failed(format!("csv: {e}")))?;
+    absrp_propmap::format::write_atomic(path, &bytes, true)?;
+    Ok(())
+}
+
+/// MCAP with JSON-schema channels /trajectory/state, /trajectory/forces, /trajectory/engine
+/// (every sample) and /trajectory/events, and the mission config as metadata. Log time =
+/// trajectory time.
+fn write_mcap(path: &Path, config_text: &str, res: &MissionResult) -> Result<(), CliError> {
+    let err = |e: mcap::McapError| CliError::failed(format!("mcap: {e}"));
+    let mut buf = std::io::Cursor::new(Vec::new());
+    {
+        let mut w = mcap::WriteOptions::new()
+            .compression(Some(mcap::Compression::Zstd))
+            .profile("")
+            .create(&mut buf)
+            .map_err(err)?;
+        // three views of each sample: flight state, forces, engine
+        let split = |s: &Sample| -> [serde_json::Value; 3] {
+            let v = serde_json::to_value(s).unwrap_or_default();
+            let pick = |keys: &[&str]| {
+                let mut m = serde_json::Map::new();
+                for k in keys {
+                    if let Some(x) = v.get(*k) {
+                        m.insert((*k).to_string(), x.clone());
+                    }
+                }
+                serde_json::Value::Object(m)
+            };
+            [
+                pick(&[
+                    "phase",
+                    "t_s",
+                    "altitude_m",
+                    "latitude_deg",
+                    "longitude_deg",
+                    "speed_m_s",
+                    "gamma_deg",
+                    "heading_deg",
+                    "mach",
+                    "dynamic_pressure_pa",
+                    "heat_flux_w_cm2",
+                    "heat_load_j_cm2",
+                    "mass_kg",
+                    "oxidizer_stored_kg",
+                    "fuel_used_kg",
+                ]),
+                pick(&[
+                    "t_s",
+                    "drag_n",
+                    "lift_n",
+                    "thrust_n",
+                    "ram_drag_n",
+                    "inlet_pressure_n",
+                    "exit_pressure_n",
+                    "deceleration_g",
+                ]),
+                pick(&["t_s", "isp_s", "p_comb_pa", "map_clamped", "thrust_n"]),
+            ]
+        };
+        let first = split(&res.trajectory.samples[0]);
+        let mut chans = Vec::new();
+        for (k, (name, topic)) in [
+            ("absrp.State", "/trajectory/state"),
+            ("absrp.Forces", "/trajectory/forces"),
+            ("absrp.Engine", "/trajectory/engine"),
+        ]
+        .iter()
+        .enumerate()
+        {
+            let sid = w
+                .add_schema(name, "jsonschema", json_schema_of(&first[k]).as_bytes())
+                .map_err(err)?;
+            chans.push(
+                w.add_channel(sid, topic, "json", &BTreeMap::new())
+                    .map_err(err)?,
+            );
+        }
+        let eid = w
+            .add_schema(
+                "absrp.Event",
+                "jsonschema",
+                br#"{"type":"object","properties":{"phase":{"type":"integer"},"phase_name":{"type":"string"},"t_s":{"type":"number"},"what":{"type":"string"}}}"#,
+            )
+            .map_err(err)?;
+        let events = w
+            .add_channel(eid, "/trajectory/events", "json", &BTreeMap::new())
+            .map_err(err)?;
+        let mut meta = BTreeMap::new();
+        meta.insert("config_toml".to_string(), config_text.to_string());
+        if let Some(im) = &res.impulsive {
+            meta.insert(
+                "impulsive".to_string(),
+                serde_json::to_string(im).unwrap_or_default(),
+            );
+        }
+        w.write_metadata(&mcap::records::Metadata {
+            name: "mission".into(),
+            metadata: meta,
+        })
+        .map_err(err)?;
+        for (k, s) in res.trajectory.samples.iter().enumerate() {
+            let ns = (s.t_s * 1e9).max(0.0) as u64;
+            for (c, part) in chans.iter().zip(split(s)) {
+                let data =
+                    serde_json::to_vec(&part).map_err(|e| CliError::failed(e.to_string()))?;
+                w.write_to_known_channel(
+                    &mcap::records::MessageHeader {
+                        channel_id: *c,
+                        sequence: k as u32,
+                        log_time: ns,
+                        publish_time: ns,
+                    },
+                    &data,
+                )
+                .map_err(err)?;
+            }
+        }
+        for (k, e) in res.trajectory.events.iter().enumerate() {
+            let ns = (e.t_s * 1e9).max(0.0) as u64;
+            let data = serde_json::to_vec(e).map_err(|e| CliError::failed(e.to_string()))?;
+            w.write_to_known_channel(
+                &mcap::records::MessageHeader {
+                    channel_id: events,
+                    sequence: k as u32,
+                    log_time: ns,
+                    publish_time: ns,
+                },
+                &data,
+            )
+            .map_err(err)?;
+        }
+        w.finish().map_err(err)?;
+    }
+    absrp_propmap::format::write_atomic(path, &buf.into_inner(), true)?;
+    Ok(())
+}
+
+fn json_schema_of(val: &serde_json::Value) -> String {
+    let mut props = serde_json::Map::new();
+    if let Some(o) = val.as_object() {
+        for (k, x) in o {
+            let ty = match x {
+                serde_json::Value::Bool(_) => "boolean",
+                serde_json::Value::Number(n) if n.is_u64() || n.is_i64() => "integer",
+                serde_json::Value::Number(_) => "number",
+                _ => "string",
+            };
+            props.insert(k.clone(), serde_json::json!({ "type": ty }));
+        }
+    }
+    serde_json::json!({ "type": "object", "properties": props }).to_string()
+}
+
+/// Altitude vs Mach and forces vs Mach (thesis Figs 49–54).
+fn trajectory_plots(dir: &Path, stem: &str, s: &[Sample]) -> Result<Vec<PathBuf>, CliError> {
+    let alt: Vec<(f64, f64)> = s.iter().map(|x| (x.mach, x.altitude_m * 1e-3)).collect();
+    let p1 = dir.join(format!("{stem}_altitude_mach.png"));
+    plots::line_plot(
+        &p1,
+        "altitude vs Mach",
+        "Mach",
+        "altitude (km)",
+        &[("trajectory", alt)],
+    )?;
+    let powered: Vec<&Sample> = s
+        .iter()
+        .filter(|x| x.thrust_n > 0.0 || x.ram_drag_n > 0.0)
+        .collect();
+    let src: Vec<&Sample> = if powered.is_empty() {
+        s.iter().collect()
+    } else {
+        powered
+    };
+    let f = |g: fn(&Sample) -> f64| {
+        src.iter()
+            .map(|x| (x.mach, g(x) * 1e-3))
+            .collect::<Vec<_>>()
+    };
+    let p2 = dir.join(format!("{stem}_forces_mach.png"));
+    plots::line_plot(
+        &p2,
+        "decelerating forces vs Mach",
+        "Mach",
+        "force (kN)",
+        &[
+            ("aero drag", f(|x| x.drag_n)),
+            ("thrust", f(|x| x.thrust_n)),
+            ("ram drag", f(|x| x.ram_drag_n)),
+            ("inlet pressure", f(|x| x.inlet_pressure_n)),
+            ("exit pressure", f(|x| x.exit_pressure_n)),
+        ],
+    )?;
+    Ok(vec![p1, p2])
+}

@@ -1,0 +1,569 @@
+//! A whole flight from a TOML description (`absrp-sweep fly --config vehicle.toml`): vehicle,
+//! entry state, atmosphere, phases, the ABSRP engine and rocket, and the final impulsive
+//! maneuver (thesis §3.3.3 architectures).
+//!
+//! The ABSRP impulsive burn runs on stored oxidizer; its tank holds the oxidizer at the
+//! compressor outlet pressure at the end of ingestion (P_stag · PR, Eqs 40–41), and the engine
+//! burns at that pressure times the impulsive pressure ratio (thesis §3.3.4.4 keeps the tank
+//! pressure for the whole burn).
+
+use crate::atmosphere::{Atmosphere, Exponential, LayeredExponential, TableAtmosphere, GAMMA_CO2};
+use crate::engine::{AbsrpEngine, ImpulsiveEngine};
+use crate::error::{Result, TrajError};
+use crate::impulsive::{solve_burn, ImpulsiveBurn};
+use crate::integrator::Settings;
+use crate::planet::Planet;
+use crate::shock::normal_shock;
+use crate::sim::{Flight, Initial, Phase, Propulsion, Stop, Trajectory};
+use crate::vehicle::{Aeroshell, BankProfile, DEFAULT_MACH_NODES};
+use absrp_propmap::{MapModel, PropMap};
+use serde::{Deserialize, Serialize};
+use std::sync::Arc;
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct VehicleConfig {
+    /// "blunt" (70° sphere-cone) or "slender" (mid-L/D), both 10 m (thesis §4.2).
+    pub aeroshell: String,
+    pub mass_kg: f64,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EntryConfig {
+    pub altitude_m: f64,
+    pub speed_m_s: f64,
+    pub gamma_deg: f64,
+    #[serde(default = "default_heading")]
+    pub heading_deg: f64,
+    #[serde(default)]
+    pub latitude_deg: f64,
+    #[serde(default)]
+    pub longitude_deg: f64,
+}
+
+fn default_heading() -> f64 {
+    90.0
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "model", rename_all = "snake_case", deny_unknown_fields)]
+pub enum AtmosphereConfig {
+    /// The embedded layered mean atmosphere.
+    MarsMean,
+    Exponential {
+        rho0_kg_m3: f64,
+        scale_height_m: f64,
+        t_k: f64,
+    },
+    /// CSV: altitude m, T K, p Pa, rho kg/m³.
+    Table { file: String },
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum StopConfig {
+    MachBelow(f64),
+    AltitudeBelow(f64),
+    SpeedBelow(f64),
+    MassBelow(f64),
+    OxidizerStoredAbove(f64),
+    Duration(f64),
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PropulsionKind {
+    None,
+    Ingest,
+    Absrp,
+    Rocket,
+    FirstOrder,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PhaseConfig {
+    pub name: String,
+    pub propulsion: PropulsionKind,
+    /// Bank angles (deg) at `bank_mach` nodes (default: the 12 nodes of
+    /// [`DEFAULT_MACH_NODES`]); given = a lifting phase.
+    #[serde(default)]
+    pub bank_deg: Option<Vec<f64>>,
+    #[serde(default)]
+    pub bank_mach: Option<Vec<f64>>,
+    pub stop: Vec<StopConfig>,
+    /// First-order (§3.2) engine parameters.
+    #[serde(default)]
+    pub isp_s: Option<f64>,
+    #[serde(default)]
+    pub of: Option<f64>,
+    #[serde(default)]
+    pub inlet_area_m2: Option<f64>,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EngineConfig {
+    pub of: f64,
+    #[serde(default = "default_model")]
+    pub model: MapModel,
+    /// The map file (`absrp-sweep fly` generates the map in memory when it is absent).
+    #[serde(default)]
+    pub map_file: Option<String>,
+    pub inlet_area_m2: f64,
+    pub exit_area_m2: f64,
+    pub expansion_ratio: f64,
+    pub pressure_ratio: f64,
+}
+
+fn default_model() -> MapModel {
+    MapModel::Mean
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RocketConfig {
+    pub thrust_n: f64,
+    #[serde(default = "default_isp")]
+    pub isp_s: f64,
+}
+
+fn default_isp() -> f64 {
+    370.0
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "engine", rename_all = "snake_case", deny_unknown_fields)]
+pub enum ImpulsiveConfig {
+    /// ABSRP on stored oxidizer.
+    Absrp {
+        impulsive_pressure_ratio: f64,
+    },
+    /// Rocket.
+    Rocket {
+        thrust_n: f64,
+        #[serde(default = "default_isp")]
+        isp_s: f64,
+    },
+    None,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MissionConfig {
+    pub name: String,
+    pub vehicle: VehicleConfig,
+    pub entry: EntryConfig,
+    #[serde(default = "default_atm")]
+    pub atmosphere: AtmosphereConfig,
+    #[serde(default)]
+    pub j2: bool,
+    #[serde(default = "default_true")]
+    pub rotating: bool,
+    pub phases: Vec<PhaseConfig>,
+    #[serde(default)]
+    pub engine: Option<EngineConfig>,
+    #[serde(default)]
+    pub rocket: Option<RocketConfig>,
+    #[serde(default = "default_impulsive")]
+    pub impulsive: ImpulsiveConfig,
+    #[serde(default = "default_tmax")]
+    pub max_time_s: f64,
+}
+
+fn default_atm() -> AtmosphereConfig {
+    AtmosphereConfig::MarsMean
+}
+fn default_true() -> bool {
+    true
+}
+fn default_impulsive() -> ImpulsiveConfig {
+    ImpulsiveConfig::None
+}
+fn default_tmax() -> f64 {
+    5000.0
+}
+
+/// The impulsive maneuver at the end of the flight.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ImpulsiveOutcome {
+    pub feasible: bool,
+    pub reason: String,
+    pub thrust_n: f64,
+    pub isp_eff_s: f64,
+    pub burn: Option<ImpulsiveBurnOut>,
+    /// Altitude at the start of the burn and the altitude the burn needs, m.
+    pub altitude_available_m: f64,
+    /// Oxidizer the ABSRP burn needs and the stored amount, kg.
+    pub oxidizer_needed_kg: f64,
+    pub oxidizer_stored_kg: f64,
+    pub tank_pressure_pa: f64,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct ImpulsiveBurnOut {
+    pub m_prop_kg: f64,
+    pub duration_s: f64,
+    pub delta_v_m_s: f64,
+    pub altitude_needed_m: f64,
+}
+
+impl From<ImpulsiveBurn> for ImpulsiveBurnOut {
+    fn from(b: ImpulsiveBurn) -> Self {
+        Self {
+            m_prop_kg: b.m_prop_kg,
+            duration_s: b.duration_s,
+            delta_v_m_s: b.delta_v_m_s,
+            altitude_needed_m: b.altitude_needed_m,
+        }
+    }
+}
+
+/// A flown mission.
+pub struct MissionResult {
+    pub trajectory: Trajectory,
+    pub impulsive: Option<ImpulsiveOutcome>,
+}
+
+fn bad(field: &'static str, value: f64, expected: &str) -> TrajError {
+    TrajError::InvalidInput {
+        field,
+        value,
+        expected: expected.to_string(),
+    }
+}
+
+impl MissionConfig {
+    pub fn from_toml(text: &str) -> std::result::Result<Self, String> {
+        toml::from_str(text).map_err(|e| {
+            let line = e
+                .span()
+                .map(|s| {
+                    let no = text[..s.start.min(text.len())].matches('\n').count() + 1;
+                    format!(
+                        " (line {no}: `{}`)",
+                        text.lines().nth(no - 1).unwrap_or("").trim()
+                    )
+                })
+                .unwrap_or_default();
+            format!("malformed TOML{line}: {}", e.message())
+        })
+    }
+
+    fn aeroshell(&self) -> Result<Aeroshell> {
+        match self.vehicle.aeroshell.as_str() {
+            "blunt" => Ok(Aeroshell::blunt_10m()),
+            "slender" => Ok(Aeroshell::slender_10m()),
+            _ => Err(TrajError::InvalidInput {
+                field: "vehicle.aeroshell",
+                value: f64::NAN,
+                expected: format!(
+                    "\"{}\" is not one of \"blunt\", \"slender\"",
+                    self.vehicle.aeroshell
+                ),
+            }),
+        }
+    }
+
+    fn atmosphere(&self) -> Result<Box<dyn Atmosphere>> {
+        Ok(match &self.atmosphere {
+            AtmosphereConfig::MarsMean => Box::new(LayeredExponential::mars_mean()),
+            AtmosphereConfig::Exponential {
+                rho0_kg_m3,
+                scale_height_m,
+                t_k,
+            } => {
+                if !(*rho0_kg_m3 >= 0.0 && *scale_height_m > 0.0 && *t_k > 0.0) {
+                    return Err(bad(
+                        "atmosphere",
+                        *rho0_kg_m3,
+                        "rho0_kg_m3 >= 0, scale_height_m > 0, t_k > 0",
+                    ));
+                }
+                Box::new(Exponential {
+                    rho0_kg_m3: *rho0_kg_m3,
+                    scale_height_m: *scale_height_m,
+                    t_k: *t_k,
+                })
+            }
+            AtmosphereConfig::Table { file } => {
+                let text =
+                    std::fs::read_to_string(file).map_err(|e| TrajError::AtmosphereTable {
+                        line: 0,
+                        message: format!("cannot read {file}: {e}"),
+                    })?;
+                Box::new(TableAtmosphere::from_csv(&text)?)
+            }
+        })
+    }
+
+    /// Validate and fly. `map` overrides the engine's map (e.g. a preloaded one).
+    pub fn run(&self, map: Option<Arc<PropMap>>) -> Result<MissionResult> {
+        if !(self.vehicle.mass_kg > 0.0) {
+            return Err(bad("vehicle.mass_kg", self.vehicle.mass_kg, "must be > 0"));
+        }
+        if !(self.entry.altitude_m >= 0.0 && self.entry.speed_m_s >= 0.0) {
+            return Err(bad(
+                "entry.altitude_m",
+                self.entry.altitude_m,
+                "altitude and speed must be >= 0",
+            ));
+        }
+        if !(-90.0..=90.0).contains(&self.entry.gamma_deg) {
+            return Err(bad(
+                "entry.gamma_deg",
+                self.entry.gamma_deg,
+                "must be in -90..=90",
+            ));
+        }
+        if self.phases.is_empty() {
+            return Err(bad("phases", 0.0, "at least one [[phases]] entry"));
+        }
+        let shell = self.aeroshell()?;
+        let atm = self.atmosphere()?;
+        let mut planet = if self.j2 {
+            Planet::mars_j2()
+        } else {
+            Planet::mars()
+        };
+        if !self.rotating {
+            planet.rotation_rad_s = 0.0;
+        }
+        let engine = match &self.engine {
+            Some(e) => {
+                let map = match (map, &e.map_file) {
+                    (Some(m), _) => m,
+                    (None, Some(f)) => Arc::new(PropMap::open(f)?),
+                    (None, None) => {
+                        return Err(bad(
+                            "engine.map_file",
+                            e.of,
+                            "an ABSRP engine flies on a map file (generate one with absrp-map)",
+                        ))
+                    }
+                };
+                if (map.of_ratio() - e.of).abs() > 1e-9 {
+                    return Err(bad(
+                        "engine.of",
+                        e.of,
+                        &format!("the map is for O/F {}", map.of_ratio()),
+                    ));
+                }
+                Some(AbsrpEngine::new(
+                    map,
+                    e.inlet_area_m2,
+                    e.exit_area_m2,
+                    e.expansion_ratio,
+                    e.pressure_ratio,
+                )?)
+            }
+            None => None,
+        };
+        let mut phases = Vec::with_capacity(self.phases.len());
+        for p in &self.phases {
+            let propulsion = match p.propulsion {
+                PropulsionKind::None => Propulsion::None,
+                PropulsionKind::Ingest => Propulsion::Ingest {
+                    inlet_area_m2: p
+                        .inlet_area_m2
+                        .or(self.engine.as_ref().map(|e| e.inlet_area_m2))
+                        .ok_or_else(|| {
+                            bad(
+                                "phases.inlet_area_m2",
+                                f64::NAN,
+                                "an ingest phase needs an inlet area (or an [engine])",
+                            )
+                        })?,
+                },
+                PropulsionKind::Absrp => Propulsion::Absrp(engine.clone().ok_or_else(|| {
+                    bad("engine", f64::NAN, "an absrp phase needs an [engine] table")
+                })?),
+                PropulsionKind::Rocket => {
+                    let r = self.rocket.as_ref().ok_or_else(|| {
+                        bad("rocket", f64::NAN, "a rocket phase needs a [rocket] table")
+                    })?;
+                    Propulsion::Rocket {
+                        thrust_n: r.thrust_n,
+                        isp_s: r.isp_s,
+                    }
+                }
+                PropulsionKind::FirstOrder => Propulsion::FirstOrder {
+                    isp_s: p
+                        .isp_s
+                        .ok_or_else(|| bad("phases.isp_s", f64::NAN, "first_order needs isp_s"))?,
+                    of: p
+                        .of
+                        .ok_or_else(|| bad("phases.of", f64::NAN, "first_order needs of"))?,
+                    inlet_area_m2: p.inlet_area_m2.ok_or_else(|| {
+                        bad(
+                            "phases.inlet_area_m2",
+                            f64::NAN,
+                            "first_order needs inlet_area_m2",
+                        )
+                    })?,
+                },
+            };
+            let bank = match &p.bank_deg {
+                Some(b) => {
+                    let mach = p
+                        .bank_mach
+                        .clone()
+                        .unwrap_or_else(|| DEFAULT_MACH_NODES.to_vec());
+                    Some(BankProfile::new(
+                        mach,
+                        b.iter().map(|d| d.to_radians()).collect(),
+                    )?)
+                }
+                None => None,
+            };
+            let stops = p
+                .stop
+                .iter()
+                .map(|s| match *s {
+                    StopConfig::MachBelow(v) => Stop::MachBelow(v),
+                    StopConfig::AltitudeBelow(v) => Stop::AltitudeBelow(v),
+                    StopConfig::SpeedBelow(v) => Stop::SpeedBelow(v),
+                    StopConfig::MassBelow(v) => Stop::MassBelow(v),
+                    StopConfig::OxidizerStoredAbove(v) => Stop::OxidizerStoredAbove(v),
+                    StopConfig::Duration(v) => Stop::Duration(v),
+                })
+                .collect();
+            phases.push(Phase {
+                name: p.name.clone(),
+                propulsion,
+                bank,
+                stops,
+            });
+        }
+        let flight = Flight {
+            planet,
+            atmosphere: atm.as_ref(),
+            aeroshell: shell,
+            settings: Settings::default(),
+        };
+        let ic = Initial {
+            altitude_m: self.entry.altitude_m,
+            latitude_rad: self.entry.latitude_deg.to_radians(),
+            longitude_rad: self.entry.longitude_deg.to_radians(),
+            speed_m_s: self.entry.speed_m_s,
+            gamma_rad: self.entry.gamma_deg.to_radians(),
+            heading_rad: self.entry.heading_deg.to_radians(),
+            mass_kg: self.vehicle.mass_kg,
+        };
+        let trajectory = flight.fly(&ic, &phases, self.max_time_s)?;
+        let impulsive = self.impulsive_outcome(&flight, &trajectory, engine.as_ref())?;
+        Ok(MissionResult {
+            trajectory,
+            impulsive,
+        })
+    }
+
+    fn impulsive_outcome(
+        &self,
+        flight: &Flight,
+        tr: &Trajectory,
+        engine: Option<&AbsrpEngine>,
+    ) -> Result<Option<ImpulsiveOutcome>> {
+        let end = tr.last();
+        let g = flight.planet.g_at_altitude(end.altitude_m);
+        let p_inf = flight.atmosphere.state(end.altitude_m).p_pa;
+        let (eng, tank, of) = match &self.impulsive {
+            ImpulsiveConfig::None => return Ok(None),
+            ImpulsiveConfig::Rocket { thrust_n, isp_s } => {
+                (ImpulsiveEngine::rocket(*thrust_n, *isp_s), 0.0, None)
+            }
+            ImpulsiveConfig::Absrp {
+                impulsive_pressure_ratio,
+            } => {
+                let e = engine.ok_or_else(|| {
+                    bad(
+                        "impulsive",
+                        f64::NAN,
+                        "an ABSRP impulsive burn needs an [engine]",
+                    )
+                })?;
+                // tank pressure: compressor outlet at the end of the ingestion phase
+                let ing = tr.samples.iter().rev().find(|s| {
+                    self.phases
+                        .get(s.phase)
+                        .is_some_and(|p| p.propulsion == PropulsionKind::Ingest)
+                });
+                let Some(s) = ing else {
+                    return Ok(Some(ImpulsiveOutcome {
+                        feasible: false,
+                        reason: "no ingestion phase stored oxidizer for the ABSRP impulsive burn"
+                            .into(),
+                        thrust_n: 0.0,
+                        isp_eff_s: 0.0,
+                        burn: None,
+                        altitude_available_m: end.altitude_m,
+                        oxidizer_needed_kg: 0.0,
+                        oxidizer_stored_kg: end.oxidizer_stored_kg,
+                        tank_pressure_pa: 0.0,
+                    }));
+                };
+                let a = flight.atmosphere.state(s.altitude_m);
+                let sh = normal_shock(s.mach, a.p_pa, a.t_k, s.speed_m_s, GAMMA_CO2);
+                let tank = sh.p_stag_pa * e.pressure_ratio;
+                (
+                    e.impulsive(tank, *impulsive_pressure_ratio, p_inf)?,
+                    tank,
+                    Some(e.of_ratio()),
+                )
+            }
+        };
+        let m_final_guess = end.mass_kg;
+        // the burn ends at rest: the final mass is the mass at burn start minus the propellant
+        let solved =
+            solve_burn(&eng, m_final_guess, end.speed_m_s, end.speed_m_s, g).and_then(|b| {
+                // re-solve with the burn's end mass (the impulsive propellant is part of the mass
+                // at its start)
+                let m_end = end.mass_kg - b.m_prop_kg;
+                if m_end <= 0.0 {
+                    return Err(bad(
+                        "impulsive",
+                        b.m_prop_kg,
+                        "propellant exceeds the vehicle mass",
+                    ));
+                }
+                solve_burn(&eng, m_end, end.speed_m_s, end.speed_m_s, g)
+            });
+        let (feasible, reason, burn) = match solved {
+            Ok(b) => (true, String::new(), Some(b)),
+            Err(e) => (false, e.to_string(), None),
+        };
+        let ox_needed = match (of, burn) {
+            (Some(of), Some(b)) => b.m_prop_kg * of / (1.0 + of),
+            _ => 0.0,
+        };
+        let mut feasible = feasible;
+        let mut reason = reason;
+        if feasible && ox_needed > end.oxidizer_stored_kg {
+            feasible = false;
+            reason = format!(
+                "needs {ox_needed:.0} kg of stored oxidizer, {:.0} kg stored",
+                end.oxidizer_stored_kg
+            );
+        }
+        if let Some(b) = burn {
+            if feasible && b.altitude_needed_m > end.altitude_m {
+                reason = format!(
+                    "the burn needs {:.0} m of altitude, {:.0} m remain",
+                    b.altitude_needed_m, end.altitude_m
+                );
+            }
+        }
+        Ok(Some(ImpulsiveOutcome {
+            feasible,
+            reason,
+            thrust_n: eng.thrust_n(),
+            isp_eff_s: eng.isp_eff_s(),
+            burn: burn.map(Into::into),
+            altitude_available_m: end.altitude_m,
+            oxidizer_needed_kg: ox_needed,
+            oxidizer_stored_kg: end.oxidizer_stored_kg,
+            tank_pressure_pa: tank,
+        }))
+    }
+}
