@@ -350,7 +350,7 @@ impl PropMap {
         let (i, fx, out1) = self.locate_pc(p_comb_pa, policy)?;
         let ln_choke = Self::lerp(self.ln_choke[i], self.ln_choke[i + 1], fx);
         let ax = &self.header.mdot_ratio_axis;
-        let phi = (mdot_per_area.ln() - ln_choke).exp();
+        let phi = mdot_per_area * (-ln_choke).exp();
         let w_max = Self::lerp(self.w_max[i], self.w_max[i + 1], fx);
         let u = flux_coordinate(phi) / w_max;
         let (j, fy, mut out2) = ax.locate(u);

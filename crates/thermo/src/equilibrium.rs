@@ -1649,13 +1649,17 @@ impl<'a> Work<'a> {
         else {
             return GasCheck::Fine;
         };
-        self.evaluate();
-        let sum_n: f64 = self.gas_n.iter().sum();
         let n_cond: f64 = (0..self.active.len())
             .filter(|&c| self.active[c])
             .map(|c| self.n_cond[c])
             .sum();
-        if sum_n >= 1e-6 * (sum_n + n_cond) || n_cond == 0.0 {
+        // cheap screen on the iteration's total-moles variable before re-evaluating the gas
+        if n_cond == 0.0 || self.n_var >= 1e-3 * (self.n_var + n_cond) {
+            return GasCheck::Fine;
+        }
+        self.evaluate();
+        let sum_n: f64 = self.gas_n.iter().sum();
+        if sum_n >= 1e-6 * (sum_n + n_cond) {
             return GasCheck::Fine;
         }
         let l = self.sys.elements.len();
