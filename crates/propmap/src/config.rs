@@ -159,19 +159,8 @@ fn bad(field: &str, value: impl std::fmt::Display, expected: &str) -> PropMapErr
 impl MapConfig {
     /// Parse and validate a TOML config.
     pub fn from_toml(text: &str) -> Result<Self> {
-        let c: MapConfig = toml::from_str(text).map_err(|e| {
-            let msg = e.message().to_string();
-            let line = e
-                .span()
-                .map(|s| {
-                    let start = s.start.min(text.len());
-                    let no = text[..start].matches('\n').count() + 1;
-                    let src = text.lines().nth(no - 1).unwrap_or("").trim();
-                    format!(" (line {no}: `{src}`)")
-                })
-                .unwrap_or_default();
-            PropMapError::Config(format!("malformed TOML{line}: {msg}"))
-        })?;
+        let c: MapConfig =
+            toml::from_str(text).map_err(|e| PropMapError::Config(toml_error_message(text, &e)))?;
         c.validate()?;
         Ok(c)
     }
@@ -262,4 +251,20 @@ impl MapConfig {
         }
         Ok(())
     }
+}
+
+/// One-line description of a TOML parse error with the offending line:
+/// "malformed TOML (line N: `text`): message".
+pub fn toml_error_message(text: &str, e: &toml::de::Error) -> String {
+    let line = e
+        .span()
+        .map(|s| {
+            let no = text[..s.start.min(text.len())].matches('\n').count() + 1;
+            format!(
+                " (line {no}: `{}`)",
+                text.lines().nth(no - 1).unwrap_or("").trim()
+            )
+        })
+        .unwrap_or_default();
+    format!("malformed TOML{line}: {}", e.message())
 }

@@ -595,16 +595,7 @@ impl ChemicalSystem {
             if (hi / lo).ln() <= 1e-12 {
                 break;
             }
-            let (l, h) = (lo.ln(), hi.ln());
-            let mut x = if fhi.is_finite() {
-                l - flo * (h - l) / (fhi - flo)
-            } else {
-                0.5 * (l + h)
-            };
-            if !(x > l && x < h) {
-                x = 0.5 * (l + h);
-            }
-            let p = x.exp();
+            let p = falsi_ln(lo, flo, hi, fhi);
             let (f, s) = eval(p, slo.as_ref().or(shi.as_ref()))?;
             if f > 0.0 {
                 lo = p;
@@ -748,16 +739,7 @@ impl ChemicalSystem {
             if (hi - lo) <= 1e-11 * hi {
                 break;
             }
-            let (l, h) = (lo.ln(), hi.ln());
-            let mut x = if flo.is_finite() {
-                l - flo * (h - l) / (fhi - flo)
-            } else {
-                0.5 * (l + h)
-            };
-            if !(x > l && x < h) {
-                x = 0.5 * (l + h);
-            }
-            let t = x.exp();
+            let t = falsi_ln(lo, flo, hi, fhi);
             let (f, s) = eval(
                 t,
                 if flo.is_finite() {
@@ -865,6 +847,23 @@ enum Start<'g> {
     Guess(&'g EquilibriumState),
     Lp,
     Uniform,
+}
+
+/// Next abscissa of regula falsi in ln-coordinates between `lo` and `hi` (function values
+/// `flo`, `fhi` of opposite signs); bisection when an end value is infinite or the secant
+/// falls outside the bracket.
+fn falsi_ln(lo: f64, flo: f64, hi: f64, fhi: f64) -> f64 {
+    let (l, h) = (lo.ln(), hi.ln());
+    let x = if flo.is_finite() && fhi.is_finite() {
+        l - flo * (h - l) / (fhi - flo)
+    } else {
+        0.5 * (l + h)
+    };
+    if x > l && x < h {
+        x.exp()
+    } else {
+        (0.5 * (l + h)).exp()
+    }
 }
 
 /// Solver workspace for one solve.

@@ -60,17 +60,6 @@ pub enum AtmosphereConfig {
     Table { file: String },
 }
 
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum StopConfig {
-    MachBelow(f64),
-    AltitudeBelow(f64),
-    SpeedBelow(f64),
-    MassBelow(f64),
-    OxidizerStoredAbove(f64),
-    Duration(f64),
-}
-
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum PropulsionKind {
@@ -92,7 +81,7 @@ pub struct PhaseConfig {
     pub bank_deg: Option<Vec<f64>>,
     #[serde(default)]
     pub bank_mach: Option<Vec<f64>>,
-    pub stop: Vec<StopConfig>,
+    pub stop: Vec<Stop>,
     /// First-order (§3.2) engine parameters.
     #[serde(default)]
     pub isp_s: Option<f64>,
@@ -236,19 +225,7 @@ fn bad(field: &'static str, value: f64, expected: &str) -> TrajError {
 
 impl MissionConfig {
     pub fn from_toml(text: &str) -> std::result::Result<Self, String> {
-        toml::from_str(text).map_err(|e| {
-            let line = e
-                .span()
-                .map(|s| {
-                    let no = text[..s.start.min(text.len())].matches('\n').count() + 1;
-                    format!(
-                        " (line {no}: `{}`)",
-                        text.lines().nth(no - 1).unwrap_or("").trim()
-                    )
-                })
-                .unwrap_or_default();
-            format!("malformed TOML{line}: {}", e.message())
-        })
+        toml::from_str(text).map_err(|e| absrp_propmap::config::toml_error_message(text, &e))
     }
 
     fn aeroshell(&self) -> Result<Aeroshell> {
@@ -417,18 +394,7 @@ impl MissionConfig {
                 }
                 None => None,
             };
-            let stops = p
-                .stop
-                .iter()
-                .map(|s| match *s {
-                    StopConfig::MachBelow(v) => Stop::MachBelow(v),
-                    StopConfig::AltitudeBelow(v) => Stop::AltitudeBelow(v),
-                    StopConfig::SpeedBelow(v) => Stop::SpeedBelow(v),
-                    StopConfig::MassBelow(v) => Stop::MassBelow(v),
-                    StopConfig::OxidizerStoredAbove(v) => Stop::OxidizerStoredAbove(v),
-                    StopConfig::Duration(v) => Stop::Duration(v),
-                })
-                .collect();
+            let stops = p.stop.clone();
             phases.push(Phase {
                 name: p.name.clone(),
                 propulsion,

@@ -45,8 +45,9 @@ pub enum Propulsion {
     },
 }
 
-/// When a phase ends.
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// When a phase ends (TOML: `stop = [{ mach_below = 3.0 }, { altitude_below = 500.0 }]`).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
 pub enum Stop {
     MachBelow(f64),
     AltitudeBelow(f64),
