@@ -5,6 +5,8 @@
 
 /// Propulsion maps: supersonic-only I_SP, mass flux and expansion-pressure tables.
 pub use absrp_propmap as propmap;
+/// Vehicle sizing: mass estimating relations, size-as-you-fly payload.
+pub use absrp_sizing as sizing;
 /// Thermochemistry: species data, equilibrium, rocket performance.
 pub use absrp_thermo as thermo;
 /// Trajectories: Mars environment, 3DOF equations of motion, ABSRP engine, impulsive maneuver.

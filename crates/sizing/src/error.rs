@@ -1,0 +1,15 @@
+//! Typed errors of the sizing crate.
+
+use thiserror::Error;
+
+#[derive(Debug, Error, Clone, PartialEq)]
+pub enum SizingError {
+    #[error("invalid {field} = {value}: {expected}")]
+    InvalidInput {
+        field: &'static str,
+        value: f64,
+        expected: String,
+    },
+}
+
+pub type Result<T> = std::result::Result<T, SizingError>;
