@@ -10,6 +10,9 @@ pub enum SizingError {
         value: f64,
         expected: String,
     },
+    /// A trajectory that could not be flown (integrator or map failure).
+    #[error("flight: {0}")]
+    Flight(String),
 }
 
 pub type Result<T> = std::result::Result<T, SizingError>;

@@ -1,11 +1,18 @@
 //! # absrp-sizing
 //!
 //! Vehicle sizing for the ABSRP study (thesis §3.3.4.5, Chapter 4): the mass estimating
-//! relations of Eqs 72–80 with margins and the size-as-you-fly payload. The staging map,
-//! hypersonic bank optimisation and design sweeps of the sizing issue build on this.
+//! relations of Eqs 72–80 with margins and the size-as-you-fly payload, the three
+//! architectures and their design variables (Table 10), and the evaluation of one design from
+//! a propulsive-initiation state with impulsive-start and stored-oxidizer targeting and the
+//! entry-mass loop. The staging map over (h, v, γ), the hypersonic bank GA and the design
+//! sweeps build on these.
 
+/// Architectures and design variables.
+pub mod design;
 /// Typed errors.
 pub mod error;
+/// One design flown from a staging state and sized.
+pub mod evaluate;
 /// Mass estimating relations and payload.
 pub mod mass;
 

@@ -9,8 +9,9 @@
 //! State: [r (3), v (3), m, Q, stored oxidizer, fuel used].
 
 use crate::atmosphere::{AtmState, Atmosphere, GAMMA_CO2};
-use crate::engine::{AbsrpEngine, G0_M_S2};
+use crate::engine::{AbsrpEngine, ImpulsiveEngine, G0_M_S2};
 use crate::error::{Result, TrajError};
+use crate::impulsive::solve_burn;
 use crate::integrator::{integrate, Settings, Step};
 use crate::planet::Planet;
 use crate::shock::normal_shock;
@@ -58,6 +59,14 @@ pub enum Stop {
     OxidizerStoredAbove(f64),
     /// Phase duration, s.
     Duration(f64),
+    /// The altitude left equals what an impulsive burn of this engine needs to stop the
+    /// vehicle (plus `margin_m`): the latest impulsive start, which minimises its Δv. While the
+    /// burn is infeasible (Δv above the engine's maximum) the phase goes on.
+    ImpulsiveAltitude {
+        mdot_kg_s: f64,
+        isp_eff_s: f64,
+        margin_m: f64,
+    },
 }
 
 /// One flight phase.
@@ -142,6 +151,25 @@ impl Trajectory {
     pub fn last(&self) -> &Sample {
         self.samples.last().expect("a trajectory has samples")
     }
+}
+
+/// Altitude an impulsive burn of `e` needs to stop a vehicle of mass `m_kg` moving at
+/// `v_m_s` (the propellant is part of `m_kg`), or None when it cannot.
+pub fn burn_altitude_needed(
+    e: &ImpulsiveEngine,
+    m_kg: f64,
+    v_m_s: f64,
+    g_m_s2: f64,
+) -> Option<f64> {
+    // two passes: first with the current mass as end mass, then with the propellant removed
+    let b = solve_burn(e, m_kg, v_m_s, v_m_s, g_m_s2).ok()?;
+    let m_end = m_kg - b.m_prop_kg;
+    if m_end <= 0.0 {
+        return None;
+    }
+    solve_burn(e, m_end, v_m_s, v_m_s, g_m_s2)
+        .ok()
+        .map(|b| b.altitude_needed_m)
 }
 
 /// Everything the right-hand side needs.
@@ -319,8 +347,19 @@ impl<'a> Flight<'a> {
                 expected: "mass > 0, speed >= 0".into(),
             });
         }
-        let mut y = self.state_from(ic);
-        let mut t = 0.0;
+        self.fly_state(&self.state_from(ic), 0.0, phases, t_max_s)
+    }
+
+    /// Fly the phases from a state vector at time `t0_s` (to continue a trajectory).
+    pub fn fly_state(
+        &self,
+        y0: &State,
+        t0_s: f64,
+        phases: &[Phase],
+        t_max_s: f64,
+    ) -> Result<Trajectory> {
+        let mut y = *y0;
+        let mut t = t0_s;
         let mut samples = Vec::new();
         let mut events = Vec::new();
         let (mut steps, mut rejected) = (0, 0);
@@ -355,6 +394,25 @@ impl<'a> Flight<'a> {
                         Stop::MassBelow(mm) => s[6] - mm,
                         Stop::OxidizerStoredAbove(x) => x - s[8],
                         Stop::Duration(d) => t_phase + d - tt,
+                        Stop::ImpulsiveAltitude {
+                            mdot_kg_s,
+                            isp_eff_s,
+                            margin_m,
+                        } => {
+                            let e = ImpulsiveEngine {
+                                mdot_kg_s,
+                                isp_s: isp_eff_s,
+                                p_exp_pa: 0.0,
+                                exit_area_m2: 0.0,
+                                p_inf_pa: 0.0,
+                                clamped: false,
+                            };
+                            let g = planet.g_at_altitude(h);
+                            match burn_altitude_needed(&e, s[6], speed, g) {
+                                Some(need) => h - margin_m - need,
+                                None => 1.0,
+                            }
+                        }
                     };
                 }
             };

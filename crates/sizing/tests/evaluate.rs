@@ -1,0 +1,114 @@
+//! One design from one staging state: targeting and the entry-mass loop converge, and the
+//! result is consistent with the mass model.
+
+use absrp_sizing::design::*;
+use absrp_sizing::evaluate::*;
+use absrp_sizing::mass::MassParams;
+use absrp_traj::atmosphere::LayeredExponential;
+use absrp_traj::planet::Planet;
+use std::sync::Arc;
+
+fn map(of: f64) -> Arc<absrp_propmap::PropMap> {
+    let db = absrp_thermo::ThermoDb::embedded();
+    let mut mc = absrp_propmap::MapConfig::default();
+    mc.propellant.of = vec![of];
+    mc.propellant.models = vec![absrp_propmap::MapModel::Mean];
+    mc.grid.n_p_comb = 28;
+    mc.grid.n_p_exp = 32;
+    mc.grid.n_mdot = 48;
+    Arc::new(
+        absrp_propmap::generate(&db, &mc, &|_, _| {})
+            .unwrap()
+            .remove(0),
+    )
+}
+
+/// A Mach 5 staging state of the blunt 70 t vehicle flown lift-up from 125 km, 4 km/s, −14.5°
+/// (this toolkit's entry, rounded).
+fn staging() -> Staging {
+    Staging {
+        altitude_m: 8275.0,
+        speed_m_s: 1117.0,
+        gamma_rad: 2.0f64.to_radians(),
+        heading_rad: std::f64::consts::FRAC_PI_2,
+        latitude_rad: 0.0,
+        longitude_rad: 0.3,
+        heat_load_j_cm2: 2100.0,
+        q_max_pa: 28_484.0,
+    }
+}
+
+#[test]
+fn absrp_only_targets_stored_oxidizer_and_converges_mass() {
+    let atm = LayeredExponential::mars_mean();
+    let setup = Setup {
+        planet: Planet::mars(),
+        atmosphere: &atm,
+        dry_mass_kg: 70e3,
+        params: MassParams::default(),
+        t_max_s: 3000.0,
+    };
+    let d = Design::thesis_table10(Architecture::AbsrpOnly, AeroshellKind::Blunt);
+    let ev = evaluate(
+        &setup,
+        Architecture::AbsrpOnly,
+        AeroshellKind::Blunt,
+        &d,
+        Some(map(12.0)),
+        &staging(),
+    )
+    .unwrap();
+    assert!(ev.feasible, "{}", ev.reason);
+    // stored oxidizer equals what the impulsive burn needs (O/F 12 share of its propellant)
+    let needed = ev.impulsive_m_prop_kg * 12.0 / 13.0;
+    assert!(
+        (ev.oxidizer_stored_kg - needed).abs() <= 2e-3 * needed.max(1.0),
+        "{} vs {needed}",
+        ev.oxidizer_stored_kg
+    );
+    assert!((ev.mass.entry_mass_kg - 70e3 - ev.propellant_kg).abs() < 1e-6);
+    assert!(
+        ev.mass.payload_fraction > 0.3 && ev.mass.payload_fraction < 0.6,
+        "{}",
+        ev.mass.payload_fraction
+    );
+    assert!(ev.mass_iterations < 30);
+}
+
+#[test]
+fn rocket_architectures_evaluate_and_validate_ranges() {
+    let atm = LayeredExponential::mars_mean();
+    let setup = Setup {
+        planet: Planet::mars(),
+        atmosphere: &atm,
+        dry_mass_kg: 70e3,
+        params: MassParams::default(),
+        t_max_s: 3000.0,
+    };
+    for arch in [Architecture::RocketOnly, Architecture::RocketImpulsive] {
+        let d = Design::thesis_table10(arch, AeroshellKind::Blunt);
+        let m = (arch != Architecture::RocketOnly).then(|| map(12.0));
+        let ev = evaluate(&setup, arch, AeroshellKind::Blunt, &d, m, &staging()).unwrap();
+        assert!(ev.feasible, "{arch:?}: {}", ev.reason);
+        assert!(ev.impulsive_m_prop_kg > 0.0 && ev.propellant_kg >= ev.impulsive_m_prop_kg);
+    }
+    let mut bad = Design::thesis_table10(Architecture::RocketOnly, AeroshellKind::Blunt);
+    bad.descent_thrust_n = 3e6;
+    let e = evaluate(
+        &setup,
+        Architecture::RocketOnly,
+        AeroshellKind::Blunt,
+        &bad,
+        None,
+        &staging(),
+    )
+    .unwrap_err();
+    assert!(e.to_string().contains("descent_thrust_n"), "{e}");
+    let mut area = Design::thesis_table10(Architecture::AbsrpOnly, AeroshellKind::Blunt);
+    area.inlet_area_m2 = 60.0;
+    assert!(area
+        .validate(Architecture::AbsrpOnly)
+        .unwrap_err()
+        .to_string()
+        .contains("85 %"));
+}
