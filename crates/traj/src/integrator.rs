@@ -18,6 +18,8 @@ pub struct Settings {
     pub max_steps: usize,
     /// Interior samples per step for event detection.
     pub event_samples: usize,
+    /// Log interval of trajectory samples on the dense output, s (0: step ends only).
+    pub log_interval_s: f64,
 }
 
 impl Default for Settings {
@@ -30,6 +32,7 @@ impl Default for Settings {
             h_min: 1e-9,
             max_steps: 200_000,
             event_samples: 4,
+            log_interval_s: 0.0,
         }
     }
 }

@@ -159,6 +159,9 @@ pub struct MissionConfig {
     pub impulsive: ImpulsiveConfig,
     #[serde(default = "default_tmax")]
     pub max_time_s: f64,
+    /// Interval of the logged samples, s (dense output; 0 = integrator steps only).
+    #[serde(default = "default_log")]
+    pub log_interval_s: f64,
 }
 
 fn default_atm() -> AtmosphereConfig {
@@ -172,6 +175,9 @@ fn default_impulsive() -> ImpulsiveConfig {
 }
 fn default_tmax() -> f64 {
     5000.0
+}
+fn default_log() -> f64 {
+    0.5
 }
 
 /// The impulsive maneuver at the end of the flight.
@@ -294,6 +300,13 @@ impl MissionConfig {
                 "must be in -90..=90",
             ));
         }
+        if !(self.log_interval_s >= 0.0 && self.log_interval_s.is_finite()) {
+            return Err(bad(
+                "log_interval_s",
+                self.log_interval_s,
+                "must be >= 0 s (0 logs integrator steps only)",
+            ));
+        }
         if self.phases.is_empty() {
             return Err(bad("phases", 0.0, "at least one [[phases]] entry"));
         }
@@ -406,7 +419,10 @@ impl MissionConfig {
             planet,
             atmosphere: atm.as_ref(),
             aeroshell: shell,
-            settings: Settings::default(),
+            settings: Settings {
+                log_interval_s: self.log_interval_s,
+                ..Settings::default()
+            },
         };
         let ic = Initial {
             altitude_m: self.entry.altitude_m,

@@ -426,10 +426,27 @@ impl<'a> Flight<'a> {
                 ev,
                 &self.settings,
                 |st: &Step<NS>| {
-                    if err.is_none() {
-                        match self.eval(k, p, st.t1(), &st.at(st.t1())) {
+                    if err.is_some() {
+                        return;
+                    }
+                    // interior points on the dense output every log interval, then the step end
+                    let dt = self.settings.log_interval_s;
+                    let mut times: Vec<f64> = Vec::new();
+                    if dt > 0.0 {
+                        let mut tl = (st.t0 / dt).floor() * dt + dt;
+                        while tl < st.t1() - 1e-9 * dt {
+                            times.push(tl);
+                            tl += dt;
+                        }
+                    }
+                    times.push(st.t1());
+                    for tl in times {
+                        match self.eval(k, p, tl, &st.at(tl)) {
                             Ok(e) => samples.push(e.sample),
-                            Err(e) => err = Some(e),
+                            Err(e) => {
+                                err = Some(e);
+                                return;
+                            }
                         }
                     }
                 },
