@@ -15,6 +15,8 @@ pub mod error;
 pub mod evaluate;
 /// Mass estimating relations and payload.
 pub mod mass;
+/// The supersonic staging map over (h, v, γ).
+pub mod staging;
 
 pub use error::{Result, SizingError};
 pub use mass::{size, FlownVehicle, MassBreakdown, MassParams, Shape};

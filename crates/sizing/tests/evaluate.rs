@@ -112,3 +112,74 @@ fn rocket_architectures_evaluate_and_validate_ranges() {
         .to_string()
         .contains("85 %"));
 }
+
+/// Staging map: every node equals a direct evaluation, interpolation returns node values at
+/// nodes, and states that cannot be stopped are flagged with a reason.
+#[test]
+fn staging_map_nodes_and_interpolation() {
+    use absrp_sizing::staging::{StagingGrid, StagingMap};
+    let atm = LayeredExponential::mars_mean();
+    let setup = Setup {
+        planet: Planet::mars(),
+        atmosphere: &atm,
+        dry_mass_kg: 70e3,
+        params: MassParams::default(),
+        t_max_s: 3000.0,
+    };
+    let d = Design::thesis_table10(Architecture::RocketOnly, AeroshellKind::Blunt);
+    let grid = StagingGrid {
+        altitude_m: vec![500.0, 6e3, 12e3],
+        speed_m_s: vec![400.0, 900.0, 1400.0],
+        gamma_rad: vec![-30f64.to_radians(), 0.0],
+    };
+    let heading = std::f64::consts::FRAC_PI_2;
+    let sm = StagingMap::build(
+        &setup,
+        Architecture::RocketOnly,
+        AeroshellKind::Blunt,
+        &d,
+        None,
+        grid.clone(),
+        heading,
+    )
+    .unwrap();
+    assert_eq!(sm.propellant_kg.len(), 18);
+    assert!(
+        sm.feasible_states > 0 && sm.feasible_states < 18,
+        "some states feasible, some not: {}",
+        sm.feasible_states
+    );
+    for (n, (p, r)) in sm.propellant_kg.iter().zip(&sm.reasons).enumerate() {
+        assert_eq!(p.is_finite(), r.is_empty(), "state {n}: {p} {r}");
+    }
+    // a node equals the direct evaluation
+    let st = Staging {
+        altitude_m: 12e3,
+        speed_m_s: 900.0,
+        gamma_rad: 0.0,
+        heading_rad: heading,
+        latitude_rad: 0.0,
+        longitude_rad: 0.0,
+        heat_load_j_cm2: 0.0,
+        q_max_pa: 0.0,
+    };
+    let ev = evaluate(
+        &setup,
+        Architecture::RocketOnly,
+        AeroshellKind::Blunt,
+        &d,
+        None,
+        &st,
+    )
+    .unwrap();
+    let at = sm.propellant_at(12e3, 900.0, 0.0).unwrap();
+    assert!(
+        (at - ev.propellant_kg).abs() < 1e-9 * ev.propellant_kg,
+        "{at} vs {}",
+        ev.propellant_kg
+    );
+    assert!(
+        sm.propellant_at(25e3, 900.0, 0.0).is_none(),
+        "outside the grid"
+    );
+}

@@ -1,0 +1,74 @@
+//! One design's staging map (600 states, rayon on all cores) and one design evaluation:
+//! `cargo bench -p absrp-sizing`.
+use absrp_sizing::design::*;
+use absrp_sizing::evaluate::*;
+use absrp_sizing::mass::MassParams;
+use absrp_sizing::staging::{StagingGrid, StagingMap};
+use absrp_traj::atmosphere::LayeredExponential;
+use absrp_traj::planet::Planet;
+use criterion::{criterion_group, criterion_main, Criterion};
+use std::sync::Arc;
+
+fn bench(c: &mut Criterion) {
+    let atm = LayeredExponential::mars_mean();
+    let setup = Setup {
+        planet: Planet::mars(),
+        atmosphere: &atm,
+        dry_mass_kg: 70e3,
+        params: MassParams::default(),
+        t_max_s: 3000.0,
+    };
+    let db = absrp_thermo::ThermoDb::embedded();
+    let mut mc = absrp_propmap::MapConfig::default();
+    mc.propellant.of = vec![12.0];
+    mc.propellant.models = vec![absrp_propmap::MapModel::Mean];
+    let map = Arc::new(
+        absrp_propmap::generate(&db, &mc, &|_, _| {})
+            .unwrap()
+            .remove(0),
+    );
+    let d = Design::thesis_table10(Architecture::AbsrpOnly, AeroshellKind::Blunt);
+    let st = Staging {
+        altitude_m: 8275.0,
+        speed_m_s: 1117.0,
+        gamma_rad: 2f64.to_radians(),
+        heading_rad: std::f64::consts::FRAC_PI_2,
+        latitude_rad: 0.0,
+        longitude_rad: 0.0,
+        heat_load_j_cm2: 2100.0,
+        q_max_pa: 28_484.0,
+    };
+    c.bench_function("evaluate_absrp_only_table10", |b| {
+        b.iter(|| {
+            evaluate(
+                &setup,
+                Architecture::AbsrpOnly,
+                AeroshellKind::Blunt,
+                &d,
+                Some(map.clone()),
+                &st,
+            )
+            .unwrap()
+        })
+    });
+    let mut g = c.benchmark_group("staging_map");
+    g.sample_size(10);
+    g.bench_function("absrp_only_600_states", |b| {
+        b.iter(|| {
+            StagingMap::build(
+                &setup,
+                Architecture::AbsrpOnly,
+                AeroshellKind::Blunt,
+                &d,
+                Some(map.clone()),
+                StagingGrid::default_grid(),
+                std::f64::consts::FRAC_PI_2,
+            )
+            .unwrap()
+        })
+    });
+    g.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);
