@@ -13,6 +13,8 @@ pub mod design;
 pub mod error;
 /// One design flown from a staging state and sized.
 pub mod evaluate;
+/// Hypersonic bank-profile genetic algorithm with the propellant-mass loop.
+pub mod hypersonic;
 /// Mass estimating relations and payload.
 pub mod mass;
 /// The supersonic staging map over (h, v, γ).

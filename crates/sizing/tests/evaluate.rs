@@ -183,3 +183,88 @@ fn staging_map_nodes_and_interpolation() {
         "outside the grid"
     );
 }
+
+/// The GA: same seed, same result with one thread or many; the best never gets worse
+/// (elitism); a Rocket-Only blunt design lands a positive payload.
+#[test]
+fn hypersonic_ga_is_deterministic_and_elitist() {
+    use absrp_sizing::hypersonic::{optimise, EntryState, GaSettings};
+    use absrp_sizing::staging::{StagingGrid, StagingMap};
+    let atm = LayeredExponential::mars_mean();
+    let setup = Setup {
+        planet: Planet::mars(),
+        atmosphere: &atm,
+        dry_mass_kg: 70e3,
+        params: MassParams::default(),
+        t_max_s: 3000.0,
+    };
+    let d = Design::thesis_table10(Architecture::RocketOnly, AeroshellKind::Blunt);
+    let grid = StagingGrid {
+        altitude_m: vec![3e3, 8e3, 13e3, 18e3],
+        speed_m_s: vec![500.0, 900.0, 1300.0, 1700.0],
+        gamma_rad: vec![-30f64.to_radians(), -10f64.to_radians(), 5f64.to_radians()],
+    };
+    let heading = std::f64::consts::FRAC_PI_2;
+    let sm = StagingMap::build(
+        &setup,
+        Architecture::RocketOnly,
+        AeroshellKind::Blunt,
+        &d,
+        None,
+        grid,
+        heading,
+    )
+    .unwrap();
+    let ga = GaSettings {
+        population: 8,
+        generations: 4,
+        seed: 7,
+        ..GaSettings::default()
+    };
+    let thrusts = [d.descent_thrust_n, d.impulsive_thrust_n];
+    let run = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| {
+            optimise(
+                &setup,
+                AeroshellKind::Blunt,
+                &sm,
+                &EntryState::thesis(),
+                0.0,
+                &thrusts,
+                &ga,
+            )
+            .unwrap()
+        })
+    };
+    let (a, b) = (run(1), run(2));
+    assert_eq!(a, b, "same seed, same result on 1 and 2 threads");
+    assert!(
+        a.history.windows(2).all(|w| w[1] >= w[0]),
+        "elitism: {:?}",
+        a.history
+    );
+    assert!(
+        a.best.feasible && a.best.payload_fraction > 0.2,
+        "{:?}",
+        a.best
+    );
+    assert_eq!(a.evaluations, 32);
+    let other = optimise(
+        &setup,
+        AeroshellKind::Blunt,
+        &sm,
+        &EntryState::thesis(),
+        0.0,
+        &thrusts,
+        &GaSettings { seed: 8, ..ga },
+    )
+    .unwrap();
+    assert!(
+        other.best.bank_deg != a.best.bank_deg || other.history != a.history,
+        "a different seed explores differently"
+    );
+}

@@ -1,0 +1,310 @@
+//! Hypersonic bank-profile optimisation (thesis §3.3.1–3.3.2, Fig 32): a seeded genetic
+//! algorithm over the bank angles at 12 Mach nodes. Each member flies the entry and reads the
+//! staging map along the way; the best point to start propulsion is where the sized payload
+//! (with the heat load and peak dynamic pressure flown so far) is largest, and the entry mass
+//! is converged so the assumed propellant equals the propellant of that best point
+//! (the propellant-mass loop). Members are flown in parallel with rayon; the random stream
+//! is drawn on one thread, so a seed gives the same result with any number of threads.
+
+use crate::design::AeroshellKind;
+use crate::error::{Result, SizingError};
+use crate::evaluate::Setup;
+use crate::mass::{size, FlownVehicle, MassBreakdown, Shape};
+use crate::staging::StagingMap;
+use absrp_traj::integrator::Settings;
+use absrp_traj::sim::{Flight, Initial, Phase, Propulsion, Stop};
+use absrp_traj::vehicle::{Aeroshell, BankProfile, DEFAULT_MACH_NODES};
+use rand_chacha::rand_core::{RngCore, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+/// GA settings.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct GaSettings {
+    pub population: usize,
+    pub generations: usize,
+    pub elite: usize,
+    pub tournament: usize,
+    pub mutation_deg: f64,
+    pub mutation_rate: f64,
+    pub seed: u64,
+    /// Entry-mass iterations per member.
+    pub mass_iterations: usize,
+}
+
+impl Default for GaSettings {
+    fn default() -> Self {
+        Self {
+            population: 32,
+            generations: 25,
+            elite: 2,
+            tournament: 3,
+            mutation_deg: 15.0,
+            mutation_rate: 0.25,
+            seed: 1,
+            mass_iterations: 3,
+        }
+    }
+}
+
+/// Entry interface state (thesis §4.2: 125 km, 4 km/s, −14.5°).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct EntryState {
+    pub altitude_m: f64,
+    pub speed_m_s: f64,
+    pub gamma_rad: f64,
+    pub heading_rad: f64,
+}
+
+impl EntryState {
+    pub fn thesis() -> Self {
+        Self {
+            altitude_m: 125e3,
+            speed_m_s: 4000.0,
+            gamma_rad: (-14.5f64).to_radians(),
+            heading_rad: std::f64::consts::FRAC_PI_2,
+        }
+    }
+}
+
+/// Best staging found for one bank profile.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct MemberResult {
+    pub bank_deg: Vec<f64>,
+    pub feasible: bool,
+    pub payload_fraction: f64,
+    pub mass: Option<MassBreakdown>,
+    pub staging_altitude_m: f64,
+    pub staging_speed_m_s: f64,
+    pub staging_gamma_deg: f64,
+    pub staging_mach: f64,
+}
+
+/// GA outcome.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct GaResult {
+    pub best: MemberResult,
+    /// Best payload fraction of each generation.
+    pub history: Vec<f64>,
+    pub evaluations: usize,
+}
+
+struct Rng(ChaCha8Rng);
+
+impl Rng {
+    fn uniform(&mut self) -> f64 {
+        (self.0.next_u64() >> 11) as f64 / (1u64 << 53) as f64
+    }
+    fn normal(&mut self) -> f64 {
+        // Box–Muller
+        let u1 = self.uniform().max(1e-300);
+        let u2 = self.uniform();
+        (-2.0 * u1.ln()).sqrt() * (2.0 * std::f64::consts::PI * u2).cos()
+    }
+    fn index(&mut self, n: usize) -> usize {
+        ((self.uniform() * n as f64) as usize).min(n - 1)
+    }
+}
+
+/// Fly one bank profile and find its best staging point on the map.
+#[allow(clippy::too_many_arguments)]
+pub fn fly_member(
+    setup: &Setup,
+    kind: AeroshellKind,
+    staging: &StagingMap,
+    entry: &EntryState,
+    bank_deg: &[f64],
+    absrp_thrust_n: f64,
+    rocket_thrusts_n: &[f64],
+    mass_iterations: usize,
+) -> Result<MemberResult> {
+    let (shell, shape) = match kind {
+        AeroshellKind::Blunt => (Aeroshell::blunt_10m(), Shape::Blunt),
+        AeroshellKind::Slender => (Aeroshell::slender_10m(), Shape::slender_thesis()),
+    };
+    let bank = BankProfile::new(
+        DEFAULT_MACH_NODES.to_vec(),
+        bank_deg.iter().map(|d| d.to_radians()).collect(),
+    )
+    .map_err(|e| SizingError::Flight(e.to_string()))?;
+    let flight = Flight {
+        planet: setup.planet,
+        atmosphere: setup.atmosphere,
+        aeroshell: shell,
+        settings: Settings {
+            log_interval_s: 1.0,
+            ..Settings::default()
+        },
+    };
+    let phases = [Phase {
+        name: "hypersonic".into(),
+        propulsion: Propulsion::None,
+        bank: Some(bank),
+        stops: vec![Stop::MachBelow(1.2)],
+    }];
+    let mut prop = 0.05 * setup.dry_mass_kg;
+    let mut best = MemberResult {
+        bank_deg: bank_deg.to_vec(),
+        feasible: false,
+        payload_fraction: f64::NEG_INFINITY,
+        mass: None,
+        staging_altitude_m: f64::NAN,
+        staging_speed_m_s: f64::NAN,
+        staging_gamma_deg: f64::NAN,
+        staging_mach: f64::NAN,
+    };
+    for _ in 0..mass_iterations.max(1) {
+        let ic = Initial {
+            altitude_m: entry.altitude_m,
+            latitude_rad: 0.0,
+            longitude_rad: 0.0,
+            speed_m_s: entry.speed_m_s,
+            gamma_rad: entry.gamma_rad,
+            heading_rad: entry.heading_rad,
+            mass_kg: setup.dry_mass_kg + prop,
+        };
+        let tr = flight
+            .fly(&ic, &phases, setup.t_max_s)
+            .map_err(|e| SizingError::Flight(e.to_string()))?;
+        let mut q_max: f64 = 0.0;
+        let mut found = None::<(MemberResult, f64)>;
+        for s in &tr.samples {
+            q_max = q_max.max(s.dynamic_pressure_pa);
+            let Some(p) =
+                staging.propellant_at(s.altitude_m, s.speed_m_s, s.gamma_deg.to_radians())
+            else {
+                continue;
+            };
+            let v = FlownVehicle {
+                dry_mass_kg: setup.dry_mass_kg,
+                propellant_kg: p,
+                heat_load_j_cm2: s.heat_load_j_cm2,
+                q_max_pa: q_max,
+                shape,
+                rocket_thrusts_n: rocket_thrusts_n.to_vec(),
+                absrp_max_thrust_n: absrp_thrust_n,
+            };
+            let m = size(&v, &setup.params)?;
+            if found
+                .as_ref()
+                .is_none_or(|(r, _)| m.payload_fraction > r.payload_fraction)
+            {
+                found = Some((
+                    MemberResult {
+                        bank_deg: bank_deg.to_vec(),
+                        feasible: m.feasible,
+                        payload_fraction: m.payload_fraction,
+                        mass: Some(m),
+                        staging_altitude_m: s.altitude_m,
+                        staging_speed_m_s: s.speed_m_s,
+                        staging_gamma_deg: s.gamma_deg,
+                        staging_mach: s.mach,
+                    },
+                    p,
+                ));
+            }
+        }
+        match found {
+            Some((r, p)) => {
+                let done = (p - prop).abs() <= 1e-3 * setup.dry_mass_kg;
+                best = r;
+                prop = p;
+                if done {
+                    break;
+                }
+            }
+            None => break,
+        }
+    }
+    Ok(best)
+}
+
+/// Optimise the bank profile with a seeded GA.
+#[allow(clippy::too_many_arguments)]
+pub fn optimise(
+    setup: &Setup,
+    kind: AeroshellKind,
+    staging: &StagingMap,
+    entry: &EntryState,
+    absrp_thrust_n: f64,
+    rocket_thrusts_n: &[f64],
+    ga: &GaSettings,
+) -> Result<GaResult> {
+    if ga.population < 4 || ga.elite >= ga.population || ga.tournament < 1 {
+        return Err(SizingError::InvalidInput {
+            field: "ga.population",
+            value: ga.population as f64,
+            expected: "population >= 4, elite < population, tournament >= 1".into(),
+        });
+    }
+    let n = DEFAULT_MACH_NODES.len();
+    let mut rng = Rng(ChaCha8Rng::seed_from_u64(ga.seed));
+    let mut pop: Vec<Vec<f64>> = (0..ga.population)
+        .map(|k| {
+            if k == 0 {
+                vec![0.0; n]
+            } else {
+                (0..n).map(|_| 180.0 * rng.uniform()).collect()
+            }
+        })
+        .collect();
+    let fly = |genes: &Vec<f64>| {
+        fly_member(
+            setup,
+            kind,
+            staging,
+            entry,
+            genes,
+            absrp_thrust_n,
+            rocket_thrusts_n,
+            ga.mass_iterations,
+        )
+    };
+    let mut history = Vec::new();
+    let mut evaluations = 0;
+    let mut scored: Vec<MemberResult> = Vec::new();
+    for _gen in 0..ga.generations.max(1) {
+        scored = pop.par_iter().map(fly).collect::<Result<Vec<_>>>()?;
+        evaluations += scored.len();
+        scored.sort_by(|a, b| b.payload_fraction.total_cmp(&a.payload_fraction));
+        history.push(scored[0].payload_fraction);
+        // next generation: elites, then tournament selection, blend crossover, mutation
+        let mut next: Vec<Vec<f64>> = scored
+            .iter()
+            .take(ga.elite)
+            .map(|m| m.bank_deg.clone())
+            .collect();
+        while next.len() < ga.population {
+            let pick = |rng: &mut Rng| {
+                let mut best = rng.index(scored.len());
+                for _ in 1..ga.tournament {
+                    let c = rng.index(scored.len());
+                    if scored[c].payload_fraction > scored[best].payload_fraction {
+                        best = c;
+                    }
+                }
+                best
+            };
+            let (a, b) = (pick(&mut rng), pick(&mut rng));
+            let child: Vec<f64> = (0..n)
+                .map(|i| {
+                    let w = rng.uniform();
+                    let mut g = w * scored[a].bank_deg[i] + (1.0 - w) * scored[b].bank_deg[i];
+                    if rng.uniform() < ga.mutation_rate {
+                        g += ga.mutation_deg * rng.normal();
+                    }
+                    g.clamp(0.0, 180.0)
+                })
+                .collect();
+            next.push(child);
+        }
+        pop = next;
+    }
+    Ok(GaResult {
+        best: scored.swap_remove(0),
+        history,
+        evaluations,
+    })
+}
