@@ -1,0 +1,98 @@
+//! The thesis's answer (Tables 10–12) with this toolkit: each favourable Table 10 design gets
+//! its staging map (600 states) and a GA over the bank profile, then its sized payload:
+//! `cargo run --release -p absrp-sizing --example thesis_answer`.
+use absrp_sizing::design::*;
+use absrp_sizing::evaluate::Setup;
+use absrp_sizing::hypersonic::{optimise, EntryState, GaSettings};
+use absrp_sizing::mass::MassParams;
+use absrp_sizing::staging::{StagingGrid, StagingMap};
+use absrp_traj::atmosphere::LayeredExponential;
+use absrp_traj::planet::Planet;
+use std::sync::Arc;
+use std::time::Instant;
+
+fn main() {
+    let atm = LayeredExponential::mars_mean();
+    let setup = Setup {
+        planet: Planet::mars(),
+        atmosphere: &atm,
+        dry_mass_kg: 70e3,
+        params: MassParams::default(),
+        t_max_s: 3000.0,
+    };
+    let db = absrp_thermo::ThermoDb::embedded();
+    let mut mc = absrp_propmap::MapConfig::default();
+    mc.propellant.of = vec![12.0];
+    mc.propellant.models = vec![absrp_propmap::MapModel::Mean];
+    let map = Arc::new(
+        absrp_propmap::generate(&db, &mc, &|_, _| {})
+            .unwrap()
+            .remove(0),
+    );
+    let thesis = [(47.9, 40.9, 40.6), (16.3, 10.2, 10.8)];
+    for (si, kind) in [AeroshellKind::Blunt, AeroshellKind::Slender]
+        .into_iter()
+        .enumerate()
+    {
+        for (ai, arch) in [
+            Architecture::AbsrpOnly,
+            Architecture::RocketImpulsive,
+            Architecture::RocketOnly,
+        ]
+        .into_iter()
+        .enumerate()
+        {
+            let t0 = Instant::now();
+            let d = Design::thesis_table10(arch, kind);
+            let m = (arch != Architecture::RocketOnly).then(|| map.clone());
+            let sm = StagingMap::build(
+                &setup,
+                arch,
+                kind,
+                &d,
+                m,
+                StagingGrid::default_grid(),
+                std::f64::consts::FRAC_PI_2,
+            )
+            .unwrap();
+            let t_map = t0.elapsed().as_secs_f64();
+            // ABSRP engine mass from its largest thrust on the map's states is not known here:
+            // take T/W-sized mass from the design's choke-limited thrust at the staging optimum
+            // in a later version; for now the rocket thrusts and a 1.3 MN ABSRP thrust bound
+            let (absrp, rockets) = match arch {
+                Architecture::AbsrpOnly => (1.3e6, vec![]),
+                Architecture::RocketImpulsive => (1.3e6, vec![d.impulsive_thrust_n]),
+                Architecture::RocketOnly => (0.0, vec![d.descent_thrust_n, d.impulsive_thrust_n]),
+            };
+            let r = optimise(
+                &setup,
+                kind,
+                &sm,
+                &EntryState::thesis(),
+                absrp,
+                &rockets,
+                &GaSettings::default(),
+            )
+            .unwrap();
+            let b = &r.best;
+            let th = [thesis[si].0, thesis[si].1, thesis[si].2][ai];
+            println!(
+                "{kind:?} {arch:?}: payload {:.1} % (thesis {th}) staging h {:.1} km V {:.0} m/s gamma {:.1} deg | map {:.2} s ({} of 600 feasible), GA {:.2} s ({} flights)",
+                100.0 * b.payload_fraction,
+                b.staging_altitude_m * 1e-3,
+                b.staging_speed_m_s,
+                b.staging_gamma_deg,
+                t_map,
+                sm.feasible_states,
+                t0.elapsed().as_secs_f64() - t_map,
+                r.evaluations
+            );
+            if let Some(m) = b.mass {
+                println!(
+                    "    entry {:.1} t prop {:.2} engine {:.2} struct {:.2} back {:.2} TPS {:.2} RCS {:.2} payload {:.1} t",
+                    m.entry_mass_kg * 1e-3, m.propellant_kg * 1e-3, m.engine_kg * 1e-3, m.structure_kg * 1e-3, m.backshell_kg * 1e-3, m.tps_kg * 1e-3, m.rcs_kg * 1e-3, m.payload_kg * 1e-3
+                );
+            }
+        }
+    }
+}
