@@ -56,20 +56,18 @@ fn main() {
             )
             .unwrap();
             let t_map = t0.elapsed().as_secs_f64();
-            // ABSRP engine mass from its largest thrust on the map's states is not known here:
-            // take T/W-sized mass from the design's choke-limited thrust at the staging optimum
-            // in a later version; for now the rocket thrusts and a 1.3 MN ABSRP thrust bound
-            let (absrp, rockets) = match arch {
-                Architecture::AbsrpOnly => (1.3e6, vec![]),
-                Architecture::RocketImpulsive => (1.3e6, vec![d.impulsive_thrust_n]),
-                Architecture::RocketOnly => (0.0, vec![d.descent_thrust_n, d.impulsive_thrust_n]),
+            // the ABSRP engine is sized from the peak thrust flown at each staging state (read
+            // from the map); the rocket engines from the design's thrusts
+            let rockets = match arch {
+                Architecture::AbsrpOnly => vec![],
+                Architecture::RocketImpulsive => vec![d.impulsive_thrust_n],
+                Architecture::RocketOnly => vec![d.descent_thrust_n, d.impulsive_thrust_n],
             };
             let r = optimise(
                 &setup,
                 kind,
                 &sm,
                 &EntryState::thesis(),
-                absrp,
                 &rockets,
                 &GaSettings::default(),
             )

@@ -116,7 +116,6 @@ pub fn fly_member(
     staging: &StagingMap,
     entry: &EntryState,
     bank_deg: &[f64],
-    absrp_thrust_n: f64,
     rocket_thrusts_n: &[f64],
     mass_iterations: usize,
 ) -> Result<MemberResult> {
@@ -172,9 +171,11 @@ pub fn fly_member(
         let mut found = None::<(MemberResult, f64)>;
         for s in &tr.samples {
             q_max = q_max.max(s.dynamic_pressure_pa);
-            let Some(p) =
-                staging.propellant_at(s.altitude_m, s.speed_m_s, s.gamma_deg.to_radians())
-            else {
+            let gamma = s.gamma_deg.to_radians();
+            let (Some(p), Some(absrp_thrust_n)) = (
+                staging.propellant_at(s.altitude_m, s.speed_m_s, gamma),
+                staging.absrp_thrust_at(s.altitude_m, s.speed_m_s, gamma),
+            ) else {
                 continue;
             };
             let v = FlownVehicle {
@@ -228,7 +229,6 @@ pub fn optimise(
     kind: AeroshellKind,
     staging: &StagingMap,
     entry: &EntryState,
-    absrp_thrust_n: f64,
     rocket_thrusts_n: &[f64],
     ga: &GaSettings,
 ) -> Result<GaResult> {
@@ -257,7 +257,6 @@ pub fn optimise(
             staging,
             entry,
             genes,
-            absrp_thrust_n,
             rocket_thrusts_n,
             ga.mass_iterations,
         )

@@ -61,11 +61,15 @@ impl StagingGrid {
     }
 }
 
-/// The map: propellant per state (NaN where infeasible) and the reasons.
+/// The map: propellant and flown peak ABSRP thrust per state (NaN where infeasible) and the
+/// reasons.
 #[derive(Debug, Clone, Serialize)]
 pub struct StagingMap {
     pub grid: StagingGrid,
     pub propellant_kg: Vec<f64>,
+    /// Largest ABSRP thrust flown from the state (descent or impulsive), N; 0 for Rocket-Only.
+    /// It sizes the ABSRP engine (Eq 76).
+    pub absrp_thrust_n: Vec<f64>,
     pub reasons: Vec<String>,
     pub feasible_states: usize,
 }
@@ -102,7 +106,7 @@ impl StagingMap {
         let states: Vec<(usize, usize, usize)> = (0..na)
             .flat_map(|i| (0..nv).flat_map(move |j| (0..ng).map(move |k| (i, j, k))))
             .collect();
-        let out: Vec<(f64, String)> = states
+        let out: Vec<(f64, f64, String)> = states
             .par_iter()
             .map(|&(i, j, k)| {
                 let st = Staging {
@@ -117,24 +121,27 @@ impl StagingMap {
                 };
                 match evaluate(setup, arch, kind, design, map.clone(), &st) {
                     Ok(ev) if ev.reason.is_empty() || ev.reason == "negative payload" => {
-                        (ev.propellant_kg, String::new())
+                        (ev.propellant_kg, ev.absrp_max_thrust_n, String::new())
                     }
-                    Ok(ev) => (f64::NAN, ev.reason),
-                    Err(e) => (f64::NAN, e.to_string()),
+                    Ok(ev) => (f64::NAN, f64::NAN, ev.reason),
+                    Err(e) => (f64::NAN, f64::NAN, e.to_string()),
                 }
             })
             .collect();
         let mut propellant = vec![f64::NAN; grid.len()];
+        let mut thrust = vec![f64::NAN; grid.len()];
         let mut reasons = vec![String::new(); grid.len()];
-        for (&(i, j, k), (p, r)) in states.iter().zip(out) {
+        for (&(i, j, k), (p, t, r)) in states.iter().zip(out) {
             let idx = grid.index(i, j, k);
             propellant[idx] = p;
+            thrust[idx] = t;
             reasons[idx] = r;
         }
         let feasible_states = propellant.iter().filter(|p| p.is_finite()).count();
         Ok(Self {
             grid,
             propellant_kg: propellant,
+            absrp_thrust_n: thrust,
             reasons,
             feasible_states,
         })
@@ -143,6 +150,22 @@ impl StagingMap {
     /// Trilinear interpolation of the propellant at a state; None outside the grid or where a
     /// surrounding state is infeasible.
     pub fn propellant_at(&self, altitude_m: f64, speed_m_s: f64, gamma_rad: f64) -> Option<f64> {
+        self.interpolate(&self.propellant_kg, altitude_m, speed_m_s, gamma_rad)
+    }
+
+    /// Trilinear interpolation of the flown peak ABSRP thrust at a state (same support as
+    /// [`Self::propellant_at`]).
+    pub fn absrp_thrust_at(&self, altitude_m: f64, speed_m_s: f64, gamma_rad: f64) -> Option<f64> {
+        self.interpolate(&self.absrp_thrust_n, altitude_m, speed_m_s, gamma_rad)
+    }
+
+    fn interpolate(
+        &self,
+        field: &[f64],
+        altitude_m: f64,
+        speed_m_s: f64,
+        gamma_rad: f64,
+    ) -> Option<f64> {
         let g = &self.grid;
         let (i, a) = locate(&g.altitude_m, altitude_m)?;
         let (j, b) = locate(&g.speed_m_s, speed_m_s)?;
@@ -155,7 +178,7 @@ impl StagingMap {
                     if w == 0.0 {
                         continue;
                     }
-                    let p = self.propellant_kg[g.index(i + di, j + dj, k + dk)];
+                    let p = field[g.index(i + di, j + dj, k + dk)];
                     if !p.is_finite() {
                         return None;
                     }

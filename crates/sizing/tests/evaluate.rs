@@ -182,6 +182,12 @@ fn staging_map_nodes_and_interpolation() {
         sm.propellant_at(25e3, 900.0, 0.0).is_none(),
         "outside the grid"
     );
+    assert_eq!(
+        sm.absrp_thrust_at(12e3, 900.0, 0.0),
+        Some(ev.absrp_max_thrust_n),
+        "the map carries the flown ABSRP thrust (none for Rocket-Only)"
+    );
+    assert_eq!(ev.absrp_max_thrust_n, 0.0);
 }
 
 /// The GA: same seed, same result with one thread or many; the best never gets worse
@@ -233,7 +239,6 @@ fn hypersonic_ga_is_deterministic_and_elitist() {
                 AeroshellKind::Blunt,
                 &sm,
                 &EntryState::thesis(),
-                0.0,
                 &thrusts,
                 &ga,
             )
@@ -258,7 +263,6 @@ fn hypersonic_ga_is_deterministic_and_elitist() {
         AeroshellKind::Blunt,
         &sm,
         &EntryState::thesis(),
-        0.0,
         &thrusts,
         &GaSettings { seed: 8, ..ga },
     )
