@@ -40,7 +40,8 @@ impl StagingGrid {
     pub fn is_empty(&self) -> bool {
         self.len() == 0
     }
-    fn index(&self, i: usize, j: usize, k: usize) -> usize {
+    /// Flat index of grid state (altitude i, speed j, gamma k).
+    pub fn index(&self, i: usize, j: usize, k: usize) -> usize {
         (i * self.speed_m_s.len() + j) * self.gamma_rad.len() + k
     }
     fn validate(&self) -> Result<()> {

@@ -61,7 +61,8 @@ pub enum Stop {
     Duration(f64),
     /// The altitude left equals what an impulsive burn of this engine needs to stop the
     /// vehicle (plus `margin_m`): the latest impulsive start, which minimises its Δv. While the
-    /// burn is infeasible (Δv above the engine's maximum) the phase goes on.
+    /// burn is infeasible (Δv above the engine's maximum) the phase goes on; if the altitude left
+    /// is already short at the phase start, the stop arms once it is not (see `fly_state`).
     ImpulsiveAltitude {
         mdot_kg_s: f64,
         isp_eff_s: f64,
@@ -416,6 +417,33 @@ impl<'a> Flight<'a> {
                     };
                 }
             };
+            // a stop already met at the start of the phase ends it at once (the integrator
+            // only sees sign changes, so it would otherwise fly past it). The exception is
+            // `ImpulsiveAltitude`: below its line at the start, the burn cannot stop the
+            // vehicle yet, and the powered descent may still bring the needed altitude under
+            // the altitude left; it arms once positive and fires on the next crossing.
+            let mut at_start = vec![0.0; n_ev];
+            ev(t, &y, &mut at_start);
+            if at_start[0] <= 0.0 {
+                events.push(EventRecord {
+                    phase: k,
+                    phase_name: p.name.clone(),
+                    t_s: t,
+                    what: "ground".into(),
+                });
+                break;
+            }
+            if let Some(i) = (1..n_ev).find(|&i| {
+                at_start[i] <= 0.0 && !matches!(p.stops[i - 1], Stop::ImpulsiveAltitude { .. })
+            }) {
+                events.push(EventRecord {
+                    phase: k,
+                    phase_name: p.name.clone(),
+                    t_s: t,
+                    what: format!("{:?}", p.stops[i - 1]),
+                });
+                continue;
+            }
             let mut err: Option<TrajError> = None;
             let out = integrate(
                 |tt, s| self.eval(k, p, tt, s).map(|e| e.deriv),

@@ -472,3 +472,51 @@ fn ingestion_and_absrp_phases() {
         .filter(|s| s.phase == 1)
         .all(|s| s.thrust_n > 0.0));
 }
+
+/// A stop already met when its phase starts ends the phase at once (the integrator only sees
+/// sign changes): the next phase flies from the same state, and the event is recorded.
+#[test]
+fn stop_met_at_phase_start_ends_the_phase() {
+    let atm = LayeredExponential::mars_mean();
+    let flight = Flight {
+        planet: Planet::mars(),
+        atmosphere: &atm,
+        aeroshell: Aeroshell::blunt_10m(),
+        settings: Settings::default(),
+    };
+    let ic = Initial {
+        altitude_m: 10e3,
+        latitude_rad: 0.0,
+        longitude_rad: 0.0,
+        speed_m_s: 500.0,
+        gamma_rad: (-20.0f64).to_radians(),
+        heading_rad: 1.0,
+        mass_kg: 60e3,
+    };
+    let phases = [
+        Phase {
+            name: "already-met".into(),
+            propulsion: Propulsion::None,
+            bank: None,
+            stops: vec![Stop::SpeedBelow(800.0)],
+        },
+        Phase {
+            name: "coast".into(),
+            propulsion: Propulsion::None,
+            bank: None,
+            stops: vec![Stop::AltitudeBelow(5e3)],
+        },
+    ];
+    let tr = flight.fly(&ic, &phases, 500.0).unwrap();
+    assert_eq!(tr.events.len(), 2, "{:?}", tr.events);
+    assert_eq!(tr.events[0].phase_name, "already-met");
+    assert_eq!(tr.events[0].t_s, 0.0);
+    assert!(tr.events[0].what.contains("SpeedBelow"), "{:?}", tr.events);
+    assert!(
+        tr.events[1].what.contains("AltitudeBelow"),
+        "{:?}",
+        tr.events
+    );
+    let h = tr.samples.last().unwrap().altitude_m;
+    assert!((h - 5e3).abs() < 1.0, "coast phase flew to 5 km: {h}");
+}
