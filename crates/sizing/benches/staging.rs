@@ -1,7 +1,9 @@
-//! One design's staging map (600 states, rayon on all cores) and one design evaluation:
-//! `cargo bench -p absrp-sizing`.
+//! One design evaluation, one design's staging map (600 states, rayon on all cores) and the
+//! whole per-design chain (staging map + hypersonic bank GA with default settings), the
+//! issue's 60 s/design target: `cargo bench -p absrp-sizing`.
 use absrp_sizing::design::*;
 use absrp_sizing::evaluate::*;
+use absrp_sizing::hypersonic::{optimise, EntryState, GaSettings};
 use absrp_sizing::mass::MassParams;
 use absrp_sizing::staging::{StagingGrid, StagingMap};
 use absrp_traj::atmosphere::LayeredExponential;
@@ -63,6 +65,29 @@ fn bench(c: &mut Criterion) {
                 Some(map.clone()),
                 StagingGrid::default_grid(),
                 std::f64::consts::FRAC_PI_2,
+            )
+            .unwrap()
+        })
+    });
+    g.bench_function("design_chain_absrp_only_map_and_ga", |b| {
+        b.iter(|| {
+            let sm = StagingMap::build(
+                &setup,
+                Architecture::AbsrpOnly,
+                AeroshellKind::Blunt,
+                &d,
+                Some(map.clone()),
+                StagingGrid::default_grid(),
+                std::f64::consts::FRAC_PI_2,
+            )
+            .unwrap();
+            optimise(
+                &setup,
+                AeroshellKind::Blunt,
+                &sm,
+                &EntryState::thesis(),
+                &[],
+                &GaSettings::default(),
             )
             .unwrap()
         })
