@@ -60,13 +60,7 @@ pub fn run_fly(o: FlyOptions) -> Result<String, CliError> {
         (None, Some(e)) if e.map_file.is_none() => {
             // generate the engine's map in memory with the default grid
             let db = absrp_thermo::ThermoDb::embedded();
-            let mut mc = absrp_propmap::MapConfig::default();
-            mc.propellant.of = vec![e.of];
-            mc.propellant.models = vec![e.model];
-            mc.validate()?;
-            Some(Arc::new(
-                absrp_propmap::generate(&db, &mc, &|_, _| {})?.remove(0),
-            ))
+            Some(Arc::new(absrp_propmap::generate_one(&db, e.of, e.model)?))
         }
         _ => None,
     };

@@ -268,6 +268,15 @@ fn invert_row(
     (dropped, w_max)
 }
 
+/// One map at one O/F and model on the default grid (what a flight or sizing run needs when
+/// no map file is given).
+pub fn generate_one(db: &ThermoDb, of: f64, model: MapModel) -> Result<PropMap> {
+    let mut cfg = MapConfig::default();
+    cfg.propellant.of = vec![of];
+    cfg.propellant.models = vec![model];
+    Ok(generate(db, &cfg, &|_, _| {})?.remove(0))
+}
+
 /// Generate every map of `cfg` (one per O/F and model). `progress(done, total)` is called
 /// after each (O/F, P_comb) row; rows run in parallel with rayon.
 pub fn generate(

@@ -26,5 +26,5 @@ pub mod map;
 
 pub use config::{MapConfig, MapModel, TemperatureRelation};
 pub use error::{PropMapError, Result};
-pub use generate::{generate, map_file_name};
+pub use generate::{generate, generate_one, map_file_name};
 pub use map::{Lookup, MapHeader, MapSet, MapStats, OutOfRange, PropMap};

@@ -4,31 +4,17 @@
 use absrp_sizing::design::*;
 use absrp_sizing::evaluate::*;
 use absrp_sizing::hypersonic::{optimise, EntryState, GaSettings};
-use absrp_sizing::mass::MassParams;
 use absrp_sizing::staging::{StagingGrid, StagingMap};
 use absrp_traj::atmosphere::LayeredExponential;
-use absrp_traj::planet::Planet;
 use criterion::{criterion_group, criterion_main, Criterion};
 use std::sync::Arc;
 
 fn bench(c: &mut Criterion) {
     let atm = LayeredExponential::mars_mean();
-    let setup = Setup {
-        planet: Planet::mars(),
-        atmosphere: &atm,
-        dry_mass_kg: 70e3,
-        params: MassParams::default(),
-        t_max_s: 3000.0,
-    };
+    let setup = Setup::thesis(&atm);
     let db = absrp_thermo::ThermoDb::embedded();
-    let mut mc = absrp_propmap::MapConfig::default();
-    mc.propellant.of = vec![12.0];
-    mc.propellant.models = vec![absrp_propmap::MapModel::Mean];
-    let map = Arc::new(
-        absrp_propmap::generate(&db, &mc, &|_, _| {})
-            .unwrap()
-            .remove(0),
-    );
+    let map =
+        Arc::new(absrp_propmap::generate_one(&db, 12.0, absrp_propmap::MapModel::Mean).unwrap());
     let d = Design::thesis_table10(Architecture::AbsrpOnly, AeroshellKind::Blunt);
     let st = Staging {
         altitude_m: 8275.0,

@@ -2,7 +2,6 @@
 //! bank optimisation yet): `cargo run --release -p absrp-sizing --example table10`.
 use absrp_sizing::design::*;
 use absrp_sizing::evaluate::*;
-use absrp_sizing::mass::MassParams;
 use absrp_traj::atmosphere::LayeredExponential;
 use absrp_traj::integrator::Settings;
 use absrp_traj::planet::Planet;
@@ -17,14 +16,8 @@ fn main() {
         .and_then(|s| s.parse().ok())
         .unwrap_or(5.0);
     let db = absrp_thermo::ThermoDb::embedded();
-    let mut mc = absrp_propmap::MapConfig::default();
-    mc.propellant.of = vec![12.0];
-    mc.propellant.models = vec![absrp_propmap::MapModel::Mean];
-    let map = Arc::new(
-        absrp_propmap::generate(&db, &mc, &|_, _| {})
-            .unwrap()
-            .remove(0),
-    );
+    let map =
+        Arc::new(absrp_propmap::generate_one(&db, 12.0, absrp_propmap::MapModel::Mean).unwrap());
     for kind in [AeroshellKind::Blunt, AeroshellKind::Slender] {
         let shell = if kind == AeroshellKind::Blunt {
             Aeroshell::blunt_10m()
@@ -65,13 +58,7 @@ fn main() {
             q_max_pa: tr.peak(|s| s.dynamic_pressure_pa),
         };
         println!("{kind:?}: staging at Mach {mach}: h {:.0} m, V {:.0} m/s, gamma {:.1} deg, Q {:.0} J/cm2, q_max {:.0} Pa", st.altitude_m, st.speed_m_s, e.gamma_deg, st.heat_load_j_cm2, st.q_max_pa);
-        let setup = Setup {
-            planet: Planet::mars(),
-            atmosphere: &atm,
-            dry_mass_kg: 70e3,
-            params: MassParams::default(),
-            t_max_s: 3000.0,
-        };
+        let setup = Setup::thesis(&atm);
         for arch in [
             Architecture::AbsrpOnly,
             Architecture::RocketImpulsive,

@@ -4,31 +4,17 @@
 use absrp_sizing::design::*;
 use absrp_sizing::evaluate::Setup;
 use absrp_sizing::hypersonic::{optimise, EntryState, GaSettings};
-use absrp_sizing::mass::MassParams;
 use absrp_sizing::staging::{StagingGrid, StagingMap};
 use absrp_traj::atmosphere::LayeredExponential;
-use absrp_traj::planet::Planet;
 use std::sync::Arc;
 use std::time::Instant;
 
 fn main() {
     let atm = LayeredExponential::mars_mean();
-    let setup = Setup {
-        planet: Planet::mars(),
-        atmosphere: &atm,
-        dry_mass_kg: 70e3,
-        params: MassParams::default(),
-        t_max_s: 3000.0,
-    };
+    let setup = Setup::thesis(&atm);
     let db = absrp_thermo::ThermoDb::embedded();
-    let mut mc = absrp_propmap::MapConfig::default();
-    mc.propellant.of = vec![12.0];
-    mc.propellant.models = vec![absrp_propmap::MapModel::Mean];
-    let map = Arc::new(
-        absrp_propmap::generate(&db, &mc, &|_, _| {})
-            .unwrap()
-            .remove(0),
-    );
+    let map =
+        Arc::new(absrp_propmap::generate_one(&db, 12.0, absrp_propmap::MapModel::Mean).unwrap());
     let thesis = [(47.9, 40.9, 40.6), (16.3, 10.2, 10.8)];
     for (si, kind) in [AeroshellKind::Blunt, AeroshellKind::Slender]
         .into_iter()

@@ -60,6 +60,9 @@ pub struct Evaluation {
     pub targeting_iterations: usize,
 }
 
+/// Entry dry mass of the thesis's vehicles (§4.2: chosen to land payloads near 40 t), kg.
+pub const THESIS_DRY_MASS_KG: f64 = 70e3;
+
 /// Environment shared by every evaluation.
 pub struct Setup<'a> {
     pub planet: Planet,
@@ -67,6 +70,19 @@ pub struct Setup<'a> {
     pub dry_mass_kg: f64,
     pub params: MassParams,
     pub t_max_s: f64,
+}
+
+impl<'a> Setup<'a> {
+    /// The thesis's study: Mars, 70 t dry mass, default mass relations, 3000 s flight limit.
+    pub fn thesis(atmosphere: &'a dyn Atmosphere) -> Self {
+        Self {
+            planet: Planet::mars(),
+            atmosphere,
+            dry_mass_kg: THESIS_DRY_MASS_KG,
+            params: MassParams::default(),
+            t_max_s: 3000.0,
+        }
+    }
 }
 
 struct Flown {
@@ -79,7 +95,7 @@ struct Flown {
     reason: String,
 }
 
-fn shell_of(kind: AeroshellKind) -> (Aeroshell, Shape) {
+pub(crate) fn shell_of(kind: AeroshellKind) -> (Aeroshell, Shape) {
     match kind {
         AeroshellKind::Blunt => (Aeroshell::blunt_10m(), Shape::Blunt),
         AeroshellKind::Slender => (Aeroshell::slender_10m(), Shape::slender_thesis()),

@@ -8,12 +8,12 @@
 
 use crate::design::AeroshellKind;
 use crate::error::{Result, SizingError};
-use crate::evaluate::Setup;
-use crate::mass::{size, FlownVehicle, MassBreakdown, Shape};
+use crate::evaluate::{shell_of, Setup};
+use crate::mass::{size, FlownVehicle, MassBreakdown};
 use crate::staging::StagingMap;
 use absrp_traj::integrator::Settings;
 use absrp_traj::sim::{Flight, Initial, Phase, Propulsion, Stop};
-use absrp_traj::vehicle::{Aeroshell, BankProfile, DEFAULT_MACH_NODES};
+use absrp_traj::vehicle::{BankProfile, DEFAULT_MACH_NODES};
 use rand_chacha::rand_core::{RngCore, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
@@ -119,10 +119,7 @@ pub fn fly_member(
     rocket_thrusts_n: &[f64],
     mass_iterations: usize,
 ) -> Result<MemberResult> {
-    let (shell, shape) = match kind {
-        AeroshellKind::Blunt => (Aeroshell::blunt_10m(), Shape::Blunt),
-        AeroshellKind::Slender => (Aeroshell::slender_10m(), Shape::slender_thesis()),
-    };
+    let (shell, shape) = shell_of(kind);
     let bank = BankProfile::new(
         DEFAULT_MACH_NODES.to_vec(),
         bank_deg.iter().map(|d| d.to_radians()).collect(),
@@ -169,6 +166,16 @@ pub fn fly_member(
             .map_err(|e| SizingError::Flight(e.to_string()))?;
         let mut q_max: f64 = 0.0;
         let mut found = None::<(MemberResult, f64)>;
+        // one vehicle record, updated per sample (sizing runs at every logged point)
+        let mut v = FlownVehicle {
+            dry_mass_kg: setup.dry_mass_kg,
+            propellant_kg: 0.0,
+            heat_load_j_cm2: 0.0,
+            q_max_pa: 0.0,
+            shape,
+            rocket_thrusts_n: rocket_thrusts_n.to_vec(),
+            absrp_max_thrust_n: 0.0,
+        };
         for s in &tr.samples {
             q_max = q_max.max(s.dynamic_pressure_pa);
             let gamma = s.gamma_deg.to_radians();
@@ -178,15 +185,10 @@ pub fn fly_member(
             ) else {
                 continue;
             };
-            let v = FlownVehicle {
-                dry_mass_kg: setup.dry_mass_kg,
-                propellant_kg: p,
-                heat_load_j_cm2: s.heat_load_j_cm2,
-                q_max_pa: q_max,
-                shape,
-                rocket_thrusts_n: rocket_thrusts_n.to_vec(),
-                absrp_max_thrust_n: absrp_thrust_n,
-            };
+            v.propellant_kg = p;
+            v.heat_load_j_cm2 = s.heat_load_j_cm2;
+            v.q_max_pa = q_max;
+            v.absrp_max_thrust_n = absrp_thrust_n;
             let m = size(&v, &setup.params)?;
             if found
                 .as_ref()

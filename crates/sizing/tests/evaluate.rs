@@ -3,9 +3,7 @@
 
 use absrp_sizing::design::*;
 use absrp_sizing::evaluate::*;
-use absrp_sizing::mass::MassParams;
 use absrp_traj::atmosphere::LayeredExponential;
-use absrp_traj::planet::Planet;
 use std::sync::Arc;
 
 fn map(of: f64) -> Arc<absrp_propmap::PropMap> {
@@ -41,13 +39,7 @@ fn staging() -> Staging {
 #[test]
 fn absrp_only_targets_stored_oxidizer_and_converges_mass() {
     let atm = LayeredExponential::mars_mean();
-    let setup = Setup {
-        planet: Planet::mars(),
-        atmosphere: &atm,
-        dry_mass_kg: 70e3,
-        params: MassParams::default(),
-        t_max_s: 3000.0,
-    };
+    let setup = Setup::thesis(&atm);
     let d = Design::thesis_table10(Architecture::AbsrpOnly, AeroshellKind::Blunt);
     let ev = evaluate(
         &setup,
@@ -78,13 +70,7 @@ fn absrp_only_targets_stored_oxidizer_and_converges_mass() {
 #[test]
 fn rocket_architectures_evaluate_and_validate_ranges() {
     let atm = LayeredExponential::mars_mean();
-    let setup = Setup {
-        planet: Planet::mars(),
-        atmosphere: &atm,
-        dry_mass_kg: 70e3,
-        params: MassParams::default(),
-        t_max_s: 3000.0,
-    };
+    let setup = Setup::thesis(&atm);
     for arch in [Architecture::RocketOnly, Architecture::RocketImpulsive] {
         let d = Design::thesis_table10(arch, AeroshellKind::Blunt);
         let m = (arch != Architecture::RocketOnly).then(|| map(12.0));
@@ -119,13 +105,7 @@ fn rocket_architectures_evaluate_and_validate_ranges() {
 fn staging_map_nodes_and_interpolation() {
     use absrp_sizing::staging::{StagingGrid, StagingMap};
     let atm = LayeredExponential::mars_mean();
-    let setup = Setup {
-        planet: Planet::mars(),
-        atmosphere: &atm,
-        dry_mass_kg: 70e3,
-        params: MassParams::default(),
-        t_max_s: 3000.0,
-    };
+    let setup = Setup::thesis(&atm);
     let d = Design::thesis_table10(Architecture::RocketOnly, AeroshellKind::Blunt);
     let grid = StagingGrid {
         altitude_m: vec![500.0, 6e3, 12e3],
@@ -197,13 +177,7 @@ fn hypersonic_ga_is_deterministic_and_elitist() {
     use absrp_sizing::hypersonic::{optimise, EntryState, GaSettings};
     use absrp_sizing::staging::{StagingGrid, StagingMap};
     let atm = LayeredExponential::mars_mean();
-    let setup = Setup {
-        planet: Planet::mars(),
-        atmosphere: &atm,
-        dry_mass_kg: 70e3,
-        params: MassParams::default(),
-        t_max_s: 3000.0,
-    };
+    let setup = Setup::thesis(&atm);
     let d = Design::thesis_table10(Architecture::RocketOnly, AeroshellKind::Blunt);
     let grid = StagingGrid {
         altitude_m: vec![3e3, 8e3, 13e3, 18e3],

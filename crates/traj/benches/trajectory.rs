@@ -9,14 +9,7 @@ fn bench(c: &mut Criterion) {
     let cfg = MissionConfig::from_toml(text).unwrap();
     let e = cfg.engine.as_ref().unwrap();
     let db = absrp_thermo::ThermoDb::embedded();
-    let mut mc = absrp_propmap::MapConfig::default();
-    mc.propellant.of = vec![e.of];
-    mc.propellant.models = vec![e.model];
-    let map = Arc::new(
-        absrp_propmap::generate(&db, &mc, &|_, _| {})
-            .unwrap()
-            .remove(0),
-    );
+    let map = Arc::new(absrp_propmap::generate_one(&db, e.of, e.model).unwrap());
     c.bench_function("absrp_only_entry_to_touchdown", |b| {
         b.iter(|| cfg.run(Some(map.clone())).unwrap())
     });
