@@ -167,6 +167,41 @@ impl Design {
         Ok(())
     }
 
+    /// Check only what the models need (finite, areas and thrusts positive, expansion ratio and
+    /// pressure ratios at least 1, O/F within the propulsion maps' 1–20): the sensitivity
+    /// study (§4.5.1) perturbs beyond Table 10 (1.5 × max, areas up to 1.5 × frontal area).
+    pub fn validate_physical(&self, arch: Architecture) -> Result<()> {
+        let lower = [0.0, 0.0, 1.0, 1.0, 1.0, 1.0, 0.0, 0.0];
+        let strict = [true, true, false, false, false, false, true, true];
+        for (k, ((name, _), (v, used))) in RANGES
+            .iter()
+            .zip(self.values().into_iter().zip(Self::used(arch)))
+            .enumerate()
+        {
+            let ok = v.is_finite()
+                && if strict[k] {
+                    v > lower[k]
+                } else {
+                    v >= lower[k]
+                };
+            if used && !(ok && (k != 3 || v <= 20.0)) {
+                let range = if k == 3 {
+                    "1..=20".to_string()
+                } else if strict[k] {
+                    format!("> {}", lower[k])
+                } else {
+                    format!(">= {}", lower[k])
+                };
+                return Err(SizingError::InvalidInput {
+                    field: name,
+                    value: v,
+                    expected: format!("must be {range}"),
+                });
+            }
+        }
+        Ok(())
+    }
+
     /// The favourable designs of thesis Table 10, for re-running.
     pub fn thesis_table10(arch: Architecture, shell: AeroshellKind) -> Self {
         let base = Design {

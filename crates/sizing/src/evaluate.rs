@@ -1,13 +1,24 @@
 //! One design flown from a propulsive-initiation (staging) state to touchdown and sized
 //! (thesis §3.3.2–3.3.4.5).
 //!
-//! Targeting (stated here because the thesis only names its SQP): the powered descent ends
-//! when the altitude left equals what the impulsive burn needs to stop the vehicle
-//! ([`Stop::ImpulsiveAltitude`]) — the latest start, hence the smallest impulsive Δv; for
-//! ABSRP-Only the stored-oxidizer mass X is the root of g(X) = X_needed(X) − X (the ingestion
-//! phase stores X, the impulsive burn needs X_needed), solved by the secant method on a
-//! bracket with bisection safeguards; the entry mass is converged by fixed-point iteration
-//! m0 = m_dry + m_propellant(m0) (the propellant-mass loop of §3.3.2).
+//! Targeting (stated here because the thesis only names its SQP). The impulsive maneuver is
+//! placed by [`ImpulsiveModel`]:
+//! - `Instantaneous` (the thesis's, §3.3.4.4: an impulsive Δv with the gravity loss of Eq 68
+//!   but no altitude or drag loss): the powered descent is flown to touchdown (or rest) and
+//!   the burn starts at the logged point that minimises the carried propellant, a
+//!   one-dimensional minimisation over the start time solved by enumeration on a 0.25 s log
+//!   (exact on the log; the objective is smooth, so the error is second order).
+//! - `VerticalBurn` (stricter): the burn is a vertical drag-free deceleration that needs the
+//!   altitude it covers; the descent ends when the altitude left equals that
+//!   ([`Stop::ImpulsiveAltitude`]) — the latest start, hence the smallest impulsive Δv.
+//!
+//! For ABSRP-Only the stored-oxidizer mass X is the root of g(X) = X_needed(X) − X (the
+//! ingestion phase stores X; the impulsive burn, started at the best point whose oxidizer need
+//! is within X, needs X_needed), solved by the secant method on a bracket with bisection
+//! safeguards. The entry mass is converged by fixed-point iteration
+//! m0 = m_dry + m_propellant(m0) (the propellant-mass loop of §3.3.2) to 0.1 % of the dry
+//! mass, relaxed (averaged) after five plain steps; a loop that does not converge in 30
+//! iterations marks the design infeasible.
 
 use crate::design::{AeroshellKind, Architecture, Design};
 use crate::error::{Result, SizingError};
@@ -15,13 +26,13 @@ use crate::mass::{size, FlownVehicle, MassBreakdown, MassParams, Shape};
 use absrp_propmap::PropMap;
 use absrp_traj::atmosphere::{Atmosphere, GAMMA_CO2};
 use absrp_traj::engine::{AbsrpEngine, ImpulsiveEngine};
-use absrp_traj::impulsive::solve_burn;
+use absrp_traj::impulsive::{solve_burn_from_start, ImpulsiveBurn};
 use absrp_traj::integrator::Settings;
 use absrp_traj::planet::Planet;
 use absrp_traj::shock::normal_shock;
-use absrp_traj::sim::{Flight, Initial, Phase, Propulsion, Stop, Trajectory};
+use absrp_traj::sim::{Flight, Initial, Phase, Propulsion, Sample, Stop, Trajectory};
 use absrp_traj::vehicle::Aeroshell;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use std::sync::Arc;
 
 /// Rocket I_SP, s (LOX/CH4, thesis §4.2).
@@ -60,6 +71,33 @@ pub struct Evaluation {
     pub targeting_iterations: usize,
 }
 
+/// Placement of the impulsive maneuver (see the module docs).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ImpulsiveModel {
+    /// The thesis's instantaneous Δv at the propellant-optimal point of the descent.
+    #[default]
+    Instantaneous,
+    /// A vertical burn that needs the altitude it covers, started as late as possible.
+    VerticalBurn,
+}
+
+/// Where the stored oxidizer's tank pressure (compressor outlet, P_stag · PR) is taken.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TankPressure {
+    /// At the start of ingestion (the thesis's assumption, §4.7.2.1: "the impulsive propellant
+    /// was assumed to be tanked starting at Mach 4").
+    #[default]
+    IngestionStart,
+    /// At the end of ingestion, the lowest compressor outlet pressure of the fill
+    /// (conservative).
+    IngestionEnd,
+}
+
+/// Log interval of the powered descent (the impulsive start is chosen on it), s.
+pub const DESCENT_LOG_INTERVAL_S: f64 = 0.25;
+
 /// Entry dry mass of the thesis's vehicles (§4.2: chosen to land payloads near 40 t), kg.
 pub const THESIS_DRY_MASS_KG: f64 = 70e3;
 
@@ -70,6 +108,8 @@ pub struct Setup<'a> {
     pub dry_mass_kg: f64,
     pub params: MassParams,
     pub t_max_s: f64,
+    pub impulsive: ImpulsiveModel,
+    pub tank_pressure: TankPressure,
 }
 
 impl<'a> Setup<'a> {
@@ -81,6 +121,8 @@ impl<'a> Setup<'a> {
             dry_mass_kg: THESIS_DRY_MASS_KG,
             params: MassParams::default(),
             t_max_s: 3000.0,
+            impulsive: ImpulsiveModel::Instantaneous,
+            tank_pressure: TankPressure::IngestionStart,
         }
     }
 }
@@ -112,13 +154,28 @@ pub fn evaluate(
     map: Option<Arc<PropMap>>,
     staging: &Staging,
 ) -> Result<Evaluation> {
-    d.validate(arch)?;
+    evaluate_flown(setup, arch, kind, d, map, staging).map(|(e, _)| e)
+}
+
+/// [`evaluate`], also returning the powered trajectory (staging to impulsive start).
+pub fn evaluate_flown(
+    setup: &Setup,
+    arch: Architecture,
+    kind: AeroshellKind,
+    d: &Design,
+    map: Option<Arc<PropMap>>,
+    staging: &Staging,
+) -> Result<(Evaluation, Trajectory)> {
+    d.validate_physical(arch)?;
     let (shell, shape) = shell_of(kind);
     let flight = Flight {
         planet: setup.planet,
         atmosphere: setup.atmosphere,
         aeroshell: shell,
-        settings: Settings::default(),
+        settings: Settings {
+            log_interval_s: DESCENT_LOG_INTERVAL_S,
+            ..Settings::default()
+        },
     };
     let engine = match arch {
         Architecture::RocketOnly => None,
@@ -152,20 +209,32 @@ pub fn evaluate(
     let mut last = None;
     let mut targeting_iterations = 0;
     let mut mass_iterations = 0;
+    let mut mass_converged = false;
     for _ in 0..30 {
         mass_iterations += 1;
         let m0 = setup.dry_mass_kg + prop;
         let (flown, it) = fly_design(&flight, setup, arch, d, engine.as_ref(), staging, m0)?;
         targeting_iterations += it;
         let new_prop = flown.fuel_kg;
-        let converged = (new_prop - prop).abs() <= 1e-4 * setup.dry_mass_kg;
-        prop = new_prop;
+        // 0.1 % of the dry mass moves the payload fraction by at most 0.1 point; the start
+        // of the burn is chosen on a discrete log, so the map prop(m0) is piecewise smooth
+        // and the iteration is relaxed after a few plain steps
+        let converged = (new_prop - prop).abs() <= 1e-3 * setup.dry_mass_kg;
+        prop = if mass_iterations <= 5 {
+            new_prop
+        } else {
+            0.5 * (prop + new_prop)
+        };
         last = Some(flown);
         if converged {
+            mass_converged = true;
             break;
         }
     }
-    let flown = last.expect("one flight at least");
+    let mut flown = last.expect("one flight at least");
+    if !mass_converged && flown.reason.is_empty() {
+        flown.reason = format!("entry-mass loop did not converge in {mass_iterations} iterations");
+    }
     let traj = &flown.trajectory;
     let heat = staging.heat_load_j_cm2 + traj.last().heat_load_j_cm2;
     let q_max = staging.q_max_pa.max(traj.peak(|s| s.dynamic_pressure_pa));
@@ -199,7 +268,7 @@ pub fn evaluate(
     } else {
         String::new()
     };
-    Ok(Evaluation {
+    let ev = Evaluation {
         feasible,
         reason,
         propellant_kg: prop,
@@ -211,11 +280,27 @@ pub fn evaluate(
         mass,
         mass_iterations,
         targeting_iterations,
-    })
+    };
+    Ok((ev, flown.trajectory))
 }
 
 fn traj_err(e: absrp_traj::TrajError) -> SizingError {
     SizingError::Flight(e.to_string())
+}
+
+/// Stops of the powered descent under the impulsive model.
+fn descent_stops(model: ImpulsiveModel, imp: &ImpulsiveEngine) -> Vec<Stop> {
+    match model {
+        ImpulsiveModel::Instantaneous => vec![Stop::SpeedBelow(0.1)],
+        ImpulsiveModel::VerticalBurn => vec![
+            Stop::ImpulsiveAltitude {
+                mdot_kg_s: imp.mdot_kg_s,
+                isp_eff_s: imp.isp_eff_s(),
+                margin_m: IMPULSIVE_MARGIN_M,
+            },
+            Stop::SpeedBelow(0.1),
+        ],
+    }
 }
 
 /// Fly one design at entry mass `m0`; returns the flight and the targeting iterations.
@@ -237,10 +322,9 @@ fn fly_design(
         heading_rad: st.heading_rad,
         mass_kg: m0,
     };
-    let rocket_imp = |f: f64| ImpulsiveEngine::rocket(f, ROCKET_ISP_S);
     match arch {
         Architecture::RocketOnly | Architecture::RocketImpulsive => {
-            let imp = rocket_imp(d.impulsive_thrust_n);
+            let imp = ImpulsiveEngine::rocket(d.impulsive_thrust_n, ROCKET_ISP_S);
             let descent = match arch {
                 Architecture::RocketOnly => Propulsion::Rocket {
                     thrust_n: d.descent_thrust_n,
@@ -252,17 +336,10 @@ fn fly_design(
                 name: "descent".into(),
                 propulsion: descent,
                 bank: None,
-                stops: vec![
-                    Stop::ImpulsiveAltitude {
-                        mdot_kg_s: imp.mdot_kg_s,
-                        isp_eff_s: imp.isp_eff_s(),
-                        margin_m: IMPULSIVE_MARGIN_M,
-                    },
-                    Stop::SpeedBelow(0.1),
-                ],
+                stops: descent_stops(setup.impulsive, &imp),
             }];
             let tr = flight.fly(&ic, &phases, setup.t_max_s).map_err(traj_err)?;
-            let flown = finish(setup, &tr, imp, None, 0.0);
+            let flown = finish(setup, tr, 0, &|_| Ok(imp), None, None);
             Ok((flown, 0))
         }
         Architecture::AbsrpOnly => {
@@ -288,7 +365,11 @@ fn fly_design(
                 } else {
                     hi = hi.min(x1);
                 }
-                if g1.abs() <= 1e-3 * x1.max(1.0) {
+                // converged: the burn needs what was stored (to 0.1 %), or less when the best
+                // start needs less than a store that cannot shrink further (bracket closed)
+                if g1.abs() <= 1e-3 * x1.max(1.0)
+                    || (g1 < 0.0 && hi.is_finite() && hi - lo <= 1e-3 * hi)
+                {
                     return Ok((f1, it));
                 }
                 let mut x2 = if (g1 - g0).abs() > 1e-12 {
@@ -325,6 +406,8 @@ fn fly_design(
     }
 }
 
+/// ABSRP-Only at stored-oxidizer target `x_kg`: ingestion until X is stored, ABSRP descent,
+/// impulsive burn on the stored oxidizer.
 fn fly_absrp_only(
     flight: &Flight,
     setup: &Setup,
@@ -345,15 +428,26 @@ fn fly_absrp_only(
         .fly(ic, std::slice::from_ref(&ingest), setup.t_max_s)
         .map_err(traj_err)?;
     let s1 = *t1.last();
-    // tank: compressor outlet pressure at the end of ingestion (P_stag · PR)
-    let a = flight.atmosphere.state(s1.altitude_m);
-    let tank =
-        normal_shock(s1.mach, a.p_pa, a.t_k, s1.speed_m_s, GAMMA_CO2).p_stag_pa * d.pressure_ratio;
-    let imp = e
-        .impulsive(tank, d.impulsive_pressure_ratio, a.p_pa)
-        .map_err(traj_err)?;
+    // tank: compressor outlet pressure (P_stag · PR) at the start or end of ingestion
+    let s_tank = match setup.tank_pressure {
+        TankPressure::IngestionStart => t1.samples[0],
+        TankPressure::IngestionEnd => s1,
+    };
+    let a = flight.atmosphere.state(s_tank.altitude_m);
+    let tank = normal_shock(s_tank.mach, a.p_pa, a.t_k, s_tank.speed_m_s, GAMMA_CO2).p_stag_pa
+        * d.pressure_ratio;
+    // the impulsive engine exhausts against the ambient pressure where it fires
+    let imp_at = |s: &Sample| {
+        e.impulsive(
+            tank,
+            d.impulsive_pressure_ratio,
+            flight.atmosphere.state(s.altitude_m).p_pa,
+        )
+        .map_err(traj_err)
+    };
+    let of = Some(e.of_ratio());
     if t1.events.last().is_some_and(|ev| ev.what == "ground") {
-        let mut f = finish(setup, &t1, imp, Some(e.of_ratio()), x_kg);
+        let mut f = finish(setup, t1, usize::MAX, &imp_at, of, Some(x_kg));
         f.reason = "reached the ground while storing oxidizer".into();
         return Ok(f);
     }
@@ -361,14 +455,7 @@ fn fly_absrp_only(
         name: "descent".into(),
         propulsion: Propulsion::Absrp(e.clone()),
         bank: None,
-        stops: vec![
-            Stop::ImpulsiveAltitude {
-                mdot_kg_s: imp.mdot_kg_s,
-                isp_eff_s: imp.isp_eff_s(),
-                margin_m: IMPULSIVE_MARGIN_M,
-            },
-            Stop::SpeedBelow(0.1),
-        ],
+        stops: descent_stops(setup.impulsive, &imp_at(&s1)?),
     };
     let t2 = flight
         .fly_state(
@@ -379,7 +466,8 @@ fn fly_absrp_only(
         )
         .map_err(traj_err)?;
     let mut tr = t1;
-    tr.samples.extend(t2.samples.iter().skip(1).map(|s| {
+    // the descent's first sample (the ingestion's end) is a candidate impulsive start too
+    tr.samples.extend(t2.samples.iter().map(|s| {
         let mut s = *s;
         s.phase = 1;
         s
@@ -387,19 +475,112 @@ fn fly_absrp_only(
     tr.events.extend(t2.events);
     tr.final_state = t2.final_state;
     tr.final_time_s = t2.final_time_s;
-    Ok(finish(setup, &tr, imp, Some(e.of_ratio()), x_kg))
+    Ok(finish(setup, tr, 1, &imp_at, of, Some(x_kg)))
 }
 
-/// Impulsive burn at the end of `tr` and the totals.
+/// Carried propellant if the impulsive burn of `imp` starts at sample `s`: (propellant, burn,
+/// oxidizer it needs). `of`: the ABSRP impulsive engine's O/F (None: a rocket).
+fn impulsive_from(
+    setup: &Setup,
+    s: &Sample,
+    imp: &ImpulsiveEngine,
+    of: Option<f64>,
+) -> absrp_traj::Result<(f64, ImpulsiveBurn, f64)> {
+    let g = setup.planet.g_at_altitude(s.altitude_m);
+    let b = solve_burn_from_start(imp, s.mass_kg, s.speed_m_s, s.speed_m_s, g)?;
+    // carried propellant: fuel (ABSRP: 1/(1+OF) of the impulsive burn) or all of it
+    let (fuel, ox) = match of {
+        Some(of) => (b.m_prop_kg / (1.0 + of), b.m_prop_kg * of / (1.0 + of)),
+        None => (b.m_prop_kg, 0.0),
+    };
+    Ok((s.fuel_used_kg + fuel, b, ox))
+}
+
+/// Place the impulsive burn on the flown descent (`descent_phase`: index of the descent phase
+/// in `tr`) and total the propellant; the trajectory is cut at the burn's start. `ox_limit`:
+/// the stored oxidizer the burn may use (ABSRP-Only).
 fn finish(
     setup: &Setup,
-    tr: &Trajectory,
-    imp: ImpulsiveEngine,
+    mut tr: Trajectory,
+    descent_phase: usize,
+    imp_at: &dyn Fn(&Sample) -> Result<ImpulsiveEngine>,
     of: Option<f64>,
-    stored: f64,
+    ox_limit: Option<f64>,
 ) -> Flown {
-    let end = *tr.last();
-    let g = setup.planet.g_at_altitude(end.altitude_m);
+    let stored = ox_limit.unwrap_or(0.0);
+    let landed = tr.events.last().is_some_and(|e| e.what == "ground");
+    // candidate starts: every descent sample (instantaneous model) or the descent's end
+    let candidates: Vec<usize> = match setup.impulsive {
+        ImpulsiveModel::Instantaneous => (0..tr.samples.len())
+            .filter(|&i| tr.samples[i].phase == descent_phase && tr.samples[i].altitude_m >= 0.0)
+            .collect(),
+        ImpulsiveModel::VerticalBurn if landed && tr.last().speed_m_s > 1.0 => vec![],
+        ImpulsiveModel::VerticalBurn => vec![tr.samples.len() - 1],
+    };
+    let within = |ox: f64| ox_limit.is_none_or(|x| ox <= x * (1.0 + 1e-3) + 1.0);
+    // best: (index, propellant, burn, oxidizer); feasible (within the store) before closest
+    let mut best: Option<(usize, f64, ImpulsiveBurn, f64, ImpulsiveEngine)> = None;
+    let mut last_err = String::new();
+    for &i in &candidates {
+        let s = &tr.samples[i];
+        let r = imp_at(s).and_then(|imp| {
+            impulsive_from(setup, s, &imp, of)
+                .map(|(p, b, ox)| (p, b, ox, imp))
+                .map_err(traj_err)
+        });
+        let (p, b, ox, imp) = match r {
+            Ok(v) => v,
+            Err(e) => {
+                last_err = e.to_string();
+                continue;
+            }
+        };
+        let better = match &best {
+            None => true,
+            Some((_, bp, _, box_, _)) => match (within(ox), within(*box_)) {
+                (true, false) => true,
+                (false, true) => false,
+                (true, true) => p < *bp,
+                (false, false) => ox < *box_,
+            },
+        };
+        if better {
+            best = Some((i, p, b, ox, imp));
+        }
+    }
+    let mut reason = String::new();
+    let (fuel, ox_needed, impulsive, imp_thrust) = match best {
+        Some((i, p, b, ox, imp)) => {
+            let s = tr.samples[i];
+            if setup.impulsive == ImpulsiveModel::VerticalBurn
+                && b.altitude_needed_m > s.altitude_m + 1.0
+            {
+                reason = format!(
+                    "impulsive burn needs {:.0} m, {:.0} m left",
+                    b.altitude_needed_m, s.altitude_m
+                );
+            }
+            tr.samples.truncate(i + 1);
+            let thrust = if of.is_some() { imp.thrust_n() } else { 0.0 };
+            (
+                p,
+                ox,
+                Some((b.m_prop_kg, s.altitude_m, s.speed_m_s)),
+                thrust,
+            )
+        }
+        None => {
+            reason = if candidates.is_empty() {
+                format!(
+                    "reached the ground at {:.1} m/s before the impulsive burn could start",
+                    tr.last().speed_m_s
+                )
+            } else {
+                format!("impulsive burn infeasible: {last_err}")
+            };
+            (tr.last().fuel_used_kg, 0.0, None, 0.0)
+        }
+    };
     let absrp_max = tr
         .samples
         .iter()
@@ -411,52 +592,13 @@ fn finish(
             }
         })
         .fold(0.0, f64::max);
-    let mut reason = String::new();
-    let mut impulsive = None;
-    let mut m_prop = 0.0;
-    let landed = tr.events.last().is_some_and(|e| e.what == "ground");
-    if landed && end.speed_m_s > 1.0 {
-        reason = format!(
-            "reached the ground at {:.1} m/s before the impulsive burn could start",
-            end.speed_m_s
-        );
-    } else {
-        let first = solve_burn(&imp, end.mass_kg, end.speed_m_s, end.speed_m_s, g);
-        match first.and_then(|b| {
-            solve_burn(
-                &imp,
-                end.mass_kg - b.m_prop_kg,
-                end.speed_m_s,
-                end.speed_m_s,
-                g,
-            )
-        }) {
-            Ok(b) => {
-                m_prop = b.m_prop_kg;
-                impulsive = Some((b.m_prop_kg, end.altitude_m, end.speed_m_s));
-                if b.altitude_needed_m > end.altitude_m + 1.0 {
-                    reason = format!(
-                        "impulsive burn needs {:.0} m, {:.0} m left",
-                        b.altitude_needed_m, end.altitude_m
-                    );
-                }
-            }
-            Err(e) => reason = format!("impulsive burn infeasible: {e}"),
-        }
-    }
-    // carried propellant: fuel (ABSRP: ṁ/(1+OF) share of the impulsive burn) or all of it
-    let (imp_fuel, ox_needed) = match of {
-        Some(of) => (m_prop / (1.0 + of), m_prop * of / (1.0 + of)),
-        None => (m_prop, 0.0),
-    };
-    let imp_thrust = if of.is_some() { imp.thrust_n() } else { 0.0 };
     Flown {
-        fuel_kg: end.fuel_used_kg + imp_fuel,
+        fuel_kg: fuel,
         oxidizer_needed_kg: ox_needed,
         stored_kg: stored,
         impulsive,
         absrp_max_thrust_n: absrp_max.max(imp_thrust),
         reason,
-        trajectory: tr.clone(),
+        trajectory: tr,
     }
 }

@@ -8,11 +8,11 @@
 
 use crate::design::AeroshellKind;
 use crate::error::{Result, SizingError};
-use crate::evaluate::{shell_of, Setup};
+use crate::evaluate::{shell_of, Setup, Staging};
 use crate::mass::{size, FlownVehicle, MassBreakdown};
 use crate::staging::StagingMap;
 use absrp_traj::integrator::Settings;
-use absrp_traj::sim::{Flight, Initial, Phase, Propulsion, Stop};
+use absrp_traj::sim::{Flight, Initial, Phase, Propulsion, Stop, Trajectory};
 use absrp_traj::vehicle::{BankProfile, DEFAULT_MACH_NODES};
 use rand_chacha::rand_core::{RngCore, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -80,6 +80,11 @@ pub struct MemberResult {
     pub staging_speed_m_s: f64,
     pub staging_gamma_deg: f64,
     pub staging_mach: f64,
+    /// The full state at the chosen staging point (with the heat load and peak dynamic
+    /// pressure flown so far), for verification by a direct flight.
+    pub staging: Option<Staging>,
+    /// Time of the staging point after entry interface, s.
+    pub staging_t_s: f64,
 }
 
 /// GA outcome.
@@ -89,6 +94,8 @@ pub struct GaResult {
     /// Best payload fraction of each generation.
     pub history: Vec<f64>,
     pub evaluations: usize,
+    /// The last generation, best first.
+    pub population: Vec<MemberResult>,
 }
 
 struct Rng(ChaCha8Rng);
@@ -108,18 +115,16 @@ impl Rng {
     }
 }
 
-/// Fly one bank profile and find its best staging point on the map.
-#[allow(clippy::too_many_arguments)]
-pub fn fly_member(
+/// Fly the unpowered entry with a bank profile (degrees at [`DEFAULT_MACH_NODES`]) from the
+/// entry interface down to Mach 1.2, logged every second.
+pub fn fly_entry(
     setup: &Setup,
     kind: AeroshellKind,
-    staging: &StagingMap,
     entry: &EntryState,
     bank_deg: &[f64],
-    rocket_thrusts_n: &[f64],
-    mass_iterations: usize,
-) -> Result<MemberResult> {
-    let (shell, shape) = shell_of(kind);
+    mass_kg: f64,
+) -> Result<Trajectory> {
+    let (shell, _) = shell_of(kind);
     let bank = BankProfile::new(
         DEFAULT_MACH_NODES.to_vec(),
         bank_deg.iter().map(|d| d.to_radians()).collect(),
@@ -140,6 +145,32 @@ pub fn fly_member(
         bank: Some(bank),
         stops: vec![Stop::MachBelow(1.2)],
     }];
+    let ic = Initial {
+        altitude_m: entry.altitude_m,
+        latitude_rad: 0.0,
+        longitude_rad: 0.0,
+        speed_m_s: entry.speed_m_s,
+        gamma_rad: entry.gamma_rad,
+        heading_rad: entry.heading_rad,
+        mass_kg,
+    };
+    flight
+        .fly(&ic, &phases, setup.t_max_s)
+        .map_err(|e| SizingError::Flight(e.to_string()))
+}
+
+/// Fly one bank profile and find its best staging point on the map.
+#[allow(clippy::too_many_arguments)]
+pub fn fly_member(
+    setup: &Setup,
+    kind: AeroshellKind,
+    staging: &StagingMap,
+    entry: &EntryState,
+    bank_deg: &[f64],
+    rocket_thrusts_n: &[f64],
+    mass_iterations: usize,
+) -> Result<MemberResult> {
+    let (_, shape) = shell_of(kind);
     let mut prop = 0.05 * setup.dry_mass_kg;
     let mut best = MemberResult {
         bank_deg: bank_deg.to_vec(),
@@ -150,20 +181,11 @@ pub fn fly_member(
         staging_speed_m_s: f64::NAN,
         staging_gamma_deg: f64::NAN,
         staging_mach: f64::NAN,
+        staging: None,
+        staging_t_s: f64::NAN,
     };
     for _ in 0..mass_iterations.max(1) {
-        let ic = Initial {
-            altitude_m: entry.altitude_m,
-            latitude_rad: 0.0,
-            longitude_rad: 0.0,
-            speed_m_s: entry.speed_m_s,
-            gamma_rad: entry.gamma_rad,
-            heading_rad: entry.heading_rad,
-            mass_kg: setup.dry_mass_kg + prop,
-        };
-        let tr = flight
-            .fly(&ic, &phases, setup.t_max_s)
-            .map_err(|e| SizingError::Flight(e.to_string()))?;
+        let tr = fly_entry(setup, kind, entry, bank_deg, setup.dry_mass_kg + prop)?;
         let mut q_max: f64 = 0.0;
         let mut found = None::<(MemberResult, f64)>;
         // one vehicle record, updated per sample (sizing runs at every logged point)
@@ -204,6 +226,17 @@ pub fn fly_member(
                         staging_speed_m_s: s.speed_m_s,
                         staging_gamma_deg: s.gamma_deg,
                         staging_mach: s.mach,
+                        staging: Some(Staging {
+                            altitude_m: s.altitude_m,
+                            speed_m_s: s.speed_m_s,
+                            gamma_rad: gamma,
+                            heading_rad: s.heading_deg.to_radians(),
+                            latitude_rad: s.latitude_deg.to_radians(),
+                            longitude_rad: s.longitude_deg.to_radians(),
+                            heat_load_j_cm2: s.heat_load_j_cm2,
+                            q_max_pa: q_max,
+                        }),
+                        staging_t_s: s.t_s,
                     },
                     p,
                 ));
@@ -304,8 +337,9 @@ pub fn optimise(
         pop = next;
     }
     Ok(GaResult {
-        best: scored.swap_remove(0),
+        best: scored[0].clone(),
         history,
         evaluations,
+        population: scored,
     })
 }

@@ -19,6 +19,8 @@ pub mod hypersonic;
 pub mod mass;
 /// The supersonic staging map over (h, v, γ).
 pub mod staging;
+/// Design runs (staging map + GA + verification) and the studies of §4.4–4.5.
+pub mod sweep;
 
 pub use error::{Result, SizingError};
 pub use mass::{size, FlownVehicle, MassBreakdown, MassParams, Shape};

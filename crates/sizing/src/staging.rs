@@ -98,7 +98,7 @@ impl StagingMap {
         heading_rad: f64,
     ) -> Result<Self> {
         grid.validate()?;
-        design.validate(arch)?;
+        design.validate_physical(arch)?;
         let (na, nv, ng) = (
             grid.altitude_m.len(),
             grid.speed_m_s.len(),
@@ -148,8 +148,11 @@ impl StagingMap {
         })
     }
 
-    /// Trilinear interpolation of the propellant at a state; None outside the grid or where a
-    /// surrounding state is infeasible.
+    /// Trilinear interpolation of the propellant at a state. Feasible corridors are often one
+    /// cell wide, so a cell with infeasible corners still answers when its feasible corners
+    /// carry at least half of the trilinear weight (the value is renormalised over them);
+    /// None outside the grid or nearer the infeasible side. Callers verify the chosen state by
+    /// flying it ([`crate::sweep::run_design`]).
     pub fn propellant_at(&self, altitude_m: f64, speed_m_s: f64, gamma_rad: f64) -> Option<f64> {
         self.interpolate(&self.propellant_kg, altitude_m, speed_m_s, gamma_rad)
     }
@@ -171,7 +174,7 @@ impl StagingMap {
         let (i, a) = locate(&g.altitude_m, altitude_m)?;
         let (j, b) = locate(&g.speed_m_s, speed_m_s)?;
         let (k, c) = locate(&g.gamma_rad, gamma_rad)?;
-        let mut v = 0.0;
+        let (mut v, mut w_ok) = (0.0, 0.0);
         for (di, wi) in [(0, 1.0 - a), (1, a)] {
             for (dj, wj) in [(0, 1.0 - b), (1, b)] {
                 for (dk, wk) in [(0, 1.0 - c), (1, c)] {
@@ -180,13 +183,13 @@ impl StagingMap {
                         continue;
                     }
                     let p = field[g.index(i + di, j + dj, k + dk)];
-                    if !p.is_finite() {
-                        return None;
+                    if p.is_finite() {
+                        v += w * p;
+                        w_ok += w;
                     }
-                    v += w * p;
                 }
             }
         }
-        Some(v)
+        (w_ok >= 0.5).then(|| v / w_ok)
     }
 }

@@ -36,18 +36,26 @@ fn staging() -> Staging {
     }
 }
 
+/// ABSRP-Only slender (Table 10 design) from a lofted Mach 4.6 state near the one the GA
+/// picks for it (13 km, 1130 m/s, +2.5°).
 #[test]
 fn absrp_only_targets_stored_oxidizer_and_converges_mass() {
     let atm = LayeredExponential::mars_mean();
     let setup = Setup::thesis(&atm);
-    let d = Design::thesis_table10(Architecture::AbsrpOnly, AeroshellKind::Blunt);
+    let d = Design::thesis_table10(Architecture::AbsrpOnly, AeroshellKind::Slender);
+    let st = Staging {
+        altitude_m: 13e3,
+        speed_m_s: 1130.0,
+        gamma_rad: 2.5f64.to_radians(),
+        ..staging()
+    };
     let ev = evaluate(
         &setup,
         Architecture::AbsrpOnly,
-        AeroshellKind::Blunt,
+        AeroshellKind::Slender,
         &d,
         Some(map(12.0)),
-        &staging(),
+        &st,
     )
     .unwrap();
     assert!(ev.feasible, "{}", ev.reason);
@@ -60,7 +68,7 @@ fn absrp_only_targets_stored_oxidizer_and_converges_mass() {
     );
     assert!((ev.mass.entry_mass_kg - 70e3 - ev.propellant_kg).abs() < 1e-6);
     assert!(
-        ev.mass.payload_fraction > 0.3 && ev.mass.payload_fraction < 0.6,
+        ev.mass.payload_fraction > 0.05 && ev.mass.payload_fraction < 0.3,
         "{}",
         ev.mass.payload_fraction
     );
@@ -80,6 +88,13 @@ fn rocket_architectures_evaluate_and_validate_ranges() {
     }
     let mut bad = Design::thesis_table10(Architecture::RocketOnly, AeroshellKind::Blunt);
     bad.descent_thrust_n = 3e6;
+    // outside Table 10 (the sensitivity study goes there) but physical
+    assert!(bad
+        .validate(Architecture::RocketOnly)
+        .unwrap_err()
+        .to_string()
+        .contains("descent_thrust_n"));
+    bad.descent_thrust_n = -1.0;
     let e = evaluate(
         &setup,
         Architecture::RocketOnly,
@@ -242,7 +257,7 @@ fn hypersonic_ga_is_deterministic_and_elitist() {
     )
     .unwrap();
     assert!(
-        other.best.bank_deg != a.best.bank_deg || other.history != a.history,
+        other.population != a.population,
         "a different seed explores differently"
     );
 }

@@ -71,16 +71,87 @@ pub fn solve_burn(
             ));
         }
     }
-    let m_prop = 0.5 * (lo + hi);
-    let t = m_prop / engine.mdot_kg_s;
-    let (m0, m1) = (m_final_kg + m_prop, m_final_kg);
+    Ok(burn_of(
+        engine,
+        m_final_kg + 0.5 * (lo + hi),
+        0.5 * (lo + hi),
+        v0_m_s,
+        g_m_s2,
+    ))
+}
+
+/// Propellant for a required Δv `dv_m_s` when the burn starts at mass `m_start_kg` (the
+/// impulsive maneuver of a flown trajectory: the mass at its start is known, the final mass is
+/// what is left). Δv grows monotonically with the propellant burned as long as the
+/// thrust-to-weight at the start exceeds one (Eq 68 at fixed start mass, d Δv/d m_prop =
+/// g0 I_SP/m − g/ṁ > 0), so the solution is unique; errors when the start thrust-to-weight is
+/// at most one or the burn would consume the whole vehicle.
+pub fn solve_burn_from_start(
+    engine: &ImpulsiveEngine,
+    m_start_kg: f64,
+    dv_m_s: f64,
+    v0_m_s: f64,
+    g_m_s2: f64,
+) -> Result<ImpulsiveBurn> {
+    let infeasible = |why: String| TrajError::InvalidInput {
+        field: "impulsive delta-v (m/s)",
+        value: dv_m_s,
+        expected: why,
+    };
+    let tw = engine.thrust_n() / (m_start_kg * g_m_s2);
+    if !(tw > 1.0) {
+        return Err(infeasible(format!(
+            "infeasible: impulsive thrust-to-weight at burn start is {tw:.3} (must exceed 1)"
+        )));
+    }
+    if !(dv_m_s >= 0.0) {
+        return Err(infeasible("must be non-negative".into()));
+    }
+    let dv_at = |m_prop: f64| delta_v(engine, m_start_kg - m_prop, m_prop, g_m_s2);
+    // keep a final mass of at least 1e-6 of the start mass
+    let hi_max = m_start_kg * (1.0 - 1e-6);
+    if dv_at(hi_max) < dv_m_s {
+        return Err(infeasible(format!(
+            "needs more propellant than the {m_start_kg:.0} kg vehicle carries"
+        )));
+    }
+    let (mut lo, mut hi) = (0.0, hi_max);
+    let mut it = 0;
+    while hi - lo > 1e-9 * (1.0 + hi) {
+        let mid = 0.5 * (lo + hi);
+        if dv_at(mid) < dv_m_s {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+        it += 1;
+        if it > 200 {
+            return Err(TrajError::Integrator(
+                "impulsive propellant bisection did not converge".into(),
+            ));
+        }
+    }
+    Ok(burn_of(engine, m_start_kg, 0.5 * (lo + hi), v0_m_s, g_m_s2))
+}
+
+/// Duration, Δv and the vertical distance of a burn of `m_prop_kg` starting at `m_start_kg`
+/// with speed `v0_m_s` (Eqs 61–68 integrated at constant ṁ, I_SP and g, no drag).
+fn burn_of(
+    engine: &ImpulsiveEngine,
+    m_start_kg: f64,
+    m_prop_kg: f64,
+    v0_m_s: f64,
+    g_m_s2: f64,
+) -> ImpulsiveBurn {
+    let t = m_prop_kg / engine.mdot_kg_s;
+    let (m0, m1) = (m_start_kg, m_start_kg - m_prop_kg);
     // ∫0^t ln(m0/m(s)) ds = ((m0 - m1) - m1 ln(m0/m1)) / ṁ
     let int_ln = ((m0 - m1) - m1 * (m0 / m1).ln()) / engine.mdot_kg_s;
     let dist = v0_m_s * t - (G0_M_S2 * engine.isp_eff_s() * int_ln - 0.5 * g_m_s2 * t * t);
-    Ok(ImpulsiveBurn {
-        m_prop_kg: m_prop,
+    ImpulsiveBurn {
+        m_prop_kg,
         duration_s: t,
-        delta_v_m_s: delta_v(engine, m_final_kg, m_prop, g_m_s2),
+        delta_v_m_s: delta_v(engine, m1, m_prop_kg, g_m_s2),
         altitude_needed_m: dist,
-    })
+    }
 }

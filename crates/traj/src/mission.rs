@@ -10,7 +10,7 @@
 use crate::atmosphere::{Atmosphere, Exponential, LayeredExponential, TableAtmosphere, GAMMA_CO2};
 use crate::engine::{AbsrpEngine, ImpulsiveEngine};
 use crate::error::{Result, TrajError};
-use crate::impulsive::{solve_burn, ImpulsiveBurn};
+use crate::impulsive::{solve_burn_from_start, ImpulsiveBurn};
 use crate::integrator::Settings;
 use crate::planet::Planet;
 use crate::shock::normal_shock;
@@ -495,22 +495,8 @@ impl MissionConfig {
                 )
             }
         };
-        let m_final_guess = end.mass_kg;
-        // the burn ends at rest: the final mass is the mass at burn start minus the propellant
-        let solved =
-            solve_burn(&eng, m_final_guess, end.speed_m_s, end.speed_m_s, g).and_then(|b| {
-                // re-solve with the burn's end mass (the impulsive propellant is part of the mass
-                // at its start)
-                let m_end = end.mass_kg - b.m_prop_kg;
-                if m_end <= 0.0 {
-                    return Err(bad(
-                        "impulsive",
-                        b.m_prop_kg,
-                        "propellant exceeds the vehicle mass",
-                    ));
-                }
-                solve_burn(&eng, m_end, end.speed_m_s, end.speed_m_s, g)
-            });
+        // the burn starts at the end state's mass and ends at rest
+        let solved = solve_burn_from_start(&eng, end.mass_kg, end.speed_m_s, end.speed_m_s, g);
         let (feasible, reason, burn) = match solved {
             Ok(b) => (true, String::new(), Some(b)),
             Err(e) => (false, e.to_string(), None),

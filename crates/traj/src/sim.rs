@@ -11,7 +11,7 @@
 use crate::atmosphere::{AtmState, Atmosphere, GAMMA_CO2};
 use crate::engine::{AbsrpEngine, ImpulsiveEngine, G0_M_S2};
 use crate::error::{Result, TrajError};
-use crate::impulsive::solve_burn;
+use crate::impulsive::solve_burn_from_start;
 use crate::integrator::{integrate, Settings, Step};
 use crate::planet::Planet;
 use crate::shock::normal_shock;
@@ -162,13 +162,7 @@ pub fn burn_altitude_needed(
     v_m_s: f64,
     g_m_s2: f64,
 ) -> Option<f64> {
-    // two passes: first with the current mass as end mass, then with the propellant removed
-    let b = solve_burn(e, m_kg, v_m_s, v_m_s, g_m_s2).ok()?;
-    let m_end = m_kg - b.m_prop_kg;
-    if m_end <= 0.0 {
-        return None;
-    }
-    solve_burn(e, m_end, v_m_s, v_m_s, g_m_s2)
+    solve_burn_from_start(e, m_kg, v_m_s, v_m_s, g_m_s2)
         .ok()
         .map(|b| b.altitude_needed_m)
 }

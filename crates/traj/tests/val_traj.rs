@@ -110,6 +110,63 @@ fn impulsive_altitude_needed() {
     );
 }
 
+/// A burn solved from its start mass (the flown case: the vehicle arrives with its impulsive
+/// propellant on board) stops the vehicle when integrated directly, in the distance it
+/// reports, and agrees with the final-mass form of Eq 68. The thesis's favourable blunt
+/// Rocket-Only impulsive engine (656 kN, 370 s, ṁ 180.8 kg/s) stopping 1049 m/s from 72 t
+/// burns 140 s: Δv + g t = 1049 + 519 m/s, 1 - exp(-1568/3630) = 35 % of the vehicle (the
+/// rocket equation without the gravity loss would give 25 %).
+#[test]
+fn val_burn_from_start_mass() {
+    let g = MARS_G_SURFACE_M_S2;
+    for (thrust, m0, v0) in [(656e3, 72_000.0, 1049.0), (1.0e6, 30_000.0, 100.0)] {
+        let e = ImpulsiveEngine::rocket(thrust, 370.0);
+        let b = solve_burn_from_start(&e, m0, v0, v0, g).unwrap();
+        let same = solve_burn(&e, m0 - b.m_prop_kg, v0, v0, g).unwrap();
+        assert!((same.m_prop_kg / b.m_prop_kg - 1.0).abs() < 1e-7);
+        let (mut v, mut m, mut h, dt) = (v0, m0, 0.0f64, 1e-4f64);
+        let mut t = 0.0;
+        while t < b.duration_s {
+            let dt = dt.min(b.duration_s - t);
+            let a = e.thrust_n() / (m - 0.5 * e.mdot_kg_s * dt) - g;
+            h += v * dt - 0.5 * a * dt * dt;
+            v -= a * dt;
+            m -= e.mdot_kg_s * dt;
+            t += dt;
+        }
+        assert!(v.abs() < 1e-3 * v0, "burn ends at rest: {v}");
+        assert!(
+            (b.altitude_needed_m - h).abs() < 1e-3 * h,
+            "{} vs {h}",
+            b.altitude_needed_m
+        );
+        assert!(((m0 - m) / b.m_prop_kg - 1.0).abs() < 1e-9);
+    }
+    let b = solve_burn_from_start(
+        &ImpulsiveEngine::rocket(656e3, 370.0),
+        72e3,
+        1049.0,
+        1049.0,
+        g,
+    )
+    .unwrap();
+    let t = b.m_prop_kg / (656e3 / (G0_M_S2 * 370.0));
+    let expect = 72e3 * (1.0 - (-(1049.0 + g * t) / (370.0 * G0_M_S2)).exp());
+    assert!(
+        (b.m_prop_kg / expect - 1.0).abs() < 1e-3,
+        "{} vs {expect}",
+        b.m_prop_kg
+    );
+    assert!(
+        b.m_prop_kg > 0.34 * 72e3 && b.m_prop_kg < 0.36 * 72e3,
+        "{}",
+        b.m_prop_kg
+    );
+    // start thrust-to-weight at or below one: infeasible, whatever the Δv
+    let weak = ImpulsiveEngine::rocket(200e3, 370.0);
+    assert!(solve_burn_from_start(&weak, 72e3, 10.0, 10.0, g).is_err());
+}
+
 /// Vacuum, no thrust: the Jacobi integral (rotating frame) is conserved to 1e-9.
 #[test]
 fn val_vacuum_energy_conservation() {

@@ -1,0 +1,866 @@
+//! Design runs and sweeps (thesis §4.4–4.7).
+//!
+//! One design run ([`run_design`]) is the whole per-design chain of Figs 31–32: the staging
+//! map over (h, V, γ), the hypersonic bank GA with its propellant-mass loop, and then a
+//! verification the thesis did not need to state: the GA's best staging point (read from an
+//! interpolated map) is flown directly with [`evaluate_flown`] from the state the entry
+//! reached, with its heat load and peak dynamic pressure, and that flown result is what is
+//! reported. When it fails, the next members of the last generation are tried (up to
+//! [`VERIFY_ATTEMPTS`]).
+//!
+//! Studies ([`Study`]): the favourable designs of Table 10, a Latin hypercube over Table 10's
+//! ranges (§4.4.1: 10 samples per design variable; the exit area is the complement of the
+//! inlet area within 85 % of the frontal area, as in §4.2), the one-at-a-time sensitivity
+//! study of §4.5.1 (nominal at range midpoints with O/F 4; each variable to min, max and
+//! 1.5 × max; areas decoupled on 0..A_ref with 10 m² as their low value, or on
+//! 0.5–1 × A_ref in the expanded study; O/F 2, 8, 12), or a user list.
+
+use crate::design::{
+    AeroshellKind, Architecture, Design, RANGES, REFERENCE_AREA_M2, USABLE_AREA_FRACTION,
+};
+use crate::error::{Result, SizingError};
+use crate::evaluate::{
+    evaluate_flown, Evaluation, ImpulsiveModel, Setup, Staging, TankPressure, THESIS_DRY_MASS_KG,
+};
+use crate::hypersonic::{fly_entry, optimise, EntryState, GaSettings};
+use crate::mass::{MassBreakdown, MassParams};
+use crate::staging::{StagingGrid, StagingMap};
+use absrp_propmap::PropMap;
+use absrp_traj::sim::{Sample, Trajectory};
+use rand_chacha::rand_core::{RngCore, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::Arc;
+
+/// GA members of the last generation tried when verifying a design's staging point.
+pub const VERIFY_ATTEMPTS: usize = 8;
+
+/// Which designs a sweep runs.
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum Study {
+    /// The favourable designs of thesis Table 10.
+    #[default]
+    Table10,
+    /// Latin hypercube over Table 10's ranges (§4.4.1).
+    Lhs {
+        #[serde(default = "ten")]
+        samples_per_variable: usize,
+        #[serde(default)]
+        seed: u64,
+    },
+    /// One-at-a-time sensitivity study (§4.5.1), nominal or expanded areas.
+    Sensitivity {
+        #[serde(default)]
+        expanded: bool,
+    },
+    /// The designs listed in the config.
+    Designs,
+}
+
+fn ten() -> usize {
+    10
+}
+
+/// One axis of the staging grid: `n` nodes from `min` to `max`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Axis {
+    pub min: f64,
+    pub max: f64,
+    pub n: usize,
+}
+
+impl Axis {
+    fn nodes(&self, scale: f64) -> Vec<f64> {
+        (0..self.n)
+            .map(|k| {
+                scale * (self.min + (self.max - self.min) * k as f64 / (self.n - 1).max(1) as f64)
+            })
+            .collect()
+    }
+}
+
+/// Staging grid in user units (km, m/s, degrees).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StagingAxes {
+    pub altitude_km: Axis,
+    pub speed_m_s: Axis,
+    pub gamma_deg: Axis,
+}
+
+impl Default for StagingAxes {
+    /// The 600-state default grid of [`StagingGrid::default_grid`].
+    fn default() -> Self {
+        Self {
+            altitude_km: Axis {
+                min: 2.0,
+                max: 20.0,
+                n: 10,
+            },
+            speed_m_s: Axis {
+                min: 300.0,
+                max: 1800.0,
+                n: 10,
+            },
+            gamma_deg: Axis {
+                min: -60.0,
+                max: 10.0,
+                n: 6,
+            },
+        }
+    }
+}
+
+impl StagingAxes {
+    pub fn grid(&self) -> Result<StagingGrid> {
+        for (name, a) in [
+            ("staging.altitude_km", self.altitude_km),
+            ("staging.speed_m_s", self.speed_m_s),
+            ("staging.gamma_deg", self.gamma_deg),
+        ] {
+            if a.n < 2 || !(a.max > a.min) {
+                return Err(SizingError::InvalidInput {
+                    field: name,
+                    value: a.n as f64,
+                    expected: "needs n >= 2 and max > min".into(),
+                });
+            }
+        }
+        if !(self.altitude_km.min >= 0.0) || !(self.speed_m_s.min > 0.0) {
+            return Err(SizingError::InvalidInput {
+                field: "staging.altitude_km / staging.speed_m_s",
+                value: self.altitude_km.min.min(self.speed_m_s.min),
+                expected: "altitudes must be >= 0 km and speeds > 0 m/s".into(),
+            });
+        }
+        if !(self.gamma_deg.min >= -90.0 && self.gamma_deg.max <= 90.0) {
+            return Err(SizingError::InvalidInput {
+                field: "staging.gamma_deg",
+                value: self.gamma_deg.min,
+                expected: "must be within -90..=90 degrees".into(),
+            });
+        }
+        Ok(StagingGrid {
+            altitude_m: self.altitude_km.nodes(1e3),
+            speed_m_s: self.speed_m_s.nodes(1.0),
+            gamma_rad: self.gamma_deg.nodes(1f64.to_radians()),
+        })
+    }
+}
+
+/// Vehicle and model choices shared by every design of a sweep.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct VehicleSettings {
+    pub dry_mass_kg: f64,
+    pub impulsive: ImpulsiveModel,
+    pub tank_pressure: TankPressure,
+    pub mass: MassParams,
+    pub t_max_s: f64,
+}
+
+impl Default for VehicleSettings {
+    fn default() -> Self {
+        Self {
+            dry_mass_kg: THESIS_DRY_MASS_KG,
+            impulsive: ImpulsiveModel::default(),
+            tank_pressure: TankPressure::default(),
+            mass: MassParams::default(),
+            t_max_s: 3000.0,
+        }
+    }
+}
+
+/// A design listed in a config (study kind "designs").
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DesignEntry {
+    pub architecture: Architecture,
+    pub aeroshell: AeroshellKind,
+    #[serde(flatten)]
+    pub design: Design,
+}
+
+/// A sweep configuration (TOML).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SweepConfig {
+    #[serde(default = "default_name")]
+    pub name: String,
+    #[serde(default)]
+    pub study: Study,
+    #[serde(default = "all_architectures")]
+    pub architectures: Vec<Architecture>,
+    #[serde(default = "both_aeroshells")]
+    pub aeroshells: Vec<AeroshellKind>,
+    #[serde(default)]
+    pub ga: GaSettings,
+    #[serde(default)]
+    pub staging: StagingAxes,
+    #[serde(default)]
+    pub vehicle: VehicleSettings,
+    #[serde(default)]
+    pub designs: Vec<DesignEntry>,
+    /// Best designs per (architecture, aeroshell) whose full trajectories are kept.
+    #[serde(default = "one")]
+    pub trajectories_per_configuration: usize,
+}
+
+fn default_name() -> String {
+    "sweep".into()
+}
+fn all_architectures() -> Vec<Architecture> {
+    vec![
+        Architecture::AbsrpOnly,
+        Architecture::RocketImpulsive,
+        Architecture::RocketOnly,
+    ]
+}
+fn both_aeroshells() -> Vec<AeroshellKind> {
+    vec![AeroshellKind::Blunt, AeroshellKind::Slender]
+}
+fn one() -> usize {
+    1
+}
+
+impl SweepConfig {
+    /// Parse TOML; errors name the field.
+    pub fn from_toml(text: &str) -> std::result::Result<Self, String> {
+        let c: SweepConfig = toml::from_str(text).map_err(|e| {
+            let m = e.message().to_string();
+            match e.span() {
+                Some(sp) => {
+                    let line = text[..sp.start.min(text.len())].lines().count().max(1);
+                    format!("line {line}: {m}")
+                }
+                None => m,
+            }
+        })?;
+        c.validate().map_err(|e| e.to_string())?;
+        Ok(c)
+    }
+
+    fn validate(&self) -> Result<()> {
+        let bad = |field, value: f64, expected: &str| {
+            Err(SizingError::InvalidInput {
+                field,
+                value,
+                expected: expected.into(),
+            })
+        };
+        if self.architectures.is_empty() || self.aeroshells.is_empty() {
+            return bad(
+                "architectures / aeroshells",
+                0.0,
+                "needs at least one of each",
+            );
+        }
+        if !(self.vehicle.dry_mass_kg > 0.0) {
+            return bad(
+                "vehicle.dry_mass_kg",
+                self.vehicle.dry_mass_kg,
+                "must be > 0",
+            );
+        }
+        if !(self.vehicle.t_max_s > 0.0) {
+            return bad("vehicle.t_max_s", self.vehicle.t_max_s, "must be > 0");
+        }
+        if let Study::Lhs {
+            samples_per_variable,
+            ..
+        } = self.study
+        {
+            if !(1..=1000).contains(&samples_per_variable) {
+                return bad(
+                    "study.samples_per_variable",
+                    samples_per_variable as f64,
+                    "must be in 1..=1000",
+                );
+            }
+        }
+        if self.study == Study::Designs && self.designs.is_empty() {
+            return bad(
+                "designs",
+                0.0,
+                "study kind \"designs\" needs at least one [[designs]] entry",
+            );
+        }
+        for d in &self.designs {
+            d.design.validate_physical(d.architecture)?;
+        }
+        self.staging.grid()?;
+        Ok(())
+    }
+
+    /// The designs this sweep runs, in order.
+    pub fn cases(&self) -> Vec<Case> {
+        let mut out = Vec::new();
+        let configs = || {
+            self.architectures
+                .iter()
+                .flat_map(|&a| self.aeroshells.iter().map(move |&k| (a, k)))
+        };
+        match &self.study {
+            Study::Table10 => {
+                for (a, k) in configs() {
+                    out.push(Case {
+                        architecture: a,
+                        aeroshell: k,
+                        label: "table10".into(),
+                        design: Design::thesis_table10(a, k),
+                    });
+                }
+            }
+            Study::Lhs {
+                samples_per_variable,
+                seed,
+            } => {
+                for (ci, (a, k)) in configs().enumerate() {
+                    let seed = seed.wrapping_add(1000 * ci as u64);
+                    for (i, d) in latin_hypercube(a, *samples_per_variable, seed)
+                        .into_iter()
+                        .enumerate()
+                    {
+                        out.push(Case {
+                            architecture: a,
+                            aeroshell: k,
+                            label: format!("lhs {i}"),
+                            design: d,
+                        });
+                    }
+                }
+            }
+            Study::Sensitivity { expanded } => {
+                for (a, k) in configs() {
+                    for (label, d) in sensitivity_designs(a, *expanded) {
+                        out.push(Case {
+                            architecture: a,
+                            aeroshell: k,
+                            label,
+                            design: d,
+                        });
+                    }
+                }
+            }
+            Study::Designs => {
+                for (i, d) in self.designs.iter().enumerate() {
+                    out.push(Case {
+                        architecture: d.architecture,
+                        aeroshell: d.aeroshell,
+                        label: format!("design {i}"),
+                        design: d.design,
+                    });
+                }
+            }
+        }
+        out
+    }
+}
+
+/// One design to run.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Case {
+    pub architecture: Architecture,
+    pub aeroshell: AeroshellKind,
+    pub label: String,
+    pub design: Design,
+}
+
+/// Names of the variables an architecture's studies vary (exit area follows inlet in the
+/// Latin hypercube).
+pub fn study_variables(arch: Architecture) -> &'static [&'static str] {
+    match arch {
+        Architecture::AbsrpOnly => &[
+            "inlet_area_m2",
+            "expansion_ratio",
+            "of",
+            "pressure_ratio",
+            "impulsive_pressure_ratio",
+        ],
+        Architecture::RocketImpulsive => &[
+            "inlet_area_m2",
+            "expansion_ratio",
+            "of",
+            "pressure_ratio",
+            "impulsive_thrust_n",
+        ],
+        Architecture::RocketOnly => &["descent_thrust_n", "impulsive_thrust_n"],
+    }
+}
+
+fn range_of(name: &str) -> (f64, f64) {
+    let r = RANGES
+        .iter()
+        .find(|(n, _)| *n == name)
+        .expect("a Table 10 variable")
+        .1;
+    (r.min, r.max)
+}
+
+fn set(d: &mut Design, name: &str, v: f64) {
+    match name {
+        "inlet_area_m2" => d.inlet_area_m2 = v,
+        "exit_area_m2" => d.exit_area_m2 = v,
+        "expansion_ratio" => d.expansion_ratio = v,
+        "of" => d.of = v,
+        "pressure_ratio" => d.pressure_ratio = v,
+        "impulsive_pressure_ratio" => d.impulsive_pressure_ratio = v,
+        "descent_thrust_n" => d.descent_thrust_n = v,
+        "impulsive_thrust_n" => d.impulsive_thrust_n = v,
+        _ => unreachable!("unknown design variable {name}"),
+    }
+}
+
+/// Value of a design variable by name.
+pub fn get(d: &Design, name: &str) -> f64 {
+    match name {
+        "inlet_area_m2" => d.inlet_area_m2,
+        "exit_area_m2" => d.exit_area_m2,
+        "expansion_ratio" => d.expansion_ratio,
+        "of" => d.of,
+        "pressure_ratio" => d.pressure_ratio,
+        "impulsive_pressure_ratio" => d.impulsive_pressure_ratio,
+        "descent_thrust_n" => d.descent_thrust_n,
+        "impulsive_thrust_n" => d.impulsive_thrust_n,
+        _ => f64::NAN,
+    }
+}
+
+/// Table 10 design with only `arch`'s variables set (others at their neutral values).
+fn blank() -> Design {
+    Design {
+        inlet_area_m2: 0.0,
+        exit_area_m2: 0.0,
+        expansion_ratio: 1.0,
+        of: 4.0,
+        pressure_ratio: 1.0,
+        impulsive_pressure_ratio: 1.0,
+        descent_thrust_n: 0.0,
+        impulsive_thrust_n: 0.0,
+    }
+}
+
+/// Latin hypercube (§4.4.1): n = `per_variable` × (number of variables) samples; each
+/// variable's range is cut into n strata, one uniform draw per stratum, the strata randomly
+/// permuted per variable. The inlet area spans 1 m² to the usable area minus 1 m², the exit
+/// area takes the rest of the 85 % budget.
+pub fn latin_hypercube(arch: Architecture, per_variable: usize, seed: u64) -> Vec<Design> {
+    let vars = study_variables(arch);
+    let n = per_variable * vars.len();
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let mut uniform = move || (rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64;
+    let usable = USABLE_AREA_FRACTION * REFERENCE_AREA_M2;
+    let mut out = vec![blank(); n];
+    for name in vars {
+        let (lo, hi) = if *name == "inlet_area_m2" {
+            (1.0, usable - 1.0)
+        } else {
+            range_of(name)
+        };
+        // Fisher–Yates permutation of the strata
+        let mut perm: Vec<usize> = (0..n).collect();
+        for i in (1..n).rev() {
+            let j = ((uniform() * (i + 1) as f64) as usize).min(i);
+            perm.swap(i, j);
+        }
+        for (k, d) in out.iter_mut().enumerate() {
+            let u = (perm[k] as f64 + uniform()) / n as f64;
+            set(d, name, lo + (hi - lo) * u);
+        }
+    }
+    if Design::used(arch)[0] {
+        for d in &mut out {
+            d.exit_area_m2 = usable - d.inlet_area_m2;
+        }
+    }
+    out
+}
+
+/// The sensitivity study's designs (§4.5.1): the nominal and each variable at its low, max
+/// and 1.5 × max values.
+pub fn sensitivity_designs(arch: Architecture, expanded: bool) -> Vec<(String, Design)> {
+    let a = REFERENCE_AREA_M2;
+    let (area_nom, area_low) = if expanded {
+        (0.75 * a, 0.5 * a)
+    } else {
+        (0.5 * a, 10.0)
+    };
+    let mut vars: Vec<(&str, f64, [f64; 3])> = Vec::new();
+    let used = Design::used(arch);
+    for (k, (name, r)) in RANGES.iter().enumerate() {
+        if !used[k] {
+            continue;
+        }
+        let entry = match *name {
+            "inlet_area_m2" | "exit_area_m2" => (area_nom, [area_low, a, 1.5 * a]),
+            "of" => (4.0, [2.0, 8.0, 12.0]),
+            _ => (0.5 * (r.min + r.max), [r.min, r.max, 1.5 * r.max]),
+        };
+        vars.push((name, entry.0, entry.1));
+    }
+    let mut nominal = blank();
+    for (name, nom, _) in &vars {
+        set(&mut nominal, name, *nom);
+    }
+    let mut out = vec![("nominal".to_string(), nominal)];
+    for (name, _, values) in &vars {
+        for (tag, v) in ["low", "max", "1.5max"].iter().zip(values) {
+            let mut d = nominal;
+            set(&mut d, name, *v);
+            out.push((format!("{name}={tag}"), d));
+        }
+    }
+    out
+}
+
+/// Result of one design run.
+#[derive(Debug, Clone, Serialize)]
+pub struct DesignResult {
+    pub index: usize,
+    pub architecture: Architecture,
+    pub aeroshell: AeroshellKind,
+    pub label: String,
+    pub design: Design,
+    pub feasible: bool,
+    pub reason: String,
+    /// Payload fraction of the verified (flown) design; −∞ when no staging point closed.
+    pub payload_fraction: f64,
+    pub mass: Option<MassBreakdown>,
+    pub evaluation: Option<Evaluation>,
+    pub staging: Option<Staging>,
+    pub staging_mach: f64,
+    pub impulsive_mach: f64,
+    pub bank_deg: Vec<f64>,
+    pub staging_feasible_states: usize,
+    pub staging_states: usize,
+    pub ga_evaluations: usize,
+    pub ga_history: Vec<f64>,
+    /// The GA's own (map-interpolated) estimate of the payload fraction.
+    pub ga_payload_fraction: f64,
+    pub verification_attempts: usize,
+    /// Entry + powered descent of the verified design (kept only for the best designs).
+    #[serde(skip)]
+    pub trajectory: Option<Trajectory>,
+}
+
+/// Everything a design run needs besides the design.
+pub struct RunContext<'a> {
+    pub setup: Setup<'a>,
+    pub grid: StagingGrid,
+    pub entry: EntryState,
+    pub ga: GaSettings,
+}
+
+/// Run one design (staging map + GA + verification), see the module docs.
+pub fn run_design(
+    ctx: &RunContext,
+    index: usize,
+    case: &Case,
+    map: Option<Arc<PropMap>>,
+) -> Result<DesignResult> {
+    let (arch, kind, d) = (case.architecture, case.aeroshell, &case.design);
+    let sm = StagingMap::build(
+        &ctx.setup,
+        arch,
+        kind,
+        d,
+        map.clone(),
+        ctx.grid.clone(),
+        ctx.entry.heading_rad,
+    )?;
+    let rockets = match arch {
+        Architecture::AbsrpOnly => vec![],
+        Architecture::RocketImpulsive => vec![d.impulsive_thrust_n],
+        Architecture::RocketOnly => vec![d.descent_thrust_n, d.impulsive_thrust_n],
+    };
+    let mut res = DesignResult {
+        index,
+        architecture: arch,
+        aeroshell: kind,
+        label: case.label.clone(),
+        design: *d,
+        feasible: false,
+        reason: String::new(),
+        payload_fraction: f64::NEG_INFINITY,
+        mass: None,
+        evaluation: None,
+        staging: None,
+        staging_mach: f64::NAN,
+        impulsive_mach: f64::NAN,
+        bank_deg: vec![],
+        staging_feasible_states: sm.feasible_states,
+        staging_states: sm.grid.len(),
+        ga_evaluations: 0,
+        ga_history: vec![],
+        ga_payload_fraction: f64::NEG_INFINITY,
+        verification_attempts: 0,
+        trajectory: None,
+    };
+    if sm.feasible_states == 0 {
+        res.reason = format!(
+            "no feasible staging state ({} of {}); most common: {}",
+            0,
+            sm.grid.len(),
+            most_common(&sm.reasons)
+        );
+        return Ok(res);
+    }
+    let ga = optimise(&ctx.setup, kind, &sm, &ctx.entry, &rockets, &ctx.ga)?;
+    res.ga_evaluations = ga.evaluations;
+    res.ga_history = ga.history.clone();
+    res.ga_payload_fraction = ga.best.payload_fraction;
+    let mut first_failure: Option<(String, Evaluation)> = None;
+    let mut seen: Vec<&[f64]> = Vec::new();
+    for m in &ga.population {
+        if res.verification_attempts >= VERIFY_ATTEMPTS {
+            break;
+        }
+        let Some(st) = m.staging else { continue };
+        if seen.contains(&m.bank_deg.as_slice()) {
+            continue;
+        }
+        seen.push(&m.bank_deg);
+        res.verification_attempts += 1;
+        let (ev, powered) = evaluate_flown(&ctx.setup, arch, kind, d, map.clone(), &st)?;
+        if !ev.feasible {
+            if first_failure.is_none() {
+                first_failure = Some((ev.reason.clone(), ev));
+            }
+            continue;
+        }
+        let entry = fly_entry(
+            &ctx.setup,
+            kind,
+            &ctx.entry,
+            &m.bank_deg,
+            ev.mass.entry_mass_kg,
+        )?;
+        res.feasible = true;
+        res.payload_fraction = ev.mass.payload_fraction;
+        res.mass = Some(ev.mass);
+        res.staging = Some(st);
+        res.staging_mach = m.staging_mach;
+        res.impulsive_mach = powered.last().mach;
+        res.bank_deg = m.bank_deg.clone();
+        res.trajectory = Some(join(entry, m.staging_t_s, powered));
+        res.evaluation = Some(ev);
+        return Ok(res);
+    }
+    res.reason = match first_failure {
+        Some((r, ev)) => {
+            res.mass = Some(ev.mass);
+            res.evaluation = Some(ev);
+            format!("GA staging point does not close when flown: {r}")
+        }
+        None => format!(
+            "no GA entry reaches a feasible staging state ({} of {} states feasible)",
+            sm.feasible_states,
+            sm.grid.len()
+        ),
+    };
+    Ok(res)
+}
+
+fn most_common(reasons: &[String]) -> String {
+    let mut h: BTreeMap<String, usize> = BTreeMap::new();
+    for r in reasons {
+        // group by the reason's words, not its numbers
+        let key: String = r
+            .split_whitespace()
+            .filter(|w| !w.chars().any(|c| c.is_ascii_digit()))
+            .collect::<Vec<_>>()
+            .join(" ");
+        *h.entry(key).or_default() += 1;
+    }
+    h.into_iter()
+        .max_by_key(|(_, n)| *n)
+        .map(|(k, n)| format!("{k} ({n} states)"))
+        .unwrap_or_default()
+}
+
+/// The entry up to the staging time followed by the powered flight (phases renumbered: 0 is
+/// the entry).
+fn join(entry: Trajectory, t_stage: f64, powered: Trajectory) -> Trajectory {
+    let mut tr = entry;
+    tr.samples.retain(|s| s.t_s <= t_stage + 1e-9);
+    tr.events.retain(|e| e.t_s <= t_stage + 1e-9);
+    let shift = |s: &Sample| {
+        let mut s = *s;
+        s.t_s += t_stage;
+        s.phase += 1;
+        s
+    };
+    tr.samples.extend(powered.samples.iter().map(shift));
+    tr.events.extend(powered.events.into_iter().map(|mut e| {
+        e.t_s += t_stage;
+        e.phase += 1;
+        e
+    }));
+    tr.final_state = powered.final_state;
+    tr.final_time_s = powered.final_time_s + t_stage;
+    tr.steps += powered.steps;
+    tr.rejected += powered.rejected;
+    tr
+}
+
+/// Sweep outcome.
+#[derive(Debug, Clone, Serialize)]
+pub struct SweepResult {
+    pub results: Vec<DesignResult>,
+    pub convergence: Vec<ConvergenceRow>,
+}
+
+/// Convergence statistics of one configuration and variable (§4.4.1): how many designs
+/// closed, and the range of the variable among closed and failed designs (a variable whose
+/// closed range starts well above its failed range marks a strict non-convergence bound).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ConvergenceRow {
+    pub architecture: Architecture,
+    pub aeroshell: AeroshellKind,
+    pub variable: String,
+    pub attempted: usize,
+    pub feasible: usize,
+    pub feasible_min: f64,
+    pub feasible_max: f64,
+    pub infeasible_min: f64,
+    pub infeasible_max: f64,
+}
+
+/// Convergence statistics per (architecture, aeroshell) and variable.
+pub fn convergence(results: &[DesignResult]) -> Vec<ConvergenceRow> {
+    let mut keys: Vec<(Architecture, AeroshellKind)> = Vec::new();
+    for r in results {
+        if !keys.contains(&(r.architecture, r.aeroshell)) {
+            keys.push((r.architecture, r.aeroshell));
+        }
+    }
+    let mut out = Vec::new();
+    for (a, k) in keys {
+        let rs: Vec<&DesignResult> = results
+            .iter()
+            .filter(|r| r.architecture == a && r.aeroshell == k)
+            .collect();
+        let used = Design::used(a);
+        for (vi, (name, _)) in RANGES.iter().enumerate() {
+            if !used[vi] {
+                continue;
+            }
+            let span = |ok: bool| {
+                rs.iter()
+                    .filter(|r| r.feasible == ok)
+                    .map(|r| get(&r.design, name))
+                    .fold((f64::NAN, f64::NAN), |(lo, hi), v| (lo.min(v), hi.max(v)))
+            };
+            let (fmin, fmax) = span(true);
+            let (imin, imax) = span(false);
+            out.push(ConvergenceRow {
+                architecture: a,
+                aeroshell: k,
+                variable: name.to_string(),
+                attempted: rs.len(),
+                feasible: rs.iter().filter(|r| r.feasible).count(),
+                feasible_min: fmin,
+                feasible_max: fmax,
+                infeasible_min: imin,
+                infeasible_max: imax,
+            });
+        }
+    }
+    out
+}
+
+/// The propulsion maps the cases need, by O/F (mean CP/CV model, default grid), generated in
+/// parallel.
+pub fn maps_for(
+    db: &absrp_thermo::ThermoDb,
+    cases: &[Case],
+) -> Result<BTreeMap<u64, Arc<PropMap>>> {
+    let mut ofs: Vec<f64> = cases
+        .iter()
+        .filter(|c| c.architecture != Architecture::RocketOnly)
+        .map(|c| c.design.of)
+        .collect();
+    ofs.sort_by(f64::total_cmp);
+    ofs.dedup();
+    let maps = ofs
+        .par_iter()
+        .map(|&of| {
+            absrp_propmap::generate_one(db, of, absrp_propmap::MapModel::Mean)
+                .map(|m| (of.to_bits(), Arc::new(m)))
+                .map_err(|e| SizingError::Flight(format!("propulsion map at O/F {of}: {e}")))
+        })
+        .collect::<Result<Vec<_>>>()?;
+    Ok(maps.into_iter().collect())
+}
+
+/// Run a sweep: every case in parallel (each case's staging map and GA are parallel too);
+/// `progress(done, total)` after each design. Results keep the case order and do not depend
+/// on the number of threads. Only the best `trajectories_per_configuration` designs of each
+/// (architecture, aeroshell) keep their trajectories.
+pub fn run_sweep(
+    cfg: &SweepConfig,
+    atmosphere: &dyn absrp_traj::atmosphere::Atmosphere,
+    db: &absrp_thermo::ThermoDb,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<SweepResult> {
+    cfg.validate()?;
+    let cases = cfg.cases();
+    let maps = maps_for(db, &cases)?;
+    let ctx = RunContext {
+        setup: Setup {
+            dry_mass_kg: cfg.vehicle.dry_mass_kg,
+            params: cfg.vehicle.mass,
+            t_max_s: cfg.vehicle.t_max_s,
+            impulsive: cfg.vehicle.impulsive,
+            tank_pressure: cfg.vehicle.tank_pressure,
+            ..Setup::thesis(atmosphere)
+        },
+        grid: cfg.staging.grid()?,
+        entry: EntryState::thesis(),
+        ga: cfg.ga,
+    };
+    let done = AtomicUsize::new(0);
+    let total = cases.len();
+    progress(0, total);
+    let mut results = cases
+        .par_iter()
+        .enumerate()
+        .map(|(i, c)| {
+            let map = maps.get(&c.design.of.to_bits()).cloned();
+            let map = (c.architecture != Architecture::RocketOnly)
+                .then_some(map)
+                .flatten();
+            let r = run_design(&ctx, i, c, map);
+            progress(done.fetch_add(1, Ordering::SeqCst) + 1, total);
+            r
+        })
+        .collect::<Result<Vec<_>>>()?;
+    // keep trajectories only for the best designs of each configuration
+    let mut order: Vec<usize> = (0..results.len()).collect();
+    order.sort_by(|&a, &b| {
+        results[b]
+            .payload_fraction
+            .total_cmp(&results[a].payload_fraction)
+            .then(a.cmp(&b))
+    });
+    let mut kept: BTreeMap<(u8, u8), usize> = BTreeMap::new();
+    for i in order {
+        let key = (results[i].architecture as u8, results[i].aeroshell as u8);
+        let n = kept.entry(key).or_default();
+        if *n < cfg.trajectories_per_configuration && results[i].feasible {
+            *n += 1;
+        } else {
+            results[i].trajectory = None;
+        }
+    }
+    let convergence = convergence(&results);
+    Ok(SweepResult {
+        results,
+        convergence,
+    })
+}
