@@ -181,7 +181,7 @@ fn sanitize(s: &str) -> String {
     }
 }
 
-fn write_csv(path: &Path, samples: &[Sample]) -> Result<(), CliError> {
+pub(crate) fn write_csv(path: &Path, samples: &[Sample]) -> Result<(), CliError> {
     let mut w = csv::Writer::from_writer(Vec::new());
     for s in samples {
         w.serialize(s)
@@ -206,49 +206,7 @@ fn write_mcap(path: &Path, config_text: &str, res: &MissionResult) -> Result<(),
             .profile("")
             .create(&mut buf)
             .map_err(err)?;
-        // three views of each sample: flight state, forces, engine
-        let split = |s: &Sample| -> [serde_json::Value; 3] {
-            let v = serde_json::to_value(s).unwrap_or_default();
-            let pick = |keys: &[&str]| {
-                let mut m = serde_json::Map::new();
-                for k in keys {
-                    if let Some(x) = v.get(*k) {
-                        m.insert((*k).to_string(), x.clone());
-                    }
-                }
-                serde_json::Value::Object(m)
-            };
-            [
-                pick(&[
-                    "phase",
-                    "t_s",
-                    "altitude_m",
-                    "latitude_deg",
-                    "longitude_deg",
-                    "speed_m_s",
-                    "gamma_deg",
-                    "heading_deg",
-                    "mach",
-                    "dynamic_pressure_pa",
-                    "heat_flux_w_cm2",
-                    "heat_load_j_cm2",
-                    "mass_kg",
-                    "oxidizer_stored_kg",
-                    "fuel_used_kg",
-                ]),
-                pick(&[
-                    "t_s",
-                    "drag_n",
-                    "lift_n",
-                    "thrust_n",
-                    "ram_drag_n",
-                    "inlet_pressure_n",
-                    "exit_pressure_n",
-                    "deceleration_g",
-                ]),
-                pick(&["t_s", "isp_s", "p_comb_pa", "map_clamped", "thrust_n"]),
-            ]
-        };
+        let split = sample_parts;
         let first = split(&res.trajectory.samples[0]);
         let mut chans = Vec::new();
         for (k, (name, topic)) in [
@@ -327,7 +285,51 @@ fn write_mcap(path: &Path, config_text: &str, res: &MissionResult) -> Result<(),
     Ok(())
 }
 
-fn json_schema_of(val: &serde_json::Value) -> String {
+/// Three views of a sample for MCAP channels: flight state, forces, engine.
+pub(crate) fn sample_parts(s: &Sample) -> [serde_json::Value; 3] {
+    let v = serde_json::to_value(s).unwrap_or_default();
+    let pick = |keys: &[&str]| {
+        let mut m = serde_json::Map::new();
+        for k in keys {
+            if let Some(x) = v.get(*k) {
+                m.insert((*k).to_string(), x.clone());
+            }
+        }
+        serde_json::Value::Object(m)
+    };
+    [
+        pick(&[
+            "phase",
+            "t_s",
+            "altitude_m",
+            "latitude_deg",
+            "longitude_deg",
+            "speed_m_s",
+            "gamma_deg",
+            "heading_deg",
+            "mach",
+            "dynamic_pressure_pa",
+            "heat_flux_w_cm2",
+            "heat_load_j_cm2",
+            "mass_kg",
+            "oxidizer_stored_kg",
+            "fuel_used_kg",
+        ]),
+        pick(&[
+            "t_s",
+            "drag_n",
+            "lift_n",
+            "thrust_n",
+            "ram_drag_n",
+            "inlet_pressure_n",
+            "exit_pressure_n",
+            "deceleration_g",
+        ]),
+        pick(&["t_s", "isp_s", "p_comb_pa", "map_clamped", "thrust_n"]),
+    ]
+}
+
+pub(crate) fn json_schema_of(val: &serde_json::Value) -> String {
     let mut props = serde_json::Map::new();
     if let Some(o) = val.as_object() {
         for (k, x) in o {
@@ -344,7 +346,11 @@ fn json_schema_of(val: &serde_json::Value) -> String {
 }
 
 /// Altitude vs Mach and forces vs Mach (thesis Figs 49–54).
-fn trajectory_plots(dir: &Path, stem: &str, s: &[Sample]) -> Result<Vec<PathBuf>, CliError> {
+pub(crate) fn trajectory_plots(
+    dir: &Path,
+    stem: &str,
+    s: &[Sample],
+) -> Result<Vec<PathBuf>, CliError> {
     let alt: Vec<(f64, f64)> = s.iter().map(|x| (x.mach, x.altitude_m * 1e-3)).collect();
     let p1 = dir.join(format!("{stem}_altitude_mach.png"));
     plots::line_plot(

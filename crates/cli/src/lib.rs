@@ -7,6 +7,7 @@ pub mod fly;
 pub mod maps;
 pub mod plots;
 pub mod point;
+pub mod sweep;
 
 use absrp_thermo::ThermoError;
 

@@ -301,3 +301,77 @@ pub fn line_plot(
     root.present().map_err(perr)?;
     Ok(())
 }
+
+/// Stacked bars (one bar per design, one segment per named component) with a second series
+/// of markers on the same axis, like the mass breakdowns of thesis Figs 46–48.
+pub fn stacked_bars(
+    path: &Path,
+    title: &str,
+    y_label: &str,
+    components: &[(&str, Vec<f64>)],
+    markers: Option<(&str, Vec<f64>)>,
+) -> Result<(), CliError> {
+    init_font();
+    let n = components.first().map_or(0, |c| c.1.len());
+    let top = (0..n)
+        .map(|i| components.iter().map(|c| c.1[i].max(0.0)).sum::<f64>())
+        .chain(markers.iter().flat_map(|m| m.1.iter().copied()))
+        .filter(|v| v.is_finite())
+        .fold(1.0f64, f64::max);
+    let root = BitMapBackend::new(path, (1100, 640)).into_drawing_area();
+    root.fill(&WHITE).map_err(perr)?;
+    let mut builder = ChartBuilder::on(&root);
+    builder
+        .caption(title, ("sans-serif", 22))
+        .margin(12)
+        .x_label_area_size(45)
+        .y_label_area_size(70);
+    let mut chart = builder
+        .build_cartesian_2d(-0.5f64..(n.max(1) as f64 - 0.5), 0.0..1.08 * top)
+        .map_err(perr)?;
+    chart
+        .configure_mesh()
+        .x_desc("design (best payload fraction first)")
+        .y_desc(y_label)
+        .label_style(("sans-serif", 14))
+        .draw()
+        .map_err(perr)?;
+    let colors = [BLUE, RED, GREEN, MAGENTA, CYAN, full_palette::ORANGE, BLACK];
+    let mut base = vec![0.0; n];
+    for (k, (name, v)) in components.iter().enumerate() {
+        let c = colors[k % colors.len()];
+        let bars: Vec<_> = (0..n)
+            .map(|i| {
+                let (y0, y1) = (base[i], base[i] + v[i].max(0.0));
+                base[i] = y1;
+                Rectangle::new([(i as f64 - 0.4, y0), (i as f64 + 0.4, y1)], c.filled())
+            })
+            .collect();
+        chart
+            .draw_series(bars)
+            .map_err(perr)?
+            .label(*name)
+            .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 15, y + 5)], c.filled()));
+    }
+    if let Some((name, v)) = markers {
+        chart
+            .draw_series(
+                v.iter()
+                    .enumerate()
+                    .filter(|(_, y)| y.is_finite())
+                    .map(|(i, &y)| Circle::new((i as f64, y), 5, BLACK.filled())),
+            )
+            .map_err(perr)?
+            .label(name)
+            .legend(|(x, y)| Circle::new((x + 7, y), 5, BLACK.filled()));
+    }
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .label_font(("sans-serif", 14))
+        .draw()
+        .map_err(perr)?;
+    root.present().map_err(perr)?;
+    Ok(())
+}

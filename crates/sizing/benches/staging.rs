@@ -1,9 +1,10 @@
 //! One design evaluation, one design's staging map (600 states, rayon on all cores) and the
-//! whole per-design chain (staging map + hypersonic bank GA with default settings), the
+//! whole per-design chain (staging map + hypersonic bank GA with default settings + verifying
+//! flights), the
 //! issue's 60 s/design target: `cargo bench -p absrp-sizing`.
 use absrp_sizing::design::*;
 use absrp_sizing::evaluate::*;
-use absrp_sizing::hypersonic::{optimise, EntryState, GaSettings};
+use absrp_sizing::hypersonic::{EntryState, GaSettings};
 use absrp_sizing::staging::{StagingGrid, StagingMap};
 use absrp_traj::atmosphere::LayeredExponential;
 use criterion::{criterion_group, criterion_main, Criterion};
@@ -55,27 +56,25 @@ fn bench(c: &mut Criterion) {
             .unwrap()
         })
     });
-    g.bench_function("design_chain_absrp_only_map_and_ga", |b| {
+    // the whole per-design chain (staging map + GA + verifying flights) of the slender
+    // ABSRP-Only Table 10 design, which closes
+    let ctx = absrp_sizing::sweep::RunContext {
+        setup: Setup::thesis(&atm),
+        grid: StagingGrid::default_grid(),
+        entry: EntryState::thesis(),
+        ga: GaSettings::default(),
+    };
+    let case = absrp_sizing::sweep::Case {
+        architecture: Architecture::AbsrpOnly,
+        aeroshell: AeroshellKind::Slender,
+        label: "table10".into(),
+        design: Design::thesis_table10(Architecture::AbsrpOnly, AeroshellKind::Slender),
+    };
+    g.bench_function("design_chain_absrp_only_slender", |b| {
         b.iter(|| {
-            let sm = StagingMap::build(
-                &setup,
-                Architecture::AbsrpOnly,
-                AeroshellKind::Blunt,
-                &d,
-                Some(map.clone()),
-                StagingGrid::default_grid(),
-                std::f64::consts::FRAC_PI_2,
-            )
-            .unwrap();
-            optimise(
-                &setup,
-                AeroshellKind::Blunt,
-                &sm,
-                &EntryState::thesis(),
-                &[],
-                &GaSettings::default(),
-            )
-            .unwrap()
+            let r = absrp_sizing::sweep::run_design(&ctx, 0, &case, Some(map.clone())).unwrap();
+            assert!(r.feasible);
+            r
         })
     });
     g.finish();

@@ -1,20 +1,39 @@
-//! `absrp-sweep`: trajectories and (arriving with the sizing crate) design sweeps.
+//! `absrp-sweep`: design sweeps (thesis Chapter 4) and single trajectories.
+//!
+//! With no arguments it runs the bundled default sweep (`data/config/sweep_default.toml`:
+//! the favourable designs of thesis Table 10) into `out/sweep/`.
 
 use absrp_cli::fly::{run_fly, FlyOptions};
+use absrp_cli::sweep::{run, SweepOptions};
 use absrp_cli::{exit_with, parse_args};
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
 
-/// ABSRP trajectories and design sweeps.
+/// ABSRP design sweeps and trajectories.
 #[derive(Debug, Parser)]
 #[command(name = "absrp-sweep", version, about, long_about = None)]
 struct Cli {
     #[command(subcommand)]
-    command: Command,
+    command: Option<Command>,
 }
 
 #[derive(Debug, Subcommand)]
 enum Command {
+    /// Run a design sweep from a TOML config (bundled: data/config/sweep_default.toml,
+    /// sweep_lhs.toml, sweep_sensitivity.toml, sweep_sensitivity_expanded.toml).
+    Run {
+        #[arg(long)]
+        config: Option<PathBuf>,
+        /// Output directory for summary.csv, convergence.csv, sweep.mcap and the PNGs.
+        #[arg(long, default_value = "out/sweep")]
+        out: PathBuf,
+        /// Worker threads (default: all cores).
+        #[arg(long)]
+        threads: Option<usize>,
+        /// No progress bar.
+        #[arg(long)]
+        quiet: bool,
+    },
     /// Fly one trajectory from a TOML vehicle/trajectory description
     /// (bundled: data/config/fly_absrp_only.toml, fly_rocket_only.toml, fly_first_order.toml).
     Fly {
@@ -32,7 +51,24 @@ enum Command {
 fn main() {
     let cli: Cli = parse_args();
     let out = match cli.command {
-        Command::Fly { config, out, map } => run_fly(FlyOptions {
+        None => run(SweepOptions {
+            config: None,
+            out_dir: "out/sweep".into(),
+            threads: None,
+            quiet: false,
+        }),
+        Some(Command::Run {
+            config,
+            out,
+            threads,
+            quiet,
+        }) => run(SweepOptions {
+            config,
+            out_dir: out,
+            threads,
+            quiet,
+        }),
+        Some(Command::Fly { config, out, map }) => run_fly(FlyOptions {
             config,
             out_dir: out,
             map,

@@ -1,0 +1,410 @@
+//! `absrp-sweep` / `absrp-sweep run --config sweep.toml`: design sweeps (thesis Chapter 4)
+//! with a summary CSV, convergence CSV, PNG mass breakdowns and best trajectories, one MCAP
+//! log, and a text summary. Everything is computed before anything is written; every file is
+//! written atomically.
+
+use crate::fly::{json_schema_of, sample_parts, trajectory_plots, write_csv};
+use crate::{plots, CliError};
+use absrp_sizing::design::Architecture;
+use absrp_sizing::sweep::{run_sweep, ConvergenceRow, DesignResult, SweepConfig, SweepResult};
+use absrp_sizing::SizingError;
+use absrp_traj::atmosphere::LayeredExponential;
+use indicatif::{ProgressBar, ProgressStyle};
+use serde::Serialize;
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+/// The bundled default sweep (`data/config/sweep_default.toml`): the favourable designs of
+/// thesis Table 10 for every architecture and aeroshell.
+pub const DEFAULT_SWEEP_TOML: &str = include_str!("../../../data/config/sweep_default.toml");
+
+impl From<SizingError> for CliError {
+    fn from(e: SizingError) -> Self {
+        match e {
+            SizingError::InvalidInput { .. } => CliError::input(e.to_string()),
+            SizingError::Flight(_) => CliError::failed(e.to_string()),
+        }
+    }
+}
+
+pub struct SweepOptions {
+    /// None: the bundled default.
+    pub config: Option<PathBuf>,
+    pub out_dir: PathBuf,
+    pub threads: Option<usize>,
+    pub quiet: bool,
+}
+
+/// One CSV row per design.
+#[derive(Serialize)]
+struct Row<'a> {
+    index: usize,
+    architecture: Architecture,
+    aeroshell: absrp_sizing::design::AeroshellKind,
+    label: &'a str,
+    inlet_area_m2: f64,
+    exit_area_m2: f64,
+    expansion_ratio: f64,
+    of: f64,
+    pressure_ratio: f64,
+    impulsive_pressure_ratio: f64,
+    descent_thrust_kn: f64,
+    impulsive_thrust_kn: f64,
+    feasible: bool,
+    payload_fraction: f64,
+    entry_mass_t: f64,
+    payload_t: f64,
+    propellant_t: f64,
+    engine_t: f64,
+    structure_t: f64,
+    backshell_t: f64,
+    tps_t: f64,
+    rcs_t: f64,
+    staging_altitude_km: f64,
+    staging_speed_m_s: f64,
+    staging_gamma_deg: f64,
+    staging_mach: f64,
+    impulsive_mach: f64,
+    impulsive_start_altitude_m: f64,
+    oxidizer_stored_t: f64,
+    impulsive_propellant_t: f64,
+    staging_feasible_states: usize,
+    staging_states: usize,
+    ga_evaluations: usize,
+    ga_payload_fraction: f64,
+    verification_attempts: usize,
+    mass_iterations: usize,
+    targeting_iterations: usize,
+    reason: &'a str,
+}
+
+fn row(r: &DesignResult) -> Row<'_> {
+    let m = r.mass;
+    let t =
+        |f: fn(&absrp_sizing::MassBreakdown) -> f64| m.as_ref().map_or(f64::NAN, |m| 1e-3 * f(m));
+    let ev = r.evaluation.as_ref();
+    let e = |f: fn(&absrp_sizing::evaluate::Evaluation) -> f64| ev.map_or(f64::NAN, f);
+    let st = r.staging;
+    let s = |f: fn(&absrp_sizing::evaluate::Staging) -> f64| st.as_ref().map_or(f64::NAN, f);
+    let d = &r.design;
+    Row {
+        index: r.index,
+        architecture: r.architecture,
+        aeroshell: r.aeroshell,
+        label: &r.label,
+        inlet_area_m2: d.inlet_area_m2,
+        exit_area_m2: d.exit_area_m2,
+        expansion_ratio: d.expansion_ratio,
+        of: d.of,
+        pressure_ratio: d.pressure_ratio,
+        impulsive_pressure_ratio: d.impulsive_pressure_ratio,
+        descent_thrust_kn: 1e-3 * d.descent_thrust_n,
+        impulsive_thrust_kn: 1e-3 * d.impulsive_thrust_n,
+        feasible: r.feasible,
+        payload_fraction: r.payload_fraction,
+        entry_mass_t: t(|m| m.entry_mass_kg),
+        payload_t: t(|m| m.payload_kg),
+        propellant_t: t(|m| m.propellant_kg),
+        engine_t: t(|m| m.engine_kg),
+        structure_t: t(|m| m.structure_kg),
+        backshell_t: t(|m| m.backshell_kg),
+        tps_t: t(|m| m.tps_kg),
+        rcs_t: t(|m| m.rcs_kg),
+        staging_altitude_km: s(|s| 1e-3 * s.altitude_m),
+        staging_speed_m_s: s(|s| s.speed_m_s),
+        staging_gamma_deg: s(|s| s.gamma_rad.to_degrees()),
+        staging_mach: r.staging_mach,
+        impulsive_mach: r.impulsive_mach,
+        impulsive_start_altitude_m: e(|e| e.impulsive_start_altitude_m),
+        oxidizer_stored_t: e(|e| 1e-3 * e.oxidizer_stored_kg),
+        impulsive_propellant_t: e(|e| 1e-3 * e.impulsive_m_prop_kg),
+        staging_feasible_states: r.staging_feasible_states,
+        staging_states: r.staging_states,
+        ga_evaluations: r.ga_evaluations,
+        ga_payload_fraction: r.ga_payload_fraction,
+        verification_attempts: r.verification_attempts,
+        mass_iterations: ev.map_or(0, |e| e.mass_iterations),
+        targeting_iterations: ev.map_or(0, |e| e.targeting_iterations),
+        reason: &r.reason,
+    }
+}
+
+fn csv_bytes<T: Serialize>(rows: impl IntoIterator<Item = T>) -> Result<Vec<u8>, CliError> {
+    let mut w = csv::Writer::from_writer(Vec::new());
+    for r in rows {
+        w.serialize(r)
+            .map_err(|e| CliError::failed(format!("csv: {e}")))?;
+    }
+    w.into_inner()
+        .map_err(|e| CliError::failed(format!("csv: {e}")))
+}
+
+fn config_key(r: &DesignResult) -> String {
+    let a = match r.architecture {
+        Architecture::AbsrpOnly => "absrp_only",
+        Architecture::RocketImpulsive => "rocket_impulsive",
+        Architecture::RocketOnly => "rocket_only",
+    };
+    let k = match r.aeroshell {
+        absrp_sizing::design::AeroshellKind::Blunt => "blunt",
+        absrp_sizing::design::AeroshellKind::Slender => "slender",
+    };
+    format!("{a}_{k}")
+}
+
+/// Run the sweep, write the files, return the summary text.
+pub fn run(o: SweepOptions) -> Result<String, CliError> {
+    let (text, source) = match &o.config {
+        Some(p) => (
+            std::fs::read_to_string(p)
+                .map_err(|e| CliError::input(format!("cannot read config {}: {e}", p.display())))?,
+            p.display().to_string(),
+        ),
+        None => (
+            DEFAULT_SWEEP_TOML.to_string(),
+            "bundled default (data/config/sweep_default.toml)".into(),
+        ),
+    };
+    let cfg =
+        SweepConfig::from_toml(&text).map_err(|e| CliError::input(format!("{source}: {e}")))?;
+    if let Some(n) = o.threads {
+        if n == 0 {
+            return Err(CliError::input("invalid --threads = 0: must be >= 1"));
+        }
+    }
+    let n_cases = cfg.cases().len();
+    let bar = if o.quiet {
+        ProgressBar::hidden()
+    } else {
+        ProgressBar::new(n_cases as u64)
+    };
+    bar.set_style(
+        ProgressStyle::with_template(
+            "{msg:>8} [{bar:40}] {pos}/{len} designs ({elapsed}, {eta} left)",
+        )
+        .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    bar.set_message("sweep");
+    let atm = LayeredExponential::mars_mean();
+    let db = absrp_thermo::ThermoDb::embedded();
+    let t0 = std::time::Instant::now();
+    let work = || run_sweep(&cfg, &atm, &db, &|done, _| bar.set_position(done as u64));
+    let res = match o.threads {
+        Some(n) => rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build()
+            .map_err(|e| CliError::failed(format!("thread pool: {e}")))?
+            .install(work)?,
+        None => work()?,
+    };
+    bar.finish_and_clear();
+    let seconds = t0.elapsed().as_secs_f64();
+    let files = write_outputs(&o.out_dir, &text, &res)?;
+    Ok(summary_text(&cfg, &res, seconds, &files))
+}
+
+fn write_outputs(
+    dir: &Path,
+    config_text: &str,
+    res: &SweepResult,
+) -> Result<Vec<String>, CliError> {
+    // render everything into memory / temporary names first, then move into place
+    let summary = csv_bytes(res.results.iter().map(row))?;
+    let conv = csv_bytes(res.convergence.iter())?;
+    let mcap = mcap_bytes(config_text, res)?;
+    std::fs::create_dir_all(dir)
+        .map_err(|e| CliError::input(format!("cannot create {}: {e}", dir.display())))?;
+    let mut files = Vec::new();
+    let mut put = |name: &str, bytes: &[u8]| -> Result<(), CliError> {
+        let p = dir.join(name);
+        absrp_propmap::format::write_atomic(&p, bytes, true)?;
+        files.push(p.display().to_string());
+        Ok(())
+    };
+    put("summary.csv", &summary)?;
+    put("convergence.csv", &conv)?;
+    put("sweep.mcap", &mcap)?;
+    // per configuration: mass breakdown (Figs 46-48) and best trajectory (Figs 49-54)
+    let mut groups: BTreeMap<String, Vec<&DesignResult>> = BTreeMap::new();
+    for r in &res.results {
+        groups.entry(config_key(r)).or_default().push(r);
+    }
+    for (key, mut rs) in groups {
+        rs.retain(|r| r.mass.is_some() && r.feasible);
+        if rs.is_empty() {
+            continue;
+        }
+        rs.sort_by(|a, b| b.payload_fraction.total_cmp(&a.payload_fraction));
+        let comp = |f: fn(&absrp_sizing::MassBreakdown) -> f64| {
+            rs.iter()
+                .map(|r| r.mass.as_ref().map_or(0.0, |m| 1e-3 * f(m)))
+                .collect::<Vec<_>>()
+        };
+        let p = dir.join(format!("mass_breakdown_{key}.png"));
+        plots::stacked_bars(
+            &p,
+            &format!("{key}: vehicle mass (entry - payload) per design"),
+            "mass (t)",
+            &[
+                ("propellant", comp(|m| m.propellant_kg)),
+                ("engine", comp(|m| m.engine_kg)),
+                ("structure", comp(|m| m.structure_kg)),
+                ("backshell", comp(|m| m.backshell_kg)),
+                ("TPS", comp(|m| m.tps_kg)),
+                ("RCS", comp(|m| m.rcs_kg)),
+            ],
+            Some(("payload", comp(|m| m.payload_kg))),
+        )?;
+        files.push(p.display().to_string());
+        if let Some(tr) = rs[0].trajectory.as_ref() {
+            let stem = format!("best_{key}");
+            let csv_path = dir.join(format!("{stem}.csv"));
+            write_csv(&csv_path, &tr.samples)?;
+            files.push(csv_path.display().to_string());
+            for p in trajectory_plots(dir, &stem, &tr.samples)? {
+                files.push(p.display().to_string());
+            }
+        }
+    }
+    Ok(files)
+}
+
+/// MCAP: config as metadata; /sweep/design (one message per design, log time = index µs),
+/// /sweep/convergence, and /best/<configuration>/{state,forces,engine} for every kept
+/// trajectory (log time = trajectory time).
+fn mcap_bytes(config_text: &str, res: &SweepResult) -> Result<Vec<u8>, CliError> {
+    let err = |e: mcap::McapError| CliError::failed(format!("mcap: {e}"));
+    let js =
+        |v: &serde_json::Value| serde_json::to_vec(v).map_err(|e| CliError::failed(e.to_string()));
+    let mut buf = std::io::Cursor::new(Vec::new());
+    {
+        let mut w = mcap::WriteOptions::new()
+            .compression(Some(mcap::Compression::Zstd))
+            .profile("")
+            .create(&mut buf)
+            .map_err(err)?;
+        let mut meta = BTreeMap::new();
+        meta.insert("config_toml".to_string(), config_text.to_string());
+        w.write_metadata(&mcap::records::Metadata {
+            name: "sweep".into(),
+            metadata: meta,
+        })
+        .map_err(err)?;
+        let rows: Vec<serde_json::Value> = res
+            .results
+            .iter()
+            .map(|r| serde_json::to_value(r).unwrap_or_default())
+            .collect();
+        let mut write_all = |schema: &str,
+                             topic: &str,
+                             msgs: &[(u64, serde_json::Value)]|
+         -> Result<(), CliError> {
+            let Some((_, first)) = msgs.first() else {
+                return Ok(());
+            };
+            let sid = w
+                .add_schema(schema, "jsonschema", json_schema_of(first).as_bytes())
+                .map_err(err)?;
+            let ch = w
+                .add_channel(sid, topic, "json", &BTreeMap::new())
+                .map_err(err)?;
+            for (k, (ns, v)) in msgs.iter().enumerate() {
+                w.write_to_known_channel(
+                    &mcap::records::MessageHeader {
+                        channel_id: ch,
+                        sequence: k as u32,
+                        log_time: *ns,
+                        publish_time: *ns,
+                    },
+                    &js(v)?,
+                )
+                .map_err(err)?;
+            }
+            Ok(())
+        };
+        let designs: Vec<(u64, serde_json::Value)> = rows
+            .into_iter()
+            .enumerate()
+            .map(|(i, v)| (1000 * i as u64, v))
+            .collect();
+        write_all("absrp.DesignResult", "/sweep/design", &designs)?;
+        let conv: Vec<(u64, serde_json::Value)> = res
+            .convergence
+            .iter()
+            .enumerate()
+            .map(|(i, c): (usize, &ConvergenceRow)| {
+                (1000 * i as u64, serde_json::to_value(c).unwrap_or_default())
+            })
+            .collect();
+        write_all("absrp.Convergence", "/sweep/convergence", &conv)?;
+        for r in &res.results {
+            let Some(tr) = &r.trajectory else { continue };
+            let key = config_key(r);
+            for (k, (schema, part)) in [
+                ("absrp.State", "state"),
+                ("absrp.Forces", "forces"),
+                ("absrp.Engine", "engine"),
+            ]
+            .iter()
+            .enumerate()
+            {
+                let msgs: Vec<(u64, serde_json::Value)> = tr
+                    .samples
+                    .iter()
+                    .map(|s| {
+                        let [a, b, c] = sample_parts(s);
+                        ((s.t_s * 1e9).max(0.0) as u64, [a, b, c][k].clone())
+                    })
+                    .collect();
+                write_all(schema, &format!("/best/{key}/{part}"), &msgs)?;
+            }
+        }
+        w.finish().map_err(err)?;
+    }
+    Ok(buf.into_inner())
+}
+
+fn summary_text(cfg: &SweepConfig, res: &SweepResult, seconds: f64, files: &[String]) -> String {
+    let mut t = String::new();
+    let _ = writeln!(
+        t,
+        "absrp-sweep: {} — {} designs in {:.1} s",
+        cfg.name,
+        res.results.len(),
+        seconds
+    );
+    let mut groups: BTreeMap<String, Vec<&DesignResult>> = BTreeMap::new();
+    for r in &res.results {
+        groups.entry(config_key(r)).or_default().push(r);
+    }
+    for (key, rs) in &groups {
+        let ok = rs.iter().filter(|r| r.feasible).count();
+        let best = rs
+            .iter()
+            .filter(|r| r.feasible)
+            .max_by(|a, b| a.payload_fraction.total_cmp(&b.payload_fraction));
+        match best {
+            Some(b) => {
+                let m = b.mass.as_ref();
+                let _ = writeln!(
+                    t,
+                    "  {key:<26} {ok:>3}/{:<3} closed; best {:>5.1} % payload ({}, entry {:.1} t, propellant {:.2} t, staging Mach {:.2}, impulsive Mach {:.2})",
+                    rs.len(),
+                    100.0 * b.payload_fraction,
+                    b.label,
+                    m.map_or(f64::NAN, |m| 1e-3 * m.entry_mass_kg),
+                    m.map_or(f64::NAN, |m| 1e-3 * m.propellant_kg),
+                    b.staging_mach,
+                    b.impulsive_mach
+                );
+            }
+            None => {
+                let why = rs.first().map_or("", |r| r.reason.as_str());
+                let _ = writeln!(t, "  {key:<26}   0/{:<3} closed ({why})", rs.len());
+            }
+        }
+    }
+    let _ = writeln!(t, "  files: {}", files.join(", "));
+    t
+}

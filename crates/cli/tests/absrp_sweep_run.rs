@@ -1,0 +1,153 @@
+//! End-to-end: `absrp-sweep run` on a small config — outputs, determinism with 1 and 2
+//! threads, the MCAP log's channels — and bad input.
+
+use std::path::Path;
+use std::process::Command;
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_absrp-sweep"))
+}
+
+/// A small Table 10 sweep: Rocket-Impulsive and Rocket-Only blunt on a 48-state staging grid
+/// with a 12 × 4 GA.
+const SMALL: &str = r#"
+name = "small"
+architectures = ["rocket_impulsive", "rocket_only"]
+aeroshells = ["blunt"]
+[study]
+kind = "table10"
+[ga]
+population = 12
+generations = 4
+seed = 3
+[staging]
+altitude_km = { min = 2.0, max = 14.0, n = 4 }
+speed_m_s = { min = 400.0, max = 1400.0, n = 4 }
+gamma_deg = { min = -30.0, max = 10.0, n = 3 }
+"#;
+
+fn run(dir: &Path, cfg: &str, extra: &[&str]) -> std::process::Output {
+    std::fs::create_dir_all(dir).unwrap();
+    let p = dir.join("sweep.toml");
+    std::fs::write(&p, cfg).unwrap();
+    bin()
+        .args(["run", "--quiet", "--config"])
+        .arg(&p)
+        .arg("--out")
+        .arg(dir.join("out"))
+        .args(extra)
+        .output()
+        .unwrap()
+}
+
+#[test]
+fn sweep_writes_outputs_and_is_thread_count_independent() {
+    let base = std::env::temp_dir().join(format!("absrp-sweep-e2e-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&base);
+    let (d1, d2) = (base.join("t1"), base.join("t2"));
+    let o1 = run(&d1, SMALL, &["--threads", "1"]);
+    assert!(
+        o1.status.success(),
+        "{}",
+        String::from_utf8_lossy(&o1.stderr)
+    );
+    let o2 = run(&d2, SMALL, &["--threads", "2"]);
+    assert!(
+        o2.status.success(),
+        "{}",
+        String::from_utf8_lossy(&o2.stderr)
+    );
+    let text = String::from_utf8_lossy(&o1.stdout);
+    assert!(text.contains("rocket_only_blunt"), "{text}");
+    let csv1 = std::fs::read_to_string(d1.join("out/summary.csv")).unwrap();
+    let csv2 = std::fs::read_to_string(d2.join("out/summary.csv")).unwrap();
+    assert_eq!(csv1, csv2, "same seed, same summary with 1 and 2 threads");
+    // one row per design with the mass breakdown and staging columns
+    let mut rows = csv::Reader::from_reader(csv1.as_bytes());
+    let h = rows.headers().unwrap().clone();
+    for col in [
+        "payload_fraction",
+        "propellant_t",
+        "engine_t",
+        "staging_mach",
+        "impulsive_mach",
+        "verification_attempts",
+    ] {
+        assert!(h.iter().any(|c| c == col), "missing column {col}");
+    }
+    let recs: Vec<csv::StringRecord> = rows.records().map(|r| r.unwrap()).collect();
+    assert_eq!(recs.len(), 2);
+    let col = |name: &str| h.iter().position(|c| c == name).unwrap();
+    let closed: Vec<&csv::StringRecord> = recs
+        .iter()
+        .filter(|r| &r[col("feasible")] == "true")
+        .collect();
+    assert!(!closed.is_empty(), "{csv1}");
+    for r in &closed {
+        let pf: f64 = r[col("payload_fraction")].parse().unwrap();
+        let entry: f64 = r[col("entry_mass_t")].parse().unwrap();
+        let payload: f64 = r[col("payload_t")].parse().unwrap();
+        assert!(
+            (pf - payload / entry).abs() < 1e-9,
+            "payload fraction = payload / entry"
+        );
+    }
+    let out = d1.join("out");
+    for f in [
+        "convergence.csv",
+        "sweep.mcap",
+        "mass_breakdown_rocket_only_blunt.png",
+    ] {
+        assert!(out.join(f).metadata().unwrap().len() > 0, "{f}");
+    }
+    let png = std::fs::read(out.join("mass_breakdown_rocket_only_blunt.png")).unwrap();
+    assert_eq!(&png[1..4], b"PNG");
+    // MCAP: config metadata, one design message per design, the best trajectories
+    let bytes = std::fs::read(out.join("sweep.mcap")).unwrap();
+    let summary = mcap::Summary::read(&bytes).unwrap().unwrap();
+    let topics: Vec<String> = summary.channels.values().map(|c| c.topic.clone()).collect();
+    for t in [
+        "/sweep/design",
+        "/sweep/convergence",
+        "/best/rocket_only_blunt/state",
+    ] {
+        assert!(topics.iter().any(|x| x == t), "{t} in {topics:?}");
+    }
+    let n_design = mcap::MessageStream::new(&bytes)
+        .unwrap()
+        .filter(|m| m.as_ref().unwrap().channel.topic == "/sweep/design")
+        .count();
+    assert_eq!(n_design, 2);
+    let _ = std::fs::remove_dir_all(&base);
+}
+
+#[test]
+fn sweep_bad_input_is_one_line_and_writes_nothing() {
+    let base = std::env::temp_dir().join(format!("absrp-sweep-bad-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&base);
+    let design = |field: &str, value: &str| {
+        "[study]\nkind = \"designs\"\n[[designs]]\narchitecture = \"absrp_only\"\naeroshell = \"blunt\"\ninlet_area_m2 = 40.0\nexit_area_m2 = 20.0\nexpansion_ratio = 10.0\nof = 6.0\npressure_ratio = 20.0\nimpulsive_pressure_ratio = 4.0\ndescent_thrust_n = 0.0\nimpulsive_thrust_n = 0.0\n"
+        .to_string()
+        .replace(&format!("{field} = "), &format!("{field} = {value} #"))
+    };
+    for (k, (cfg, needle)) in [
+        ("name = [".to_string(), "line"),
+        (design("of", "25.0"), "invalid of = 25"),
+        (design("inlet_area_m2", "-3.0"), "inlet_area_m2"),
+        ("[study]\nkind = \"lhs\"\nsamples_per_variable = 0\n".into(), "samples_per_variable"),
+        ("aeroshells = [\"pointy\"]\n".into(), "pointy"),
+        ("[staging]\naltitude_km = { min = 5.0, max = 1.0, n = 4 }\nspeed_m_s = { min = 300.0, max = 1800.0, n = 10 }\ngamma_deg = { min = -60.0, max = 10.0, n = 6 }\n".into(), "staging.altitude_km"),
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        let d = base.join(format!("c{k}"));
+        let o = run(&d, &cfg, &[]);
+        assert_eq!(o.status.code(), Some(2), "{cfg}");
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(err.trim().lines().count(), 1, "{err}");
+        assert!(err.contains(needle), "{needle} in {err}");
+        assert!(!d.join("out").exists(), "nothing written on bad input");
+    }
+    let _ = std::fs::remove_dir_all(&base);
+}

@@ -1,0 +1,102 @@
+//! Study designs: the Latin hypercube stratifies every variable and respects the area budget
+//! (§4.4.1, §4.2); the sensitivity study has the §4.5.1 nominal and perturbations.
+
+use absrp_sizing::design::*;
+use absrp_sizing::sweep::*;
+
+#[test]
+fn latin_hypercube_is_stratified_seeded_and_within_ranges() {
+    for arch in [
+        Architecture::AbsrpOnly,
+        Architecture::RocketImpulsive,
+        Architecture::RocketOnly,
+    ] {
+        let vars = study_variables(arch);
+        let ds = latin_hypercube(arch, 10, 42);
+        let n = 10 * vars.len();
+        assert_eq!(ds.len(), n);
+        assert_eq!(ds, latin_hypercube(arch, 10, 42), "same seed, same samples");
+        assert_ne!(ds, latin_hypercube(arch, 10, 43));
+        let usable = USABLE_AREA_FRACTION * REFERENCE_AREA_M2;
+        for v in vars {
+            let (lo, hi) = if *v == "inlet_area_m2" {
+                (1.0, usable - 1.0)
+            } else {
+                let r = RANGES.iter().find(|(k, _)| k == v).unwrap().1;
+                (r.min, r.max)
+            };
+            // one sample per stratum
+            let mut strata: Vec<usize> = ds
+                .iter()
+                .map(|d| (((get(d, v) - lo) / (hi - lo)) * n as f64).floor() as usize)
+                .collect();
+            strata.sort();
+            assert_eq!(strata, (0..n).collect::<Vec<_>>(), "{arch:?} {v}");
+        }
+        for d in &ds {
+            d.validate(arch).unwrap();
+            if Design::used(arch)[0] {
+                assert!((d.inlet_area_m2 + d.exit_area_m2 - usable).abs() < 1e-9);
+            }
+        }
+    }
+}
+
+#[test]
+fn sensitivity_study_designs() {
+    let ds = sensitivity_designs(Architecture::AbsrpOnly, false);
+    assert_eq!(ds.len(), 1 + 6 * 3);
+    let nom = ds[0].1;
+    assert_eq!(ds[0].0, "nominal");
+    assert!((nom.inlet_area_m2 - 0.5 * REFERENCE_AREA_M2).abs() < 1e-12);
+    assert_eq!(nom.of, 4.0);
+    assert_eq!(nom.expansion_ratio, 20.5);
+    assert_eq!(nom.pressure_ratio, 25.5);
+    assert_eq!(nom.impulsive_pressure_ratio, 5.5);
+    let get_d = |label: &str| ds.iter().find(|(l, _)| l == label).unwrap().1;
+    assert_eq!(get_d("inlet_area_m2=low").inlet_area_m2, 10.0);
+    assert_eq!(
+        get_d("exit_area_m2=1.5max").exit_area_m2,
+        1.5 * REFERENCE_AREA_M2
+    );
+    assert_eq!(get_d("of=low").of, 2.0);
+    assert_eq!(get_d("of=max").of, 8.0);
+    assert_eq!(get_d("of=1.5max").of, 12.0);
+    assert_eq!(get_d("pressure_ratio=1.5max").pressure_ratio, 75.0);
+    // one variable changes at a time
+    for (label, d) in &ds[1..] {
+        let changed = [
+            d.inlet_area_m2 != nom.inlet_area_m2,
+            d.exit_area_m2 != nom.exit_area_m2,
+            d.expansion_ratio != nom.expansion_ratio,
+            d.of != nom.of,
+            d.pressure_ratio != nom.pressure_ratio,
+            d.impulsive_pressure_ratio != nom.impulsive_pressure_ratio,
+        ]
+        .iter()
+        .filter(|c| **c)
+        .count();
+        assert_eq!(changed, 1, "{label}");
+        d.validate_physical(Architecture::AbsrpOnly).unwrap();
+    }
+    let ex = sensitivity_designs(Architecture::RocketImpulsive, true);
+    assert!((ex[0].1.inlet_area_m2 - 0.75 * REFERENCE_AREA_M2).abs() < 1e-12);
+    assert!(ex
+        .iter()
+        .any(|(l, d)| l == "impulsive_thrust_n=1.5max" && d.impulsive_thrust_n == 3e6));
+}
+
+#[test]
+fn bundled_sweep_configs_parse() {
+    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../../data/config");
+    for (f, n) in [
+        ("sweep_default.toml", 6),
+        ("sweep_lhs.toml", 4 * 50 + 2 * 20),
+        ("sweep_sensitivity.toml", 4 * 19),
+        ("sweep_sensitivity_expanded.toml", 4 * 19),
+    ] {
+        let text = std::fs::read_to_string(format!("{dir}/{f}")).unwrap();
+        let c = SweepConfig::from_toml(&text).unwrap();
+        assert_eq!(c.cases().len(), n, "{f}");
+    }
+}
