@@ -8,7 +8,6 @@ use crate::{plots, CliError};
 use absrp_sizing::design::Architecture;
 use absrp_sizing::sweep::{run_sweep, ConvergenceRow, DesignResult, SweepConfig, SweepResult};
 use absrp_sizing::SizingError;
-use absrp_traj::atmosphere::LayeredExponential;
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::Serialize;
 use std::collections::BTreeMap;
@@ -186,10 +185,17 @@ pub fn run(o: SweepOptions) -> Result<String, CliError> {
         .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
     bar.set_message("sweep");
-    let atm = LayeredExponential::mars_mean();
+    let atm = cfg
+        .atmosphere
+        .build()
+        .map_err(|e| CliError::input(format!("{source}: atmosphere: {e}")))?;
     let db = absrp_thermo::ThermoDb::embedded();
     let t0 = std::time::Instant::now();
-    let work = || run_sweep(&cfg, &atm, &db, &|done, _| bar.set_position(done as u64));
+    let work = || {
+        run_sweep(&cfg, atm.as_ref(), &db, &|done, _| {
+            bar.set_position(done as u64)
+        })
+    };
     let res = match o.threads {
         Some(n) => rayon::ThreadPoolBuilder::new()
             .num_threads(n)

@@ -17,8 +17,9 @@
 //! is within X, needs X_needed), solved by the secant method on a bracket with bisection
 //! safeguards. The entry mass is converged by fixed-point iteration
 //! m0 = m_dry + m_propellant(m0) (the propellant-mass loop of §3.3.2) to 0.1 % of the dry
-//! mass, relaxed (averaged) after five plain steps; a loop that does not converge in 30
-//! iterations marks the design infeasible.
+//! mass: fixed-point steps, then the secant method on h(p) = m_prop(m_dry + p) − p with a
+//! bracket and bisection safeguards; a loop that does not converge in 30 iterations (or whose
+//! bracket closes on a jump of m_prop(m0)) marks the design infeasible.
 
 use crate::design::{AeroshellKind, Architecture, Design};
 use crate::error::{Result, SizingError};
@@ -94,6 +95,12 @@ pub enum TankPressure {
     /// (conservative).
     IngestionEnd,
 }
+
+/// Entry-mass loop tolerance as a fraction of the dry mass (0.1 % moves the payload fraction
+/// by at most 0.1 point).
+pub const MASS_LOOP_TOLERANCE: f64 = 1e-3;
+/// Iteration cap of the entry-mass loop.
+pub const MASS_LOOP_MAX_ITERATIONS: usize = 30;
 
 /// Log interval of the powered descent (the impulsive start is chosen on it), s.
 pub const DESCENT_LOG_INTERVAL_S: f64 = 0.25;
@@ -204,36 +211,68 @@ pub fn evaluate_flown(
             )
         }
     };
-    // entry-mass loop: m0 = dry + propellant(m0)
-    let mut prop = 0.05 * setup.dry_mass_kg;
-    let mut last = None;
+    // entry-mass loop: m0 = dry + propellant(m0), as the root of h(p) = propellant(dry + p) - p
+    let tol = MASS_LOOP_TOLERANCE * setup.dry_mass_kg;
     let mut targeting_iterations = 0;
     let mut mass_iterations = 0;
-    let mut mass_converged = false;
-    for _ in 0..30 {
+    let mut fly_at = |p: f64| -> Result<(Flown, f64)> {
         mass_iterations += 1;
-        let m0 = setup.dry_mass_kg + prop;
-        let (flown, it) = fly_design(&flight, setup, arch, d, engine.as_ref(), staging, m0)?;
+        let (flown, it) = fly_design(
+            &flight,
+            setup,
+            arch,
+            d,
+            engine.as_ref(),
+            staging,
+            setup.dry_mass_kg + p,
+        )?;
         targeting_iterations += it;
-        let new_prop = flown.fuel_kg;
-        // 0.1 % of the dry mass moves the payload fraction by at most 0.1 point; the start
-        // of the burn is chosen on a discrete log, so the map prop(m0) is piecewise smooth
-        // and the iteration is relaxed after a few plain steps
-        let converged = (new_prop - prop).abs() <= 1e-3 * setup.dry_mass_kg;
-        prop = if mass_iterations <= 5 {
-            new_prop
+        let h = flown.fuel_kg - p;
+        Ok((flown, h))
+    };
+    let mut prop = 0.05 * setup.dry_mass_kg;
+    let (mut flown, mut h) = fly_at(prop)?;
+    let mut mass_converged = h.abs() <= tol;
+    // bracket of the root: h > 0 below it, h < 0 above it
+    let (mut lo, mut hi) = (f64::NEG_INFINITY, f64::INFINITY);
+    let mut prev: Option<(f64, f64)> = None;
+    let mut k = 0;
+    while !mass_converged && k < MASS_LOOP_MAX_ITERATIONS {
+        k += 1;
+        if h > 0.0 {
+            lo = lo.max(prop);
         } else {
-            0.5 * (prop + new_prop)
+            hi = hi.min(prop);
+        }
+        // fixed-point step first (h' is small: propellant grows slowly with entry mass), then
+        // secant; bisection whenever the step leaves the bracket
+        let mut next = match prev {
+            Some((p0, h0)) if k > 3 && (h - h0).abs() > 1e-12 => prop - h * (prop - p0) / (h - h0),
+            _ => prop + h,
         };
-        last = Some(flown);
-        if converged {
-            mass_converged = true;
+        if !(next > lo && next < hi) {
+            next = if lo.is_finite() && hi.is_finite() {
+                0.5 * (lo + hi)
+            } else {
+                next.clamp(lo.max(0.0), hi.min(10.0 * setup.dry_mass_kg))
+            };
+        }
+        if hi - lo <= tol {
+            // a jump in propellant(m0) across the root: no consistent entry mass
             break;
         }
+        prev = Some((prop, h));
+        prop = next.max(0.0);
+        let (f, hn) = fly_at(prop)?;
+        flown = f;
+        h = hn;
+        mass_converged = h.abs() <= tol;
     }
-    let mut flown = last.expect("one flight at least");
+    prop += h;
     if !mass_converged && flown.reason.is_empty() {
-        flown.reason = format!("entry-mass loop did not converge in {mass_iterations} iterations");
+        flown.reason = format!(
+            "entry-mass loop did not converge in {mass_iterations} iterations (residual {h:.0} kg)"
+        );
     }
     let traj = &flown.trajectory;
     let heat = staging.heat_load_j_cm2 + traj.last().heat_load_j_cm2;

@@ -85,7 +85,26 @@ pub struct MemberResult {
     pub staging: Option<Staging>,
     /// Time of the staging point after entry interface, s.
     pub staging_t_s: f64,
+    /// The next-best staging points along the same entry, best first (verification falls
+    /// back on them when the interpolated best does not close when flown).
+    pub alternatives: Vec<Alternative>,
 }
+
+/// Another staging point on a member's entry.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Alternative {
+    pub staging: Staging,
+    pub staging_t_s: f64,
+    pub staging_mach: f64,
+    pub payload_fraction: f64,
+}
+
+/// Staging points kept per member besides the best.
+pub const ALTERNATIVES: usize = 24;
+
+/// Fitness of an entry that passes no feasible staging state, minus its distance (in grid
+/// cells) to the nearest feasible one.
+pub const INFEASIBLE_FITNESS: f64 = -1e3;
 
 /// GA outcome.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -183,11 +202,11 @@ pub fn fly_member(
         staging_mach: f64::NAN,
         staging: None,
         staging_t_s: f64::NAN,
+        alternatives: vec![],
     };
     for _ in 0..mass_iterations.max(1) {
         let tr = fly_entry(setup, kind, entry, bank_deg, setup.dry_mass_kg + prop)?;
         let mut q_max: f64 = 0.0;
-        let mut found = None::<(MemberResult, f64)>;
         // one vehicle record, updated per sample (sizing runs at every logged point)
         let mut v = FlownVehicle {
             dry_mass_kg: setup.dry_mass_kg,
@@ -198,6 +217,8 @@ pub fn fly_member(
             rocket_thrusts_n: rocket_thrusts_n.to_vec(),
             absrp_max_thrust_n: 0.0,
         };
+        let mut cands: Vec<(MemberResult, f64)> = Vec::new();
+        let mut nearest = f64::INFINITY;
         for s in &tr.samples {
             q_max = q_max.max(s.dynamic_pressure_pa);
             let gamma = s.gamma_deg.to_radians();
@@ -205,6 +226,10 @@ pub fn fly_member(
                 staging.propellant_at(s.altitude_m, s.speed_m_s, gamma),
                 staging.absrp_thrust_at(s.altitude_m, s.speed_m_s, gamma),
             ) else {
+                if cands.is_empty() {
+                    nearest =
+                        nearest.min(staging.distance_to_feasible(s.altitude_m, s.speed_m_s, gamma));
+                }
                 continue;
             };
             v.propellant_kg = p;
@@ -212,46 +237,58 @@ pub fn fly_member(
             v.q_max_pa = q_max;
             v.absrp_max_thrust_n = absrp_thrust_n;
             let m = size(&v, &setup.params)?;
-            if found
-                .as_ref()
-                .is_none_or(|(r, _)| m.payload_fraction > r.payload_fraction)
-            {
-                found = Some((
-                    MemberResult {
-                        bank_deg: bank_deg.to_vec(),
-                        feasible: m.feasible,
-                        payload_fraction: m.payload_fraction,
-                        mass: Some(m),
-                        staging_altitude_m: s.altitude_m,
-                        staging_speed_m_s: s.speed_m_s,
-                        staging_gamma_deg: s.gamma_deg,
-                        staging_mach: s.mach,
-                        staging: Some(Staging {
-                            altitude_m: s.altitude_m,
-                            speed_m_s: s.speed_m_s,
-                            gamma_rad: gamma,
-                            heading_rad: s.heading_deg.to_radians(),
-                            latitude_rad: s.latitude_deg.to_radians(),
-                            longitude_rad: s.longitude_deg.to_radians(),
-                            heat_load_j_cm2: s.heat_load_j_cm2,
-                            q_max_pa: q_max,
-                        }),
-                        staging_t_s: s.t_s,
-                    },
-                    p,
-                ));
-            }
+            cands.push((
+                MemberResult {
+                    bank_deg: bank_deg.to_vec(),
+                    feasible: m.feasible,
+                    payload_fraction: m.payload_fraction,
+                    mass: Some(m),
+                    staging_altitude_m: s.altitude_m,
+                    staging_speed_m_s: s.speed_m_s,
+                    staging_gamma_deg: s.gamma_deg,
+                    staging_mach: s.mach,
+                    staging: Some(Staging {
+                        altitude_m: s.altitude_m,
+                        speed_m_s: s.speed_m_s,
+                        gamma_rad: gamma,
+                        heading_rad: s.heading_deg.to_radians(),
+                        latitude_rad: s.latitude_deg.to_radians(),
+                        longitude_rad: s.longitude_deg.to_radians(),
+                        heat_load_j_cm2: s.heat_load_j_cm2,
+                        q_max_pa: q_max,
+                    }),
+                    staging_t_s: s.t_s,
+                    alternatives: vec![],
+                },
+                p,
+            ));
         }
-        match found {
-            Some((r, p)) => {
-                let done = (p - prop).abs() <= 1e-3 * setup.dry_mass_kg;
-                best = r;
-                prop = p;
-                if done {
-                    break;
-                }
-            }
-            None => break,
+        if cands.is_empty() {
+            // no staging point on this entry: rank by how close it passes to one (in grid
+            // cells), so the GA has a slope towards the feasible corridor
+            best.payload_fraction = INFEASIBLE_FITNESS - nearest;
+            break;
+        }
+        // best first (stable: earlier samples win ties)
+        cands.sort_by(|a, b| b.0.payload_fraction.total_cmp(&a.0.payload_fraction));
+        let p = cands[0].1;
+        let alternatives = cands
+            .iter()
+            .skip(1)
+            .take(ALTERNATIVES)
+            .map(|(r, _)| Alternative {
+                staging: r.staging.expect("a candidate has its state"),
+                staging_t_s: r.staging_t_s,
+                staging_mach: r.staging_mach,
+                payload_fraction: r.payload_fraction,
+            })
+            .collect();
+        let done = (p - prop).abs() <= 1e-3 * setup.dry_mass_kg;
+        best = cands.swap_remove(0).0;
+        best.alternatives = alternatives;
+        prop = p;
+        if done {
+            break;
         }
     }
     Ok(best)

@@ -163,6 +163,28 @@ impl StagingMap {
         self.interpolate(&self.absrp_thrust_n, altitude_m, speed_m_s, gamma_rad)
     }
 
+    /// Distance from a state to the nearest feasible grid state, in grid cells (each axis
+    /// scaled by its mean node spacing); infinite when no state is feasible.
+    pub fn distance_to_feasible(&self, altitude_m: f64, speed_m_s: f64, gamma_rad: f64) -> f64 {
+        let g = &self.grid;
+        let cell = |ax: &[f64]| (ax[ax.len() - 1] - ax[0]) / (ax.len() - 1) as f64;
+        let (ch, cv, cg) = (cell(&g.altitude_m), cell(&g.speed_m_s), cell(&g.gamma_rad));
+        let mut best = f64::INFINITY;
+        for (i, h) in g.altitude_m.iter().enumerate() {
+            for (j, v) in g.speed_m_s.iter().enumerate() {
+                for (k, gm) in g.gamma_rad.iter().enumerate() {
+                    if self.propellant_kg[g.index(i, j, k)].is_finite() {
+                        let d = ((altitude_m - h) / ch).powi(2)
+                            + ((speed_m_s - v) / cv).powi(2)
+                            + ((gamma_rad - gm) / cg).powi(2);
+                        best = best.min(d);
+                    }
+                }
+            }
+        }
+        best.sqrt()
+    }
+
     fn interpolate(
         &self,
         field: &[f64],

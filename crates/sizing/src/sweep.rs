@@ -5,8 +5,11 @@
 //! verification the thesis did not need to state: the GA's best staging point (read from an
 //! interpolated map) is flown directly with [`evaluate_flown`] from the state the entry
 //! reached, with its heat load and peak dynamic pressure, and that flown result is what is
-//! reported. When it fails, the next members of the last generation are tried (up to
-//! [`VERIFY_ATTEMPTS`]).
+//! reported: the best points of the best members of the last generation (the GA's best and
+//! the next-best along each entry, [`VERIFY_PER_MEMBER`] per member, [`VERIFY_ATTEMPTS`] in
+//! all) are flown and the best flown result that closes is kept; then the staging instant is
+//! refined along that member's entry (re-flown at the verified entry mass) by flying every
+//! [`REFINE_STRIDE`]-th logged state inside the staging grid and the neighbours of the best.
 //!
 //! Studies ([`Study`]): the favourable designs of Table 10, a Latin hypercube over Table 10's
 //! ranges (§4.4.1: 10 samples per design variable; the exit area is the complement of the
@@ -26,6 +29,7 @@ use crate::hypersonic::{fly_entry, optimise, EntryState, GaSettings};
 use crate::mass::{MassBreakdown, MassParams};
 use crate::staging::{StagingGrid, StagingMap};
 use absrp_propmap::PropMap;
+use absrp_traj::mission::AtmosphereConfig;
 use absrp_traj::sim::{Sample, Trajectory};
 use rand_chacha::rand_core::{RngCore, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -35,8 +39,11 @@ use std::collections::BTreeMap;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Arc;
 
-/// GA members of the last generation tried when verifying a design's staging point.
-pub const VERIFY_ATTEMPTS: usize = 8;
+/// Staging points flown at most when verifying a design (the best points of the best GA
+/// members of the last generation, [`VERIFY_PER_MEMBER`] each).
+pub const VERIFY_ATTEMPTS: usize = 24;
+/// Staging points tried per GA member: its best and the next-best along its entry.
+pub const VERIFY_PER_MEMBER: usize = 8;
 
 /// Which designs a sweep runs.
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
@@ -204,6 +211,9 @@ pub struct SweepConfig {
     pub staging: StagingAxes,
     #[serde(default)]
     pub vehicle: VehicleSettings,
+    /// `model = "mars_mean"` (default), `"exponential"` or `"table"` (as in `absrp-sweep fly`).
+    #[serde(default = "mars_mean")]
+    pub atmosphere: AtmosphereConfig,
     #[serde(default)]
     pub designs: Vec<DesignEntry>,
     /// Best designs per (architecture, aeroshell) whose full trajectories are kept.
@@ -211,6 +221,9 @@ pub struct SweepConfig {
     pub trajectories_per_configuration: usize,
 }
 
+fn mars_mean() -> AtmosphereConfig {
+    AtmosphereConfig::MarsMean
+}
 fn default_name() -> String {
     "sweep".into()
 }
@@ -543,6 +556,8 @@ pub struct DesignResult {
     /// The GA's own (map-interpolated) estimate of the payload fraction.
     pub ga_payload_fraction: f64,
     pub verification_attempts: usize,
+    /// Flights of the staging-instant refinement along the chosen entry.
+    pub refinement_flights: usize,
     /// Entry + powered descent of the verified design (kept only for the best designs).
     #[serde(skip)]
     pub trajectory: Option<Trajectory>,
@@ -599,6 +614,7 @@ pub fn run_design(
         ga_history: vec![],
         ga_payload_fraction: f64::NEG_INFINITY,
         verification_attempts: 0,
+        refinement_flights: 0,
         trajectory: None,
     };
     if sm.feasible_states == 0 {
@@ -616,38 +632,124 @@ pub fn run_design(
     res.ga_payload_fraction = ga.best.payload_fraction;
     let mut first_failure: Option<(String, Evaluation)> = None;
     let mut seen: Vec<&[f64]> = Vec::new();
-    for m in &ga.population {
-        if res.verification_attempts >= VERIFY_ATTEMPTS {
-            break;
-        }
-        let Some(st) = m.staging else { continue };
-        if seen.contains(&m.bank_deg.as_slice()) {
+    // best flown point and the bank profile of its entry
+    let mut best: Option<(FlownPoint, &[f64])> = None;
+    'members: for m in &ga.population {
+        if m.staging.is_none() || seen.contains(&m.bank_deg.as_slice()) {
             continue;
         }
         seen.push(&m.bank_deg);
-        res.verification_attempts += 1;
-        let (ev, powered) = evaluate_flown(&ctx.setup, arch, kind, d, map.clone(), &st)?;
+        let points = m
+            .staging
+            .map(|st| (st, m.staging_t_s, m.staging_mach))
+            .into_iter()
+            .chain(
+                m.alternatives
+                    .iter()
+                    .map(|a| (a.staging, a.staging_t_s, a.staging_mach)),
+            )
+            .take(VERIFY_PER_MEMBER);
+        for (st, t_s, mach) in points {
+            if res.verification_attempts >= VERIFY_ATTEMPTS {
+                break 'members;
+            }
+            res.verification_attempts += 1;
+            let (ev, powered) = evaluate_flown(&ctx.setup, arch, kind, d, map.clone(), &st)?;
+            if !ev.feasible {
+                if first_failure.is_none() {
+                    first_failure = Some((ev.reason.clone(), ev));
+                }
+                continue;
+            }
+            if best
+                .as_ref()
+                .is_none_or(|b| ev.mass.payload_fraction > b.0.ev.mass.payload_fraction)
+            {
+                let p = FlownPoint {
+                    ev,
+                    powered,
+                    staging: st,
+                    t_s,
+                    mach,
+                };
+                best = Some((p, &m.bank_deg));
+            }
+        }
+    }
+    // refine the staging instant along the chosen entry by flying (the map is coarse; the
+    // flown optimum along the same bank profile can be elsewhere, and when no GA point closed
+    // a neighbouring instant on the GA's best entry may)
+    let (bank, m_entry): (&[f64], f64) = match &best {
+        Some(b) => (b.1, b.0.ev.mass.entry_mass_kg),
+        None => (
+            &ga.best.bank_deg,
+            ga.best
+                .mass
+                .map_or(ctx.setup.dry_mass_kg, |m| m.entry_mass_kg),
+        ),
+    };
+    let entry = fly_entry(&ctx.setup, kind, &ctx.entry, bank, m_entry)?;
+    let states = staging_states(&entry, &ctx.grid);
+    let mut best: Option<FlownPoint> = best.map(|(p, _)| p);
+    let mut tried = vec![false; states.len()];
+    let mut n = 0;
+    let mut consider = |k: usize, best: &mut Option<FlownPoint>| -> Result<()> {
+        if tried[k] {
+            return Ok(());
+        }
+        tried[k] = true;
+        n += 1;
+        let (ev, tr) = evaluate_flown(&ctx.setup, arch, kind, d, map.clone(), &states[k].0)?;
         if !ev.feasible {
             if first_failure.is_none() {
                 first_failure = Some((ev.reason.clone(), ev));
             }
-            continue;
+            return Ok(());
         }
-        let entry = fly_entry(
-            &ctx.setup,
-            kind,
-            &ctx.entry,
-            &m.bank_deg,
-            ev.mass.entry_mass_kg,
-        )?;
+        if best
+            .as_ref()
+            .is_none_or(|b| ev.mass.payload_fraction > b.ev.mass.payload_fraction)
+        {
+            let (staging, t_s, mach) = states[k];
+            *best = Some(FlownPoint {
+                ev,
+                powered: tr,
+                staging,
+                t_s,
+                mach,
+            });
+        }
+        Ok(())
+    };
+    // coarse pass every REFINE_STRIDE samples, then a local pass around the best
+    for k in (0..states.len()).step_by(REFINE_STRIDE) {
+        consider(k, &mut best)?;
+    }
+    let centre = best
+        .as_ref()
+        .and_then(|b| states.iter().position(|x| x.1 == b.t_s));
+    if let Some(c) = centre {
+        for k in c.saturating_sub(REFINE_STRIDE)..(c + REFINE_STRIDE + 1).min(states.len()) {
+            consider(k, &mut best)?;
+        }
+    }
+    res.refinement_flights = n;
+    if let Some(FlownPoint {
+        ev,
+        powered,
+        staging: st,
+        t_s,
+        mach,
+    }) = best
+    {
         res.feasible = true;
         res.payload_fraction = ev.mass.payload_fraction;
         res.mass = Some(ev.mass);
         res.staging = Some(st);
-        res.staging_mach = m.staging_mach;
+        res.staging_mach = mach;
         res.impulsive_mach = powered.last().mach;
-        res.bank_deg = m.bank_deg.clone();
-        res.trajectory = Some(join(entry, m.staging_t_s, powered));
+        res.bank_deg = bank.to_vec();
+        res.trajectory = Some(join(entry, t_s, powered));
         res.evaluation = Some(ev);
         return Ok(res);
     }
@@ -664,6 +766,50 @@ pub fn run_design(
         ),
     };
     Ok(res)
+}
+
+/// A staging point flown to touchdown: evaluation, powered trajectory, state, time, Mach.
+struct FlownPoint {
+    ev: Evaluation,
+    powered: Trajectory,
+    staging: Staging,
+    t_s: f64,
+    mach: f64,
+}
+
+/// Sample stride of the coarse pass of the staging-instant refinement (entry log: 1 s).
+pub const REFINE_STRIDE: usize = 4;
+
+/// Staging states along an entry inside the staging grid's box: (state with the heat load
+/// and peak dynamic pressure so far, time, Mach).
+fn staging_states(entry: &Trajectory, grid: &StagingGrid) -> Vec<(Staging, f64, f64)> {
+    let inside = |x: f64, ax: &[f64]| x >= ax[0] && x <= ax[ax.len() - 1];
+    let mut q_max: f64 = 0.0;
+    let mut out = Vec::new();
+    for s in &entry.samples {
+        q_max = q_max.max(s.dynamic_pressure_pa);
+        let gamma = s.gamma_deg.to_radians();
+        if inside(s.altitude_m, &grid.altitude_m)
+            && inside(s.speed_m_s, &grid.speed_m_s)
+            && inside(gamma, &grid.gamma_rad)
+        {
+            out.push((
+                Staging {
+                    altitude_m: s.altitude_m,
+                    speed_m_s: s.speed_m_s,
+                    gamma_rad: gamma,
+                    heading_rad: s.heading_deg.to_radians(),
+                    latitude_rad: s.latitude_deg.to_radians(),
+                    longitude_rad: s.longitude_deg.to_radians(),
+                    heat_load_j_cm2: s.heat_load_j_cm2,
+                    q_max_pa: q_max,
+                },
+                s.t_s,
+                s.mach,
+            ));
+        }
+    }
+    out
 }
 
 fn most_common(reasons: &[String]) -> String {
@@ -798,7 +944,24 @@ pub fn maps_for(
     Ok(maps.into_iter().collect())
 }
 
-/// Run a sweep: every case in parallel (each case's staging map and GA are parallel too);
+/// Run a sweep in the atmosphere its config names ([`run_sweep`]).
+pub fn run_sweep_config(
+    cfg: &SweepConfig,
+    db: &absrp_thermo::ThermoDb,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<SweepResult> {
+    let atm = cfg
+        .atmosphere
+        .build()
+        .map_err(|e| SizingError::InvalidInput {
+            field: "atmosphere",
+            value: f64::NAN,
+            expected: e.to_string(),
+        })?;
+    run_sweep(cfg, atm.as_ref(), db, progress)
+}
+
+/// Run a sweep in `atmosphere` (the config's atmosphere is not used): every case in parallel (each case's staging map and GA are parallel too);
 /// `progress(done, total)` after each design. Results keep the case order and do not depend
 /// on the number of threads. Only the best `trajectories_per_configuration` designs of each
 /// (architecture, aeroshell) keep their trajectories.

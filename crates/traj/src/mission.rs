@@ -164,6 +164,41 @@ pub struct MissionConfig {
     pub log_interval_s: f64,
 }
 
+impl AtmosphereConfig {
+    /// The atmosphere this config names (a table is read from its file).
+    pub fn build(&self) -> Result<Box<dyn Atmosphere>> {
+        Ok(match self {
+            AtmosphereConfig::MarsMean => Box::new(LayeredExponential::mars_mean()),
+            AtmosphereConfig::Exponential {
+                rho0_kg_m3,
+                scale_height_m,
+                t_k,
+            } => {
+                if !(*rho0_kg_m3 >= 0.0 && *scale_height_m > 0.0 && *t_k > 0.0) {
+                    return Err(bad(
+                        "atmosphere",
+                        *rho0_kg_m3,
+                        "rho0_kg_m3 >= 0, scale_height_m > 0, t_k > 0",
+                    ));
+                }
+                Box::new(Exponential {
+                    rho0_kg_m3: *rho0_kg_m3,
+                    scale_height_m: *scale_height_m,
+                    t_k: *t_k,
+                })
+            }
+            AtmosphereConfig::Table { file } => {
+                let text =
+                    std::fs::read_to_string(file).map_err(|e| TrajError::AtmosphereTable {
+                        line: 0,
+                        message: format!("cannot read {file}: {e}"),
+                    })?;
+                Box::new(TableAtmosphere::from_csv(&text)?)
+            }
+        })
+    }
+}
+
 fn default_atm() -> AtmosphereConfig {
     AtmosphereConfig::MarsMean
 }
@@ -250,35 +285,7 @@ impl MissionConfig {
     }
 
     fn atmosphere(&self) -> Result<Box<dyn Atmosphere>> {
-        Ok(match &self.atmosphere {
-            AtmosphereConfig::MarsMean => Box::new(LayeredExponential::mars_mean()),
-            AtmosphereConfig::Exponential {
-                rho0_kg_m3,
-                scale_height_m,
-                t_k,
-            } => {
-                if !(*rho0_kg_m3 >= 0.0 && *scale_height_m > 0.0 && *t_k > 0.0) {
-                    return Err(bad(
-                        "atmosphere",
-                        *rho0_kg_m3,
-                        "rho0_kg_m3 >= 0, scale_height_m > 0, t_k > 0",
-                    ));
-                }
-                Box::new(Exponential {
-                    rho0_kg_m3: *rho0_kg_m3,
-                    scale_height_m: *scale_height_m,
-                    t_k: *t_k,
-                })
-            }
-            AtmosphereConfig::Table { file } => {
-                let text =
-                    std::fs::read_to_string(file).map_err(|e| TrajError::AtmosphereTable {
-                        line: 0,
-                        message: format!("cannot read {file}: {e}"),
-                    })?;
-                Box::new(TableAtmosphere::from_csv(&text)?)
-            }
-        })
+        self.atmosphere.build()
     }
 
     /// Validate and fly. `map` overrides the engine's map (e.g. a preloaded one).
