@@ -51,6 +51,7 @@ pub struct Design {
 
 /// Inclusive range of one variable.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Range {
     pub min: f64,
     pub max: f64,

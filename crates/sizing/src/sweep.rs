@@ -216,6 +216,10 @@ pub struct SweepConfig {
     pub atmosphere: AtmosphereConfig,
     #[serde(default)]
     pub designs: Vec<DesignEntry>,
+    /// Latin hypercube ranges overriding Table 10's, by variable name (e.g.
+    /// `ranges.of = { min = 4.0, max = 12.0 }`).
+    #[serde(default)]
+    pub ranges: BTreeMap<String, crate::design::Range>,
     /// Best designs per (architecture, aeroshell) whose full trajectories are kept.
     #[serde(default = "one")]
     pub trajectories_per_configuration: usize,
@@ -306,6 +310,42 @@ impl SweepConfig {
         for d in &self.designs {
             d.design.validate_physical(d.architecture)?;
         }
+        for (name, r) in &self.ranges {
+            let Some((key, _)) = RANGES.iter().find(|(n, _)| n == name) else {
+                return Err(SizingError::InvalidInput {
+                    field: "ranges",
+                    value: f64::NAN,
+                    expected: format!(
+                        "unknown variable \"{name}\"; known: {}",
+                        RANGES.map(|(n, _)| n).join(", ")
+                    ),
+                });
+            };
+            if *key == "inlet_area_m2" && !(r.max < USABLE_AREA_FRACTION * REFERENCE_AREA_M2) {
+                return bad(
+                    "ranges.inlet_area_m2",
+                    r.max,
+                    "max must be below the usable area (85 % of 78.54 m^2): the exit area is the rest",
+                );
+            }
+            if !(r.min.is_finite() && r.max.is_finite() && r.max > r.min) {
+                return bad(key, r.min, "a range needs finite min < max");
+            }
+            let k = RANGES
+                .iter()
+                .position(|(n, _)| n == key)
+                .expect("found above");
+            for arch in all_architectures() {
+                if !Design::used(arch)[k] {
+                    continue;
+                }
+                for v in [r.min, r.max] {
+                    let mut probe = Design::thesis_table10(arch, AeroshellKind::Blunt);
+                    set(&mut probe, key, v);
+                    probe.validate_physical(arch)?;
+                }
+            }
+        }
         self.staging.grid()?;
         Ok(())
     }
@@ -335,7 +375,7 @@ impl SweepConfig {
             } => {
                 for (ci, (a, k)) in configs().enumerate() {
                     let seed = seed.wrapping_add(1000 * ci as u64);
-                    for (i, d) in latin_hypercube(a, *samples_per_variable, seed)
+                    for (i, d) in latin_hypercube_in(a, *samples_per_variable, seed, &self.ranges)
                         .into_iter()
                         .enumerate()
                     {
@@ -463,6 +503,17 @@ fn blank() -> Design {
 /// permuted per variable. The inlet area spans 1 m² to the usable area minus 1 m², the exit
 /// area takes the rest of the 85 % budget.
 pub fn latin_hypercube(arch: Architecture, per_variable: usize, seed: u64) -> Vec<Design> {
+    latin_hypercube_in(arch, per_variable, seed, &BTreeMap::new())
+}
+
+/// [`latin_hypercube`] with some ranges overridden (by variable name; an inlet-area override
+/// still leaves the exit area the complement of the budget).
+pub fn latin_hypercube_in(
+    arch: Architecture,
+    per_variable: usize,
+    seed: u64,
+    ranges: &BTreeMap<String, crate::design::Range>,
+) -> Vec<Design> {
     let vars = study_variables(arch);
     let n = per_variable * vars.len();
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
@@ -470,10 +521,10 @@ pub fn latin_hypercube(arch: Architecture, per_variable: usize, seed: u64) -> Ve
     let usable = USABLE_AREA_FRACTION * REFERENCE_AREA_M2;
     let mut out = vec![blank(); n];
     for name in vars {
-        let (lo, hi) = if *name == "inlet_area_m2" {
-            (1.0, usable - 1.0)
-        } else {
-            range_of(name)
+        let (lo, hi) = match ranges.get(*name) {
+            Some(r) => (r.min, r.max),
+            None if *name == "inlet_area_m2" => (1.0, usable - 1.0),
+            None => range_of(name),
         };
         // Fisher–Yates permutation of the strata
         let mut perm: Vec<usize> = (0..n).collect();

@@ -100,3 +100,31 @@ fn bundled_sweep_configs_parse() {
         assert_eq!(c.cases().len(), n, "{f}");
     }
 }
+
+#[test]
+fn lhs_ranges_override_and_bad_ranges() {
+    let c = SweepConfig::from_toml(
+        "architectures = [\"absrp_only\"]\naeroshells = [\"blunt\"]\n[study]\nkind = \"lhs\"\nsamples_per_variable = 4\n[ranges]\nof = { min = 4.0, max = 8.0 }\n",
+    )
+    .unwrap();
+    let cases = c.cases();
+    assert_eq!(cases.len(), 20);
+    assert!(cases
+        .iter()
+        .all(|k| k.design.of >= 4.0 && k.design.of <= 8.0));
+    for (bad, needle) in [
+        (
+            "[ranges]\nfoo = { min = 1.0, max = 2.0 }\n",
+            "unknown variable \"foo\"",
+        ),
+        ("[ranges]\nof = { min = 8.0, max = 4.0 }\n", "min < max"),
+        ("[ranges]\nof = { min = 2.0, max = 30.0 }\n", "1..=20"),
+        (
+            "[ranges]\ninlet_area_m2 = { min = 2.0, max = 70.0 }\n",
+            "usable area",
+        ),
+    ] {
+        let e = SweepConfig::from_toml(bad).unwrap_err();
+        assert!(e.contains(needle), "{needle} in {e}");
+    }
+}
