@@ -163,7 +163,7 @@ pub fn run_fly(o: FlyOptions) -> Result<String, CliError> {
     Ok(t)
 }
 
-fn sanitize(s: &str) -> String {
+pub(crate) fn sanitize(s: &str) -> String {
     let x: String = s
         .chars()
         .map(|c| {

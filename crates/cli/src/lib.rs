@@ -3,6 +3,7 @@
 //! Libraries never print or exit; the binaries own printing, progress and exit codes:
 //! 0 success, 1 a computation that failed (no convergence), 2 bad input.
 
+pub mod droplet;
 pub mod fly;
 pub mod maps;
 pub mod plots;

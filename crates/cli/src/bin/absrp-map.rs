@@ -3,6 +3,7 @@
 //! With no arguments it generates the default map set (the values of
 //! `data/config/maps.toml`, built in) into `out/maps/`.
 
+use absrp_cli::droplet::DropletOptions;
 use absrp_cli::maps::{load_config, run_generate, run_inspect, GenerateOptions};
 use absrp_cli::{exit_with, parse_args, point};
 use absrp_propmap::MapConfig;
@@ -41,6 +42,15 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Magnesium particle burn times against diameter (thesis Figs 26-27) from a TOML config
+    /// (bundled: data/config/droplet_fig26.toml, droplet_fig27.toml).
+    Droplet {
+        #[arg(long)]
+        config: PathBuf,
+        /// Output directory for the CSV and PNG.
+        #[arg(long, default_value = "out/droplet")]
+        out: PathBuf,
+    },
     /// One rocket point: chamber, throat and exit table (or JSON) with I_SP and c*.
     #[command(allow_negative_numbers = true)]
     Point(point::PointArgs),
@@ -71,6 +81,10 @@ fn main() {
         },
         Some(Command::Inspect { file, json }) => run_inspect(&file, json),
         Some(Command::Point(a)) => point::run(&a),
+        Some(Command::Droplet { config, out }) => absrp_cli::droplet::run(DropletOptions {
+            config,
+            out_dir: out,
+        }),
     };
     match out {
         Ok(text) => println!("{}", text.trim_end()),
