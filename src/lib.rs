@@ -3,6 +3,8 @@
 //! Atmospheric-breathing supersonic retropropulsion (ABSRP) toolkit for Mars entry, descent
 //! and landing. This root crate re-exports the member crates for embedding in other codes.
 
+/// Single Mg particle burning in CO2: quasi-steady two-zone model, burn time, d² law.
+pub use absrp_droplet as droplet;
 /// Propulsion maps: supersonic-only I_SP, mass flux and expansion-pressure tables.
 pub use absrp_propmap as propmap;
 /// Vehicle sizing: mass estimating relations, size-as-you-fly payload.
