@@ -65,6 +65,9 @@ pub struct Evaluation {
     pub impulsive_m_prop_kg: f64,
     pub impulsive_start_altitude_m: f64,
     pub impulsive_start_speed_m_s: f64,
+    /// Altitude the impulsive burn would really need as a vertical drag-free deceleration
+    /// (the instantaneous model does not spend it; reported to keep it honest), m.
+    pub impulsive_altitude_needed_m: f64,
     pub absrp_max_thrust_n: f64,
     pub mass: MassBreakdown,
     /// Iterations of the entry-mass loop and of the oxidizer targeting.
@@ -117,6 +120,13 @@ pub struct Setup<'a> {
     pub t_max_s: f64,
     pub impulsive: ImpulsiveModel,
     pub tank_pressure: TankPressure,
+    /// Fixed entry mass instead of a fixed dry mass (the convergence the thesis could not
+    /// afford, §4.5.2): every design enters at this mass and its dry mass is what is left
+    /// after its propellant, kg.
+    pub entry_mass_kg: Option<f64>,
+    /// Highest Mach number at which the impulsive burn may start (e.g. 1.0 for the
+    /// subsonic-impulsive designs of §4.7.2.1); None: no limit.
+    pub max_impulsive_mach: Option<f64>,
 }
 
 impl<'a> Setup<'a> {
@@ -130,6 +140,8 @@ impl<'a> Setup<'a> {
             t_max_s: 3000.0,
             impulsive: ImpulsiveModel::Instantaneous,
             tank_pressure: TankPressure::IngestionStart,
+            entry_mass_kg: None,
+            max_impulsive_mach: None,
         }
     }
 }
@@ -139,7 +151,7 @@ struct Flown {
     fuel_kg: f64,
     oxidizer_needed_kg: f64,
     stored_kg: f64,
-    impulsive: Option<(f64, f64, f64)>, // (m_prop, start altitude, start speed)
+    impulsive: Option<(f64, f64, f64, f64)>, // (m_prop, start altitude, speed, altitude needed)
     absrp_max_thrust_n: f64,
     reason: String,
 }
@@ -231,8 +243,12 @@ pub fn evaluate_flown(
         Ok((flown, h))
     };
     let mut prop = 0.05 * setup.dry_mass_kg;
+    if let Some(m_entry) = setup.entry_mass_kg {
+        // fixed entry mass: one flight; the loop below sees a zero residual
+        prop = m_entry - setup.dry_mass_kg;
+    }
     let (mut flown, mut h) = fly_at(prop)?;
-    let mut mass_converged = h.abs() <= tol;
+    let mut mass_converged = h.abs() <= tol || setup.entry_mass_kg.is_some();
     // bracket of the root: h > 0 below it, h < 0 above it
     let (mut lo, mut hi) = (f64::NEG_INFINITY, f64::INFINITY);
     let mut prev: Option<(f64, f64)> = None;
@@ -268,6 +284,11 @@ pub fn evaluate_flown(
         h = hn;
         mass_converged = h.abs() <= tol;
     }
+    // the dry mass the vehicle was flown with (fixed, or what a fixed entry mass leaves)
+    let dry_mass_kg = match setup.entry_mass_kg {
+        Some(m) => m - flown.fuel_kg,
+        None => setup.dry_mass_kg,
+    };
     prop += h;
     if !mass_converged && flown.reason.is_empty() {
         flown.reason = format!(
@@ -288,7 +309,7 @@ pub fn evaluate_flown(
     }
     let mass = size(
         &FlownVehicle {
-            dry_mass_kg: setup.dry_mass_kg,
+            dry_mass_kg,
             propellant_kg: prop,
             heat_load_j_cm2: heat,
             q_max_pa: q_max,
@@ -298,7 +319,10 @@ pub fn evaluate_flown(
         },
         &setup.params,
     )?;
-    let (m_imp, h_imp, v_imp) = flown.impulsive.unwrap_or((0.0, f64::NAN, f64::NAN));
+    let (m_imp, h_imp, v_imp, h_need) =
+        flown
+            .impulsive
+            .unwrap_or((0.0, f64::NAN, f64::NAN, f64::NAN));
     let feasible = flown.reason.is_empty() && mass.feasible;
     let reason = if !flown.reason.is_empty() {
         flown.reason.clone()
@@ -315,6 +339,7 @@ pub fn evaluate_flown(
         impulsive_m_prop_kg: m_imp,
         impulsive_start_altitude_m: h_imp,
         impulsive_start_speed_m_s: v_imp,
+        impulsive_altitude_needed_m: h_need,
         absrp_max_thrust_n: flown.absrp_max_thrust_n,
         mass,
         mass_iterations,
@@ -549,11 +574,21 @@ fn finish(
     let stored = ox_limit.unwrap_or(0.0);
     let landed = tr.events.last().is_some_and(|e| e.what == "ground");
     // candidate starts: every descent sample (instantaneous model) or the descent's end
+    let mach_ok = |i: usize| {
+        setup
+            .max_impulsive_mach
+            .is_none_or(|m| tr.samples[i].mach <= m)
+    };
     let candidates: Vec<usize> = match setup.impulsive {
         ImpulsiveModel::Instantaneous => (0..tr.samples.len())
-            .filter(|&i| tr.samples[i].phase == descent_phase && tr.samples[i].altitude_m >= 0.0)
+            .filter(|&i| {
+                tr.samples[i].phase == descent_phase
+                    && tr.samples[i].altitude_m >= 0.0
+                    && mach_ok(i)
+            })
             .collect(),
         ImpulsiveModel::VerticalBurn if landed && tr.last().speed_m_s > 1.0 => vec![],
+        ImpulsiveModel::VerticalBurn if !mach_ok(tr.samples.len() - 1) => vec![],
         ImpulsiveModel::VerticalBurn => vec![tr.samples.len() - 1],
     };
     let within = |ox: f64| ox_limit.is_none_or(|x| ox <= x * (1.0 + 1e-3) + 1.0);
@@ -604,16 +639,26 @@ fn finish(
             (
                 p,
                 ox,
-                Some((b.m_prop_kg, s.altitude_m, s.speed_m_s)),
+                Some((b.m_prop_kg, s.altitude_m, s.speed_m_s, b.altitude_needed_m)),
                 thrust,
             )
         }
         None => {
             reason = if candidates.is_empty() {
-                format!(
-                    "reached the ground at {:.1} m/s before the impulsive burn could start",
-                    tr.last().speed_m_s
-                )
+                match setup.max_impulsive_mach {
+                    Some(m)
+                        if tr
+                            .samples
+                            .iter()
+                            .all(|s| s.mach > m || s.phase != descent_phase) =>
+                    {
+                        format!("the descent never slows to the impulsive-start Mach limit ({m})")
+                    }
+                    _ => format!(
+                        "reached the ground at {:.1} m/s before the impulsive burn could start",
+                        tr.last().speed_m_s
+                    ),
+                }
             } else {
                 format!("impulsive burn infeasible: {last_err}")
             };

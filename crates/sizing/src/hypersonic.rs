@@ -205,7 +205,8 @@ pub fn fly_member(
         alternatives: vec![],
     };
     for _ in 0..mass_iterations.max(1) {
-        let tr = fly_entry(setup, kind, entry, bank_deg, setup.dry_mass_kg + prop)?;
+        let m_entry = setup.entry_mass_kg.unwrap_or(setup.dry_mass_kg + prop);
+        let tr = fly_entry(setup, kind, entry, bank_deg, m_entry)?;
         let mut q_max: f64 = 0.0;
         // one vehicle record, updated per sample (sizing runs at every logged point)
         let mut v = FlownVehicle {
@@ -233,6 +234,9 @@ pub fn fly_member(
                 continue;
             };
             v.propellant_kg = p;
+            if let Some(m) = setup.entry_mass_kg {
+                v.dry_mass_kg = m - p;
+            }
             v.heat_load_j_cm2 = s.heat_load_j_cm2;
             v.q_max_pa = q_max;
             v.absrp_max_thrust_n = absrp_thrust_n;

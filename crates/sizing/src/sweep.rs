@@ -165,6 +165,10 @@ impl StagingAxes {
 #[serde(deny_unknown_fields, default)]
 pub struct VehicleSettings {
     pub dry_mass_kg: f64,
+    /// Fix the entry mass instead (dry mass = entry − propellant), kg.
+    pub entry_mass_kg: Option<f64>,
+    /// Highest Mach at which the impulsive burn may start (1.0: subsonic impulsive).
+    pub max_impulsive_mach: Option<f64>,
     pub impulsive: ImpulsiveModel,
     pub tank_pressure: TankPressure,
     pub mass: MassParams,
@@ -175,6 +179,8 @@ impl Default for VehicleSettings {
     fn default() -> Self {
         Self {
             dry_mass_kg: THESIS_DRY_MASS_KG,
+            entry_mass_kg: None,
+            max_impulsive_mach: None,
             impulsive: ImpulsiveModel::default(),
             tank_pressure: TankPressure::default(),
             mass: MassParams::default(),
@@ -283,6 +289,16 @@ impl SweepConfig {
                 self.vehicle.dry_mass_kg,
                 "must be > 0",
             );
+        }
+        if let Some(m) = self.vehicle.entry_mass_kg {
+            if !(m > 0.0) {
+                return bad("vehicle.entry_mass_kg", m, "must be > 0");
+            }
+        }
+        if let Some(m) = self.vehicle.max_impulsive_mach {
+            if !(m > 0.0) {
+                return bad("vehicle.max_impulsive_mach", m, "must be > 0");
+            }
         }
         if !(self.vehicle.t_max_s > 0.0) {
             return bad("vehicle.t_max_s", self.vehicle.t_max_s, "must be > 0");
@@ -1032,6 +1048,8 @@ pub fn run_sweep(
             t_max_s: cfg.vehicle.t_max_s,
             impulsive: cfg.vehicle.impulsive,
             tank_pressure: cfg.vehicle.tank_pressure,
+            entry_mass_kg: cfg.vehicle.entry_mass_kg,
+            max_impulsive_mach: cfg.vehicle.max_impulsive_mach,
             ..Setup::thesis(atmosphere)
         },
         grid: cfg.staging.grid()?,

@@ -3,7 +3,7 @@
 
 use absrp_sizing::design::*;
 use absrp_sizing::evaluate::*;
-use absrp_traj::atmosphere::LayeredExponential;
+use absrp_traj::atmosphere::{Atmosphere, LayeredExponential};
 use std::sync::Arc;
 
 fn map(of: f64) -> Arc<absrp_propmap::PropMap> {
@@ -260,4 +260,74 @@ fn hypersonic_ga_is_deterministic_and_elitist() {
         other.population != a.population,
         "a different seed explores differently"
     );
+}
+
+/// Fixed entry mass (the convergence the thesis could not afford): the vehicle enters at the
+/// set mass whatever its propellant, and the dry mass is what is left. A subsonic-impulsive
+/// limit starts the burn at Mach ≤ 1 and reports the altitude the burn would really need.
+#[test]
+fn fixed_entry_mass_and_subsonic_impulsive_limit() {
+    let atm = LayeredExponential::mars_mean();
+    let d = Design::thesis_table10(Architecture::RocketImpulsive, AeroshellKind::Slender);
+    // a lofted Mach 3.6 state the slender GA stages from
+    let st = Staging {
+        altitude_m: 6100.0,
+        speed_m_s: 820.0,
+        gamma_rad: 5.8f64.to_radians(),
+        ..staging()
+    };
+    let setup = Setup {
+        entry_mass_kg: Some(80e3),
+        ..Setup::thesis(&atm)
+    };
+    let ev = evaluate(
+        &setup,
+        Architecture::RocketImpulsive,
+        AeroshellKind::Slender,
+        &d,
+        Some(map(12.0)),
+        &st,
+    )
+    .unwrap();
+    assert!(ev.feasible, "{}", ev.reason);
+    assert!(
+        (ev.mass.entry_mass_kg - 80e3).abs() < 1e-6,
+        "{}",
+        ev.mass.entry_mass_kg
+    );
+    assert_eq!(ev.mass_iterations, 1);
+    let sub = Setup {
+        max_impulsive_mach: Some(1.0),
+        ..Setup::thesis(&atm)
+    };
+    let free = evaluate(
+        &Setup::thesis(&atm),
+        Architecture::RocketImpulsive,
+        AeroshellKind::Slender,
+        &d,
+        Some(map(12.0)),
+        &st,
+    )
+    .unwrap();
+    let ev = evaluate(
+        &sub,
+        Architecture::RocketImpulsive,
+        AeroshellKind::Slender,
+        &d,
+        Some(map(12.0)),
+        &st,
+    )
+    .unwrap();
+    assert!(ev.feasible, "{}", ev.reason);
+    let a = atm.state(ev.impulsive_start_altitude_m).sound_speed_m_s;
+    assert!(ev.impulsive_start_speed_m_s / a <= 1.0 + 1e-9);
+    // a constraint cannot beat the unconstrained optimum (0.1 % of dry mass: the mass-loop
+    // tolerance)
+    assert!(
+        ev.propellant_kg >= free.propellant_kg - 70.0,
+        "{} vs {}",
+        ev.propellant_kg,
+        free.propellant_kg
+    );
+    assert!(ev.impulsive_altitude_needed_m > 0.0 && ev.impulsive_altitude_needed_m.is_finite());
 }
