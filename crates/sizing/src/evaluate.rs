@@ -54,6 +54,22 @@ pub struct Staging {
     pub q_max_pa: f64,
 }
 
+impl Staging {
+    /// The state of a flown sample, with the peak dynamic pressure flown up to it.
+    pub fn from_sample(s: &Sample, q_max_pa: f64) -> Self {
+        Self {
+            altitude_m: s.altitude_m,
+            speed_m_s: s.speed_m_s,
+            gamma_rad: s.gamma_deg.to_radians(),
+            heading_rad: s.heading_deg.to_radians(),
+            latitude_rad: s.latitude_deg.to_radians(),
+            longitude_rad: s.longitude_deg.to_radians(),
+            heat_load_j_cm2: s.heat_load_j_cm2,
+            q_max_pa,
+        }
+    }
+}
+
 /// Outcome of one design at one staging state.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Evaluation {

@@ -860,20 +860,7 @@ fn staging_states(entry: &Trajectory, grid: &StagingGrid) -> Vec<(Staging, f64, 
             && inside(s.speed_m_s, &grid.speed_m_s)
             && inside(gamma, &grid.gamma_rad)
         {
-            out.push((
-                Staging {
-                    altitude_m: s.altitude_m,
-                    speed_m_s: s.speed_m_s,
-                    gamma_rad: gamma,
-                    heading_rad: s.heading_deg.to_radians(),
-                    latitude_rad: s.latitude_deg.to_radians(),
-                    longitude_rad: s.longitude_deg.to_radians(),
-                    heat_load_j_cm2: s.heat_load_j_cm2,
-                    q_max_pa: q_max,
-                },
-                s.t_s,
-                s.mach,
-            ));
+            out.push((Staging::from_sample(s, q_max), s.t_s, s.mach));
         }
     }
     out

@@ -55,29 +55,30 @@ pub fn solve_burn(
             "exceeds the engine's maximum {dv_max:.2} m/s (at {m_max:.1} kg)"
         )));
     }
-    let (mut lo, mut hi) = (0.0, m_max);
+    let m_prop = bisect_propellant(|m| delta_v(engine, m_final_kg, m, g_m_s2), dv_m_s, m_max)?;
+    Ok(burn_of(engine, m_final_kg + m_prop, m_prop, v0_m_s, g_m_s2))
+}
+
+/// The propellant mass in [0, hi] at which the increasing Δv(m_prop) reaches `dv_m_s`
+/// (bisection to 1e-9 relative).
+fn bisect_propellant(dv_of: impl Fn(f64) -> f64, dv_m_s: f64, hi: f64) -> Result<f64> {
+    let (mut lo, mut hi) = (0.0, hi);
     let mut it = 0;
     while hi - lo > 1e-9 * (1.0 + hi) {
         let mid = 0.5 * (lo + hi);
-        if delta_v(engine, m_final_kg, mid, g_m_s2) < dv_m_s {
+        if dv_of(mid) < dv_m_s {
             lo = mid;
         } else {
             hi = mid;
         }
         it += 1;
         if it > 200 {
-            return Err(TrajError::Integrator(
-                "impulsive propellant bisection did not converge".into(),
-            ));
+            return Err(TrajError::Integrator(format!(
+                "impulsive propellant bisection did not converge in {it} steps (bracket {lo}..{hi} kg)"
+            )));
         }
     }
-    Ok(burn_of(
-        engine,
-        m_final_kg + 0.5 * (lo + hi),
-        0.5 * (lo + hi),
-        v0_m_s,
-        g_m_s2,
-    ))
+    Ok(0.5 * (lo + hi))
 }
 
 /// Propellant for a required Δv `dv_m_s` when the burn starts at mass `m_start_kg` (the
@@ -115,23 +116,8 @@ pub fn solve_burn_from_start(
             "needs more propellant than the {m_start_kg:.0} kg vehicle carries"
         )));
     }
-    let (mut lo, mut hi) = (0.0, hi_max);
-    let mut it = 0;
-    while hi - lo > 1e-9 * (1.0 + hi) {
-        let mid = 0.5 * (lo + hi);
-        if dv_at(mid) < dv_m_s {
-            lo = mid;
-        } else {
-            hi = mid;
-        }
-        it += 1;
-        if it > 200 {
-            return Err(TrajError::Integrator(
-                "impulsive propellant bisection did not converge".into(),
-            ));
-        }
-    }
-    Ok(burn_of(engine, m_start_kg, 0.5 * (lo + hi), v0_m_s, g_m_s2))
+    let m_prop = bisect_propellant(dv_at, dv_m_s, hi_max)?;
+    Ok(burn_of(engine, m_start_kg, m_prop, v0_m_s, g_m_s2))
 }
 
 /// Duration, Δv and the vertical distance of a burn of `m_prop_kg` starting at `m_start_kg`
