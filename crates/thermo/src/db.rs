@@ -48,6 +48,27 @@ impl ThermoDb {
         })
     }
 
+    /// A database of the given records (e.g. a filtered or modified copy of another's).
+    /// Duplicate names keep the first record. `source_hash` identifies the origin.
+    pub fn from_species(list: Vec<Species>, source_hash: u64) -> Result<Self> {
+        if list.is_empty() {
+            return Err(ThermoError::InvalidMixture("no species records".into()));
+        }
+        let mut index = HashMap::with_capacity(list.len());
+        let mut species = Vec::with_capacity(list.len());
+        for sp in list {
+            if !index.contains_key(&sp.name) {
+                index.insert(sp.name.clone(), species.len());
+                species.push(sp);
+            }
+        }
+        Ok(Self {
+            species,
+            index,
+            source_hash,
+        })
+    }
+
     /// Read and parse a NASA-9 file from disk.
     pub fn from_path(path: impl AsRef<Path>) -> Result<Self> {
         let path = path.as_ref();
