@@ -5,6 +5,8 @@
 
 /// Single Mg particle burning in CO2: quasi-steady two-zone model, burn time, d² law.
 pub use absrp_droplet as droplet;
+/// Finite-rate Mg/CO2 chemistry: mechanisms, 0-D reactor, ignition delay, burning time.
+pub use absrp_kinetics as kinetics;
 /// Propulsion maps: supersonic-only I_SP, mass flux and expansion-pressure tables.
 pub use absrp_propmap as propmap;
 /// Vehicle sizing: mass estimating relations, size-as-you-fly payload.

@@ -5,6 +5,7 @@
 
 pub mod droplet;
 pub mod fly;
+pub mod kinetics;
 pub mod maps;
 pub mod plots;
 pub mod point;

@@ -105,13 +105,28 @@ pub fn heatmap(path: &Path, h: &Heatmap) -> Result<(), CliError> {
             })
     });
     chart.draw_series(cells).map_err(perr)?;
-    // colour bar
-    let mut cb = ChartBuilder::on(&bar)
+    colorbar(&bar, &h.colorbar_label, vmin, vmax)?;
+    root.present().map_err(perr)?;
+    Ok(())
+}
+
+/// Vertical Viridis colour bar from `vmin` to `vmax` in `area`.
+fn colorbar<DB: DrawingBackend>(
+    area: &DrawingArea<DB, plotters::coord::Shift>,
+    label: &str,
+    vmin: f64,
+    vmax: f64,
+) -> Result<(), CliError>
+where
+    DB::ErrorType: 'static,
+{
+    let span = (vmax - vmin).max(1e-300);
+    let mut cb = ChartBuilder::on(area)
         .margin_top(50)
         .margin_bottom(62)
         .margin_right(10)
         .y_label_area_size(60)
-        .caption(&h.colorbar_label, ("sans-serif", 13))
+        .caption(label, ("sans-serif", 13))
         .build_cartesian_2d(0.0..1.0, vmin..vmax)
         .map_err(perr)?;
     cb.configure_mesh()
@@ -134,6 +149,176 @@ pub fn heatmap(path: &Path, h: &Heatmap) -> Result<(), CliError> {
         )
     }))
     .map_err(perr)?;
+    Ok(())
+}
+
+/// A heat map on a log x axis and a linear y axis (nodes at cell centres), e.g. ignition
+/// delay over compression pressure ratio and fuel preheat ratio (thesis Fig 22).
+pub struct GridHeatmap<'a> {
+    pub title: String,
+    pub x_label: &'a str,
+    pub y_label: &'a str,
+    pub colorbar_label: String,
+    /// x nodes (> 0, increasing, log axis)
+    pub x_nodes: Vec<f64>,
+    /// y nodes (increasing, linear axis)
+    pub y_nodes: Vec<f64>,
+    /// values[i][j] at (x_i, y_j); NaN cells are left blank
+    pub values: Vec<Vec<f64>>,
+    /// fixed colour range; None = the data's range
+    pub value_range: Option<(f64, f64)>,
+}
+
+fn linear_edges(nodes: &[f64]) -> Vec<f64> {
+    let n = nodes.len();
+    let mut e = Vec::with_capacity(n + 1);
+    e.push(nodes[0] - 0.5 * (nodes[1] - nodes[0]));
+    for k in 0..n - 1 {
+        e.push(0.5 * (nodes[k] + nodes[k + 1]));
+    }
+    e.push(nodes[n - 1] + 0.5 * (nodes[n - 1] - nodes[n - 2]));
+    e
+}
+
+pub fn grid_heatmap(path: &Path, h: &GridHeatmap) -> Result<(), CliError> {
+    init_font();
+    if h.x_nodes.len() < 2 || h.y_nodes.len() < 2 {
+        return Err(CliError::failed(format!(
+            "plot {}: a heat map needs at least 2 x 2 nodes",
+            path.display()
+        )));
+    }
+    let root = BitMapBackend::new(path, (960, 720)).into_drawing_area();
+    root.fill(&WHITE).map_err(perr)?;
+    let (plot, bar) = root.split_horizontally(820);
+    let xe = edges(&h.x_nodes);
+    let ye = linear_edges(&h.y_nodes);
+    let (vmin, vmax) = h.value_range.unwrap_or_else(|| {
+        h.values
+            .iter()
+            .flat_map(|r| r.iter().copied())
+            .filter(|v| v.is_finite())
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+                (a.min(v), b.max(v))
+            })
+    });
+    if !(vmin.is_finite() && vmax.is_finite()) {
+        return Err(CliError::failed(format!(
+            "plot {}: no finite data",
+            path.display()
+        )));
+    }
+    let vmax = if vmax > vmin { vmax } else { vmin + 1.0 };
+    let span = vmax - vmin;
+    let mut chart = ChartBuilder::on(&plot)
+        .caption(&h.title, ("sans-serif", 18))
+        .margin(12)
+        .x_label_area_size(50)
+        .y_label_area_size(60)
+        .build_cartesian_2d(
+            (xe[0]..xe[xe.len() - 1]).log_scale(),
+            ye[0]..ye[ye.len() - 1],
+        )
+        .map_err(perr)?;
+    chart
+        .configure_mesh()
+        .x_desc(h.x_label)
+        .y_desc(h.y_label)
+        .label_style(("sans-serif", 14))
+        .draw()
+        .map_err(perr)?;
+    let cells = h.values.iter().enumerate().flat_map(|(i, row)| {
+        let (xe, ye) = (&xe, &ye);
+        row.iter()
+            .enumerate()
+            .filter(|(_, v)| v.is_finite())
+            .map(move |(j, v)| {
+                let c = ViridisRGB::get_color(((v - vmin) / span).clamp(0.0, 1.0));
+                Rectangle::new([(xe[i], ye[j]), (xe[i + 1], ye[j + 1])], c.filled())
+            })
+    });
+    chart.draw_series(cells).map_err(perr)?;
+    colorbar(&bar, &h.colorbar_label, vmin, vmax)?;
+    root.present().map_err(perr)?;
+    Ok(())
+}
+
+/// Lines on log-log axes (non-positive points dropped), e.g. burning time against pressure
+/// (thesis Fig 23).
+pub fn log_log_plot(
+    path: &Path,
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    series: &[(&str, Vec<(f64, f64)>)],
+) -> Result<(), CliError> {
+    init_font();
+    let ok = |(x, y): &(f64, f64)| x.is_finite() && y.is_finite() && *x > 0.0 && *y > 0.0;
+    let (mut x0, mut x1, mut y0, mut y1) = (
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+    );
+    for (x, y) in series
+        .iter()
+        .flat_map(|(_, v)| v.iter().copied())
+        .filter(ok)
+    {
+        x0 = x0.min(x);
+        x1 = x1.max(x);
+        y0 = y0.min(y);
+        y1 = y1.max(y);
+    }
+    if !(x0.is_finite() && y0.is_finite()) {
+        return Err(CliError::failed(format!(
+            "plot {}: no positive data",
+            path.display()
+        )));
+    }
+    if !(x0 < x1) {
+        x1 = x0 * 10.0;
+    }
+    let (y0, y1) = if y0 < y1 {
+        (y0 / 1.5, y1 * 1.5)
+    } else {
+        (y0 / 10.0, y0 * 10.0)
+    };
+    let root = BitMapBackend::new(path, (960, 640)).into_drawing_area();
+    root.fill(&WHITE).map_err(perr)?;
+    let colors = [BLUE, RED, GREEN, MAGENTA, CYAN, BLACK];
+    let mut chart = ChartBuilder::on(&root)
+        .caption(title, ("sans-serif", 20))
+        .margin(12)
+        .x_label_area_size(45)
+        .y_label_area_size(70)
+        .build_cartesian_2d((x0..x1).log_scale(), (y0..y1).log_scale())
+        .map_err(perr)?;
+    chart
+        .configure_mesh()
+        .x_desc(x_label)
+        .y_desc(y_label)
+        .x_label_formatter(&|v| format!("{v:.0e}"))
+        .y_label_formatter(&|v| format!("{v:.0e}"))
+        .label_style(("sans-serif", 14))
+        .draw()
+        .map_err(perr)?;
+    for (k, (name, v)) in series.iter().enumerate() {
+        let c = colors[k % colors.len()];
+        let pts: Vec<(f64, f64)> = v.iter().copied().filter(ok).collect();
+        chart
+            .draw_series(LineSeries::new(pts, c.stroke_width(2)))
+            .map_err(perr)?
+            .label(*name)
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2)));
+    }
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .label_font(("sans-serif", 14))
+        .draw()
+        .map_err(perr)?;
     root.present().map_err(perr)?;
     Ok(())
 }

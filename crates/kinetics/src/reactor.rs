@@ -21,6 +21,11 @@ pub enum ReactorKind {
 /// long-time state is the heterogeneous equilibrium to within ε.
 pub const CONDENSED_ACTIVITY_EPS: f64 = 1e-9;
 
+/// Largest ln(1/K_c) evaluated (e^690 ≈ 1e300): below ~300 K, reactions such as
+/// CO + M ⇌ C + O + M have ln(1/K_c) beyond the f64 range. Capping it changes the
+/// equilibrium of such a reaction only where its reverse-side product is below 1e-300.
+pub const LN_INV_KC_MAX: f64 = 690.0;
+
 /// Relative tolerance of the energy projection (Eq K7), |E − E0| / Σ|n_i e_i|.
 pub const ENERGY_TOLERANCE: f64 = 1e-9;
 
@@ -314,7 +319,7 @@ impl<'m> Reactor<'m> {
                 }
                 (
                     mass_action(&rx.products, &w.x),
-                    (-ln_kc).exp(),
+                    (-ln_kc).min(LN_INV_KC_MAX).exp(),
                     (dh - rx.delta_gas as f64) * p.inv_t,
                 )
             } else {

@@ -4,6 +4,7 @@
 //! `data/config/maps.toml`, built in) into `out/maps/`.
 
 use absrp_cli::droplet::DropletOptions;
+use absrp_cli::kinetics::{run_burn, run_ignition, KineticsOptions};
 use absrp_cli::maps::{load_config, run_generate, run_inspect, GenerateOptions};
 use absrp_cli::{exit_with, parse_args, point};
 use absrp_propmap::MapConfig;
@@ -51,9 +52,46 @@ enum Command {
         #[arg(long, default_value = "out/droplet")]
         out: PathBuf,
     },
+    /// Finite-rate Mg/CO2 kinetics studies (thesis §2.4): ignition delay (Fig 22) and
+    /// burning time (Fig 23) from a TOML config (bundled: data/config/kinetics_fig22.toml,
+    /// kinetics_fig23.toml).
+    Kinetics {
+        #[command(subcommand)]
+        study: KineticsStudy,
+    },
     /// One rocket point: chamber, throat and exit table (or JSON) with I_SP and c*.
     #[command(allow_negative_numbers = true)]
     Point(point::PointArgs),
+}
+
+#[derive(Debug, Subcommand)]
+enum KineticsStudy {
+    /// Ignition delay over compression pressure ratio and fuel preheat at trajectory points.
+    Ignition(KineticsArgs),
+    /// Burning time of an established flame over initial temperature and pressure.
+    Burn(KineticsArgs),
+}
+
+#[derive(Debug, clap::Args)]
+struct KineticsArgs {
+    #[arg(long)]
+    config: PathBuf,
+    /// Output directory for the CSV and PNG files.
+    #[arg(long, default_value = "out/kinetics")]
+    out: PathBuf,
+    /// No progress bar.
+    #[arg(long)]
+    quiet: bool,
+}
+
+impl KineticsArgs {
+    fn options(self) -> KineticsOptions {
+        KineticsOptions {
+            config: self.config,
+            out_dir: self.out,
+            progress: !self.quiet,
+        }
+    }
 }
 
 fn main() {
@@ -85,6 +123,10 @@ fn main() {
             config,
             out_dir: out,
         }),
+        Some(Command::Kinetics { study }) => match study {
+            KineticsStudy::Ignition(a) => run_ignition(a.options()),
+            KineticsStudy::Burn(a) => run_burn(a.options()),
+        },
     };
     match out {
         Ok(text) => println!("{}", text.trim_end()),
