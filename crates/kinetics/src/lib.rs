@@ -30,8 +30,8 @@
 //! - **K1** law of mass action, q_r = k_f,r Π x_i^ν'_ir − k_r,r Π x_i^ν''_ir, where x_i is
 //!   the concentration c_i = n_i / v (mol/m³) of a gas species and the activity θ_i of a
 //!   condensed one.
-//! - **K2** modified Arrhenius k = A T^b exp(−E_a/RT); three-body k [M], [M] = Σ ε_j c_j;
-//!   Lindemann fall-off k = k∞ P_r/(1 + P_r), P_r = k_0 [M]/k∞.
+//! - **K2** modified Arrhenius k = A T^b exp(−E_a/RT); three-body k C_M, C_M = Σ ε_j c_j;
+//!   Lindemann fall-off k = k∞ P_r/(1 + P_r), P_r = k_0 C_M/k∞.
 //! - **K3** condensed activity θ = n/(|n| + ε), ε = 10⁻⁹ of the total element amount: θ ≈ 1
 //!   whenever condensate is present (pure-phase activity) and → 0 when none is, so
 //!   evaporation stops when the condensate is gone. MgO(L) is the only condensed phase, as in
@@ -55,13 +55,28 @@
 //! as a kinetic species with Park's CO + O ⇌ C + O2 and CO + M ⇌ C + O + M, whose fast
 //! reverse steps hold it at its partial-equilibrium level; condensed carbon (thesis Eq 17j,
 //! also dropped there) is not formed, which is exact for lean mixtures (O/F > 1.81, no C(gr)
-//! at equilibrium) such as the O/F 4 of the studies.
+//! at equilibrium) such as the O/F 4 of the studies. The thesis's assumption then emerges from
+//! the kinetics: in a 2500 K / 1 atm Mg(s) burn, |log10 Q/K_c| of CO + O ⇌ C + O2 falls below
+//! 0.01 after 30 µs and stays there (`examples/carbon_partial_equilibrium.rs`).
 //!
 //! **Thermo outside the data.** Records are evaluated with their end intervals extrapolated:
 //! MgO(L) below 3100 K is a supercooled liquid with the record's constant c_p (the thesis's
 //! choice of MgO(l) as the single condensed phase); gas records below their 200–300 K start
 //! (Mg, O and C are monatomic with c_p = 2.5 R, exact). The equilibrium reference is built from
 //! the same extended records.
+//!
+//! **Magnesium rates.** No published rate constants were found for the Mg steps (the thesis's
+//! source, its ref. 93, did not survive). The exothermic directions of MgO + CO → Mg + CO2
+//! and MgO + O → Mg + O2 and the MgO condensation run at the hard-sphere collision limit
+//! (d = 3.5 Å); Mg + O + M recombination takes the GRI-Mech O + O + M rate. The endothermic
+//! Mg + CO2 → MgO + CO (+175 kJ/mol) follows from K_c. These are upper bounds, so the model
+//! ignites and burns faster than the thesis's: at O/F 4 it reproduces "never ignites" at
+//! Mach 1 and for Mg(s) at Mach 1–3, "Mach 3 needs compression, Mach 4 ignites at low
+//! compression", the pressure-ratio dominance over preheat and burning times < 1 ms (3000 K)
+//! and < 2 ms (2500 K); it differs in igniting Mg(g) at Mach 2 above pressure ratio ~22,
+//! Mg(s) at Mach 4 above ~26, and in burning out at 2029 K in ≤ 0.11 ms instead of 15–25 ms
+//! (`crates/cli/tests/kinetics_thesis.rs` prints the comparison). A user with better rates
+//! edits the mechanism file; nothing is tuned.
 //!
 //! ## Integrator
 //!

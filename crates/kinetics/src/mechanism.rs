@@ -85,9 +85,9 @@ impl Arrhenius {
 pub enum RateLaw {
     /// k(T).
     Elementary(Arrhenius),
-    /// k(T) [M] with [M] = Σ ε_j c_j.
+    /// k(T) C_M with C_M = Σ ε_j c_j (third-body concentration).
     ThreeBody(Arrhenius),
-    /// Lindemann fall-off k = k∞ P_r/(1 + P_r), P_r = k0 [M]/k∞.
+    /// Lindemann fall-off k = k∞ P_r/(1 + P_r), P_r = k0 C_M/k∞.
     Falloff { low: Arrhenius, high: Arrhenius },
 }
 

@@ -151,3 +151,50 @@ fn constant_volume_reactor_runs_the_same_studies() {
     assert!(r.t_equilibrium_k > p.t_equilibrium_k);
     assert!((r.t_end_k / r.t_equilibrium_k - 1.0).abs() < 1e-3);
 }
+
+/// The thesis put carbon in partial equilibrium through its Eq 17b; with kinetic carbon that
+/// state emerges: Q/K_c of CO + O <=> C + O2 within 2 % once the flame is established.
+#[test]
+fn carbon_reaches_partial_equilibrium() {
+    use absrp_thermo::species::TPowers;
+    use absrp_thermo::{P_STANDARD_PA, R_J_MOL_K};
+    let db = ThermoDb::embedded();
+    let mech = Mechanism::mg_co2().unwrap();
+    let feed = Feed {
+        of_ratio: 4.0,
+        p_pa: 101_325.0,
+        t_oxidizer_k: 2500.0,
+        t_fuel_k: 2500.0,
+        magnesium: Magnesium::Solid,
+    };
+    let (_, sol, r) = simulate_feed(&mech, &db, &feed, &StudyOptions::default()).unwrap();
+    let rx = mech
+        .reactions
+        .iter()
+        .find(|x| x.equation == "CO + O <=> C + O2")
+        .unwrap();
+    let mut checked = 0;
+    for k in 0..sol.len() {
+        if sol.t_s[k] < 1e-4 {
+            continue;
+        }
+        let y = sol.state(k);
+        let t = y[0];
+        let v = r.volume_m3_kg(t, &y[1..]);
+        let p = TPowers::new(t);
+        let mut ln_qk = -(rx.delta_gas as f64) * (P_STANDARD_PA / (R_J_MOL_K * t)).ln();
+        for (i, &nu) in rx.net.iter().enumerate() {
+            if nu != 0 {
+                let tp = mech.species[i].eval(&p);
+                ln_qk += nu as f64 * ((y[1 + i] / v).ln() + tp.h_rt - tp.s_r);
+            }
+        }
+        assert!(
+            ln_qk.abs() < 0.02,
+            "t {:.3e} s: ln Q/K = {ln_qk:.4}",
+            sol.t_s[k]
+        );
+        checked += 1;
+    }
+    assert!(checked > 10);
+}
