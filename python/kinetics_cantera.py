@@ -34,6 +34,9 @@ CASES = [
     ("co2_o2_3200K_10kPa", 3200.0, 1.0e4, {"CO2": 0.95, "O2": 0.05}, 1e-2),
     ("mg_co2_o2_1800K_1MPa", 1800.0, 1.0e6, {"Mg": 0.2, "CO2": 0.7, "O2": 0.1}, 1e-2),
     ("co_o2_o_3500K_1atm", 3500.0, 101325.0, {"CO": 0.5, "O2": 0.3, "O": 0.2}, 1e-3),
+    # constant volume (IdealGasReactor): names ending in _cv
+    ("mg_co2_2200K_1atm_cv", 2200.0, 101325.0, {"Mg": 0.31169, "CO2": 0.68831}, 1e-3),
+    ("co2_3600K_10kPa_cv", 3600.0, 1.0e4, {"CO2": 1.0}, 1e-2),
 ]
 
 
@@ -137,7 +140,10 @@ def main():
     rows = []
     for name, t0, p, x0, t_end in CASES:
         g.TPX = t0, p, x0
-        r = ct.IdealGasConstPressureReactor(g, energy="on", clone=True)
+        if name.endswith("_cv"):
+            r = ct.IdealGasReactor(g, energy="on", clone=True)
+        else:
+            r = ct.IdealGasConstPressureReactor(g, energy="on", clone=True)
         net = ct.ReactorNet([r])
         net.rtol, net.atol = 1e-10, 1e-20
         t = 0.0
@@ -150,7 +156,7 @@ def main():
     GOLDEN.parent.mkdir(parents=True, exist_ok=True)
     with GOLDEN.open("w", newline="") as fh:
         w = csv.writer(fh)
-        w.writerow([f"# Cantera {ct.__version__}, {YAML.name}, IdealGasConstPressureReactor, rtol 1e-10"])
+        w.writerow([f"# Cantera {ct.__version__}, {YAML.name}, IdealGasConstPressureReactor (IdealGasReactor for *_cv), rtol 1e-10"])
         w.writerow(["case", "t_s", "T_K"] + [f"X_{s}" for s in g.species_names])
         w.writerows(rows)
     print(f"wrote {YAML.relative_to(ROOT)} and {GOLDEN.relative_to(ROOT)} ({len(rows)} rows)")

@@ -1,6 +1,6 @@
 //! Cross-check of the reactor and integrator against Cantera 3.2 on the same mechanism
 //! (gas-phase part, converted to YAML by `python/kinetics_cantera.py`, which also wrote the
-//! golden CSV). Profiles are compared at Cantera's output times by interpolating ours.
+//! golden CSV), at constant pressure and (cases `*_cv`) constant volume. Profiles are compared at Cantera's output times by interpolating ours.
 
 use absrp_kinetics::{integrate, Mechanism, Reactor, ReactorKind, SolverOptions};
 use std::collections::BTreeMap;
@@ -19,6 +19,8 @@ fn pressure(name: &str) -> f64 {
         "co2_o2_3200K_10kPa" => 1.0e4,
         "mg_co2_o2_1800K_1MPa" => 1.0e6,
         "co_o2_o_3500K_1atm" => 101_325.0,
+        "mg_co2_2200K_1atm_cv" => 101_325.0,
+        "co2_3600K_10kPa_cv" => 1.0e4,
         other => panic!("unknown case {other} in the golden file"),
     }
 }
@@ -53,7 +55,7 @@ fn profiles_match_cantera() {
         let v: Vec<f64> = f[1..].iter().map(|x| x.parse().unwrap()).collect();
         c.rows.push((v[0], v[1], v[2..].to_vec()));
     }
-    assert_eq!(cases.len(), 4);
+    assert_eq!(cases.len(), 6);
     println!(
         "case                   | max |dT|/T   | max |dX| (X > 1e-3, relative) | max |dX| absolute"
     );
@@ -70,13 +72,21 @@ fn profiles_match_cantera() {
             .map(|(a, s)| a * s.molar_mass_kg_mol)
             .sum();
         let n: Vec<f64> = x.iter().map(|a| a / m_mix).collect();
-        let r = Reactor::new(
+        let cp = Reactor::new(
             &mech,
             ReactorKind::ConstantPressure { p_pa: case.p_pa },
             *t0,
             &n,
         )
         .unwrap();
+        let kind = if name.ends_with("_cv") {
+            ReactorKind::ConstantVolume {
+                v_m3_kg: cp.volume_m3_kg(*t0, &n),
+            }
+        } else {
+            ReactorKind::ConstantPressure { p_pa: case.p_pa }
+        };
+        let r = Reactor::new(&mech, kind, *t0, &n).unwrap();
         let y0 = Reactor::state(*t0, &n);
         let t_end = case.rows.last().unwrap().0;
         let sol = integrate(
