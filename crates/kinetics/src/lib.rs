@@ -76,7 +76,11 @@
 //! and < 2 ms (2500 K); it differs in igniting Mg(g) at Mach 2 above pressure ratio ~22,
 //! Mg(s) at Mach 4 above ~26, and in burning out at 2029 K in ≤ 0.11 ms instead of 15–25 ms
 //! (`crates/cli/tests/kinetics_thesis.rs` prints the comparison). A user with better rates
-//! edits the mechanism file; nothing is tuned.
+//! edits the mechanism file; nothing is tuned. Sensitivity (measured, not adopted): slowing
+//! the MgO + CO ⇌ Mg + CO2 channel by 10⁻² / 10⁻⁴ moves the lowest igniting pressure ratio of
+//! Mg(g) at Mach 2 to 46 / 100 and of Mg(s) at Mach 4 to 38 / 56, and the 2029 K burning time
+//! to ≤ 10 ms / ≤ 84 ms, while 3000 K then burns in up to 0.45 / 26 ms: no single factor
+//! reproduces all of the thesis's findings, so its rate set differed in more than one step.
 //!
 //! ## Integrator
 //!
