@@ -634,3 +634,122 @@ pub fn run_burn(o: KineticsOptions) -> Result<String, CliError> {
     );
     Ok(summary)
 }
+
+/// One reactor run written as a time history (`absrp-map kinetics profile`).
+#[derive(Debug, Clone)]
+pub struct ProfileOptions {
+    pub feed: Feed,
+    pub options: StudyOptions,
+    pub mechanism: Option<PathBuf>,
+    pub out_dir: PathBuf,
+    pub name: String,
+}
+
+/// Integrate one feed and write `<name>.csv` (time, T, amounts and gas mole fractions at
+/// every accepted step) and `<name>.png` (T against time), with the Eq 21 times.
+pub fn run_profile(o: ProfileOptions) -> Result<String, CliError> {
+    check_of(o.feed.of_ratio)?;
+    check_options(&o.options)?;
+    let db = ThermoDb::embedded();
+    let mech = load_mechanism(&o.mechanism, &db)?;
+    let ign = ignition(&mech, &db, &o.feed, &o.options)?;
+    let (st, sol, reactor) =
+        absrp_kinetics::combustion::simulate_feed(&mech, &db, &o.feed, &o.options)?;
+    let eq = absrp_kinetics::equilibrium_reference(&reactor, &st.n_mol_kg)?;
+    let mut header = vec!["t_s".to_string(), "T_K".to_string(), "p_Pa".to_string()];
+    for s in &mech.species {
+        header.push(format!("n_{}_mol_kg", s.name));
+    }
+    for s in mech.species.iter().filter(|s| s.gas) {
+        header.push(format!("x_{}", s.name));
+    }
+    let mut w = csv::Writer::from_writer(Vec::new());
+    let csv_err = |e: csv::Error| CliError::failed(format!("csv: {e}"));
+    w.write_record(&header).map_err(csv_err)?;
+    for k in 0..sol.len() {
+        let y = sol.state(k);
+        let n = &y[1..];
+        let ng = reactor.gas_moles(n);
+        let mut rec = vec![
+            format!("{:e}", sol.t_s[k]),
+            format!("{}", y[0]),
+            format!("{}", reactor.pressure_pa(y[0], n)),
+        ];
+        rec.extend(n.iter().map(|v| format!("{v:e}")));
+        rec.extend(
+            mech.species
+                .iter()
+                .zip(n)
+                .filter(|(s, _)| s.gas)
+                .map(|(_, v)| format!("{:e}", v / ng)),
+        );
+        w.write_record(&rec).map_err(csv_err)?;
+    }
+    let bytes = w
+        .into_inner()
+        .map_err(|e| CliError::failed(format!("csv: {e}")))?;
+    std::fs::create_dir_all(&o.out_dir)
+        .map_err(|e| CliError::input(format!("cannot create {}: {e}", o.out_dir.display())))?;
+    let name = sanitize(&o.name);
+    let csv_path = o.out_dir.join(format!("{name}.csv"));
+    absrp_propmap::format::write_atomic(&csv_path, &bytes, true)?;
+    let png_path = o.out_dir.join(format!("{name}.png"));
+    let t_series: Vec<(f64, f64)> = (1..sol.len())
+        .map(|k| (sol.t_s[k], sol.temperature(k)))
+        .collect();
+    let (t_lo, t_hi) = (sol.t_s[1], sol.t_s[sol.len() - 1]);
+    let title = format!(
+        "Mg({})-CO2 O/F {}, {:.0} Pa, T0 {:.0} K",
+        if o.feed.magnesium == Magnesium::Gas {
+            "g"
+        } else {
+            "s"
+        },
+        o.feed.of_ratio,
+        o.feed.p_pa,
+        st.t_k
+    );
+    plots::log_x_plot(
+        &png_path,
+        &title,
+        "time (s)",
+        "temperature (K)",
+        &[
+            ("reactor temperature", t_series),
+            ("equilibrium (H, P)", vec![(t_lo, eq.t_k), (t_hi, eq.t_k)]),
+        ],
+    )?;
+    let (k_max, t_max) = absrp_kinetics::combustion::temperature_peak(&sol);
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "absrp-map kinetics profile: start {:.1} K (mixture enthalpy {:.4e} J/kg), {} steps ({} rejected, {} Jacobians), max element error {:.1e}, max energy error {:.1e}",
+        st.t_k,
+        st.h_j_kg,
+        sol.stats.steps,
+        sol.stats.rejected,
+        sol.stats.jacobians,
+        sol.stats.max_element_error,
+        sol.stats.max_energy_error
+    );
+    let _ = writeln!(
+        s,
+        "  peak {:.1} K at {:.4e} s, end {:.1} K at {:.3e} s, equilibrium {:.1} K",
+        t_max,
+        sol.t_s[k_max],
+        sol.temperature(sol.len() - 1),
+        sol.t_s[sol.len() - 1],
+        eq.t_k
+    );
+    let _ = writeln!(
+        s,
+        "  ignition (Eq 21, cap {} s): {}",
+        o.options.t_cap_s,
+        match ign.outcome {
+            Ignition::Ignited { delay_s } => format!("delay {delay_s:.4e} s"),
+            Ignition::NotIgnited(r) => format!("did not ignite ({r:?})"),
+        }
+    );
+    let _ = writeln!(s, "  files: {}, {}", csv_path.display(), png_path.display());
+    Ok(s)
+}

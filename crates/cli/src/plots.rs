@@ -243,6 +243,16 @@ pub fn grid_heatmap(path: &Path, h: &GridHeatmap) -> Result<(), CliError> {
     Ok(())
 }
 
+/// Tick label of a log axis: plain numbers between 0.01 and 1e5, powers of ten elsewhere.
+fn log_label(v: f64) -> String {
+    if (0.01..1e5).contains(&v) {
+        let t = format!("{v:.3}");
+        t.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        format!("{v:.0e}")
+    }
+}
+
 /// Lines on log-log axes (non-positive points dropped), e.g. burning time against pressure
 /// (thesis Fig 23).
 pub fn log_log_plot(
@@ -252,8 +262,31 @@ pub fn log_log_plot(
     y_label: &str,
     series: &[(&str, Vec<(f64, f64)>)],
 ) -> Result<(), CliError> {
+    log_x_lines(path, title, x_label, y_label, series, true)
+}
+
+/// Lines on a log x axis and a linear y axis, e.g. temperature against time.
+pub fn log_x_plot(
+    path: &Path,
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    series: &[(&str, Vec<(f64, f64)>)],
+) -> Result<(), CliError> {
+    log_x_lines(path, title, x_label, y_label, series, false)
+}
+
+fn log_x_lines(
+    path: &Path,
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    series: &[(&str, Vec<(f64, f64)>)],
+    y_log: bool,
+) -> Result<(), CliError> {
     init_font();
-    let ok = |(x, y): &(f64, f64)| x.is_finite() && y.is_finite() && *x > 0.0 && *y > 0.0;
+    let ok =
+        |(x, y): &(f64, f64)| x.is_finite() && y.is_finite() && *x > 0.0 && (*y > 0.0 || !y_log);
     let (mut x0, mut x1, mut y0, mut y1) = (
         f64::INFINITY,
         f64::NEG_INFINITY,
@@ -272,53 +305,66 @@ pub fn log_log_plot(
     }
     if !(x0.is_finite() && y0.is_finite()) {
         return Err(CliError::failed(format!(
-            "plot {}: no positive data",
+            "plot {}: no plottable data",
             path.display()
         )));
     }
     if !(x0 < x1) {
         x1 = x0 * 10.0;
     }
-    let (y0, y1) = if y0 < y1 {
-        (y0 / 1.5, y1 * 1.5)
-    } else {
-        (y0 / 10.0, y0 * 10.0)
+    let (y0, y1) = match (y_log, y0 < y1) {
+        (true, true) => (y0 / 1.5, y1 * 1.5),
+        (true, false) => (y0 / 10.0, y0 * 10.0),
+        (false, true) => (y0 - 0.05 * (y1 - y0), y1 + 0.05 * (y1 - y0)),
+        (false, false) => (y0 - 1.0, y0 + 1.0),
     };
     let root = BitMapBackend::new(path, (960, 640)).into_drawing_area();
     root.fill(&WHITE).map_err(perr)?;
     let colors = [BLUE, RED, GREEN, MAGENTA, CYAN, BLACK];
-    let mut chart = ChartBuilder::on(&root)
-        .caption(title, ("sans-serif", 20))
-        .margin(12)
-        .x_label_area_size(45)
-        .y_label_area_size(70)
-        .build_cartesian_2d((x0..x1).log_scale(), (y0..y1).log_scale())
-        .map_err(perr)?;
-    chart
-        .configure_mesh()
-        .x_desc(x_label)
-        .y_desc(y_label)
-        .x_label_formatter(&|v| format!("{v:.0e}"))
-        .y_label_formatter(&|v| format!("{v:.0e}"))
-        .label_style(("sans-serif", 14))
-        .draw()
-        .map_err(perr)?;
-    for (k, (name, v)) in series.iter().enumerate() {
-        let c = colors[k % colors.len()];
-        let pts: Vec<(f64, f64)> = v.iter().copied().filter(ok).collect();
-        chart
-            .draw_series(LineSeries::new(pts, c.stroke_width(2)))
-            .map_err(perr)?
-            .label(*name)
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2)));
+    // the two y axes are different coordinate types: one body, instantiated twice
+    macro_rules! draw {
+        ($y_range:expr) => {{
+            let mut chart = ChartBuilder::on(&root)
+                .caption(title, ("sans-serif", 20))
+                .margin(12)
+                .x_label_area_size(45)
+                .y_label_area_size(70)
+                .build_cartesian_2d((x0..x1).log_scale(), $y_range)
+                .map_err(perr)?;
+            chart
+                .configure_mesh()
+                .x_desc(x_label)
+                .y_desc(y_label)
+                .x_label_formatter(&|v| log_label(*v))
+                .y_label_formatter(&|v| log_label(*v))
+                .label_style(("sans-serif", 14))
+                .draw()
+                .map_err(perr)?;
+            for (k, (name, v)) in series.iter().enumerate() {
+                let c = colors[k % colors.len()];
+                let pts: Vec<(f64, f64)> = v.iter().copied().filter(ok).collect();
+                chart
+                    .draw_series(LineSeries::new(pts, c.stroke_width(2)))
+                    .map_err(perr)?
+                    .label(*name)
+                    .legend(move |(x, y)| {
+                        PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2))
+                    });
+            }
+            chart
+                .configure_series_labels()
+                .background_style(WHITE.mix(0.8))
+                .border_style(BLACK)
+                .label_font(("sans-serif", 14))
+                .draw()
+                .map_err(perr)?;
+        }};
     }
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.8))
-        .border_style(BLACK)
-        .label_font(("sans-serif", 14))
-        .draw()
-        .map_err(perr)?;
+    if y_log {
+        draw!((y0..y1).log_scale());
+    } else {
+        draw!(y0..y1);
+    }
     root.present().map_err(perr)?;
     Ok(())
 }

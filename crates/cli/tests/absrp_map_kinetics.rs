@@ -191,3 +191,58 @@ fn absrp_kinetics_mech() -> String {
     ))
     .unwrap()
 }
+
+#[test]
+fn kinetics_profile_writes_history() {
+    let d = std::env::temp_dir().join(format!("absrp-kinetics-profile-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    let out = bin()
+        .args([
+            "kinetics", "profile", "--p", "101325", "--t-ox", "2500", "--name", "p2500", "--out",
+        ])
+        .arg(&d)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("delay"), "{text}");
+    let (h, recs) = records(&d.join("p2500.csv"));
+    let col = |n: &str| h.iter().position(|c| c == n).unwrap();
+    assert!(recs.len() > 50);
+    // time increases; gas mole fractions sum to one; pressure constant
+    let mut t_prev = -1.0;
+    for r in &recs {
+        let t: f64 = r[col("t_s")].parse().unwrap();
+        assert!(t > t_prev);
+        t_prev = t;
+        let xs: f64 = h
+            .iter()
+            .enumerate()
+            .filter(|(_, n)| n.starts_with("x_"))
+            .map(|(i, _)| r[i].parse::<f64>().unwrap())
+            .sum();
+        assert!((xs - 1.0).abs() < 1e-12);
+        let p: f64 = r[col("p_Pa")].parse().unwrap();
+        assert!((p / 101_325.0 - 1.0).abs() < 1e-12);
+    }
+    assert_eq!(&std::fs::read(d.join("p2500.png")).unwrap()[1..4], b"PNG");
+    // bad input: one line, exit 2, nothing written
+    let bad = d.join("bad");
+    let o = bin()
+        .args([
+            "kinetics", "profile", "--p", "-5", "--t-ox", "2500", "--out",
+        ])
+        .arg(&bad)
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(err.trim().lines().count(), 1);
+    assert!(err.contains("pressure"), "{err}");
+    assert!(!bad.exists());
+    let _ = std::fs::remove_dir_all(&d);
+}

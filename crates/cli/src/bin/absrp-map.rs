@@ -4,9 +4,10 @@
 //! `data/config/maps.toml`, built in) into `out/maps/`.
 
 use absrp_cli::droplet::DropletOptions;
-use absrp_cli::kinetics::{run_burn, run_ignition, KineticsOptions};
+use absrp_cli::kinetics::{run_burn, run_ignition, run_profile, KineticsOptions, ProfileOptions};
 use absrp_cli::maps::{load_config, run_generate, run_inspect, GenerateOptions};
 use absrp_cli::{exit_with, parse_args, point};
+use absrp_kinetics::{Feed, Magnesium, StudyOptions};
 use absrp_propmap::MapConfig;
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
@@ -70,6 +71,48 @@ enum KineticsStudy {
     Ignition(KineticsArgs),
     /// Burning time of an established flame over initial temperature and pressure.
     Burn(KineticsArgs),
+    /// One reactor run as a time history (CSV of T and species, PNG of T against time).
+    #[command(allow_negative_numbers = true)]
+    Profile(ProfileArgs),
+}
+
+#[derive(Debug, Clone, Copy, clap::ValueEnum)]
+enum MagnesiumArg {
+    Gas,
+    Solid,
+}
+
+#[derive(Debug, clap::Args)]
+struct ProfileArgs {
+    /// Pressure, Pa.
+    #[arg(long)]
+    p: f64,
+    /// Oxidizer (CO2) temperature, K.
+    #[arg(long = "t-ox")]
+    t_ox: f64,
+    /// Fuel temperature, K (default: the oxidizer temperature).
+    #[arg(long = "t-fuel")]
+    t_fuel: Option<f64>,
+    /// Oxidizer-to-fuel mass ratio.
+    #[arg(long, default_value_t = 4.0)]
+    of: f64,
+    /// Magnesium reactant: `solid` (thesis §2.4.2 enthalpy-equivalent start) or `gas`.
+    #[arg(long, value_enum, default_value_t = MagnesiumArg::Solid)]
+    magnesium: MagnesiumArg,
+    /// Simulated time, s.
+    #[arg(long, default_value_t = 0.1)]
+    cap: f64,
+    /// Constant-volume reactor instead of constant pressure.
+    #[arg(long)]
+    constant_volume: bool,
+    /// Mechanism file (default: the bundled data/mechanisms/mg_co2.toml).
+    #[arg(long)]
+    mechanism: Option<PathBuf>,
+    #[arg(long, default_value = "out/kinetics")]
+    out: PathBuf,
+    /// Output file stem.
+    #[arg(long, default_value = "profile")]
+    name: String,
 }
 
 #[derive(Debug, clap::Args)]
@@ -126,6 +169,26 @@ fn main() {
         Some(Command::Kinetics { study }) => match study {
             KineticsStudy::Ignition(a) => run_ignition(a.options()),
             KineticsStudy::Burn(a) => run_burn(a.options()),
+            KineticsStudy::Profile(a) => run_profile(ProfileOptions {
+                feed: Feed {
+                    of_ratio: a.of,
+                    p_pa: a.p,
+                    t_oxidizer_k: a.t_ox,
+                    t_fuel_k: a.t_fuel.unwrap_or(a.t_ox),
+                    magnesium: match a.magnesium {
+                        MagnesiumArg::Gas => Magnesium::Gas,
+                        MagnesiumArg::Solid => Magnesium::Solid,
+                    },
+                },
+                options: StudyOptions {
+                    t_cap_s: a.cap,
+                    constant_volume: a.constant_volume,
+                    ..StudyOptions::default()
+                },
+                mechanism: a.mechanism,
+                out_dir: a.out,
+                name: a.name,
+            }),
         },
     };
     match out {
