@@ -233,14 +233,7 @@ pub fn run(o: DropletOptions) -> Result<String, CliError> {
             }
         })
         .collect();
-    let mut w = csv::Writer::from_writer(Vec::new());
-    for r in &rows {
-        w.serialize(r)
-            .map_err(|e| CliError::failed(format!("csv: {e}")))?;
-    }
-    let csv_bytes = w
-        .into_inner()
-        .map_err(|e| CliError::failed(format!("csv: {e}")))?;
+    let csv_bytes = crate::csv_bytes(&rows)?;
     std::fs::create_dir_all(&o.out_dir)
         .map_err(|e| CliError::input(format!("cannot create {}: {e}", o.out_dir.display())))?;
     let csv_path = o.out_dir.join(format!("{}.csv", sanitize(&cfg.name)));

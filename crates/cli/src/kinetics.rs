@@ -4,7 +4,7 @@
 //! (Fig 23, §2.4.3) — as CSV and PNG.
 
 use crate::fly::sanitize;
-use crate::{plots, CliError};
+use crate::{csv_bytes, plots, CliError};
 use absrp_kinetics::{
     burn_time, ignition, Feed, Ignition, KineticsError, Magnesium, Mechanism, NoIgnition,
     StudyOptions,
@@ -253,14 +253,13 @@ fn mg_name(m: Magnesium) -> &'static str {
     }
 }
 
-fn write_csv<T: Serialize>(rows: &[T]) -> Result<Vec<u8>, CliError> {
-    let mut w = csv::Writer::from_writer(Vec::new());
-    for r in rows {
-        w.serialize(r)
-            .map_err(|e| CliError::failed(format!("csv: {e}")))?;
-    }
-    w.into_inner()
-        .map_err(|e| CliError::failed(format!("csv: {e}")))
+/// Create the output directory and write `<name>.csv` there atomically; returns its path.
+fn write_rows<T: Serialize>(out_dir: &Path, name: &str, rows: &[T]) -> Result<PathBuf, CliError> {
+    std::fs::create_dir_all(out_dir)
+        .map_err(|e| CliError::input(format!("cannot create {}: {e}", out_dir.display())))?;
+    let path = out_dir.join(format!("{name}.csv"));
+    absrp_propmap::format::write_atomic(&path, &csv_bytes(rows)?, true)?;
+    Ok(path)
 }
 
 /// Run the ignition study; write `<name>.csv` and one PNG per point and fuel phase.
@@ -369,11 +368,8 @@ pub fn run_ignition(o: KineticsOptions) -> Result<String, CliError> {
     pb.finish_and_clear();
     let elapsed = t0.elapsed().as_secs_f64();
     // all work done: write outputs
-    std::fs::create_dir_all(&o.out_dir)
-        .map_err(|e| CliError::input(format!("cannot create {}: {e}", o.out_dir.display())))?;
     let name = sanitize(&cfg.name);
-    let csv_path = o.out_dir.join(format!("{name}.csv"));
-    absrp_propmap::format::write_atomic(&csv_path, &write_csv(&rows)?, true)?;
+    let csv_path = write_rows(&o.out_dir, &name, &rows)?;
     let mut files = vec![csv_path.display().to_string()];
     let mut summary = String::new();
     let _ = writeln!(
@@ -550,11 +546,8 @@ pub fn run_burn(o: KineticsOptions) -> Result<String, CliError> {
         .collect::<Result<Vec<_>, CliError>>()?;
     pb.finish_and_clear();
     let elapsed = t0.elapsed().as_secs_f64();
-    std::fs::create_dir_all(&o.out_dir)
-        .map_err(|e| CliError::input(format!("cannot create {}: {e}", o.out_dir.display())))?;
     let name = sanitize(&cfg.name);
-    let csv_path = o.out_dir.join(format!("{name}.csv"));
-    absrp_propmap::format::write_atomic(&csv_path, &write_csv(&rows)?, true)?;
+    let csv_path = write_rows(&o.out_dir, &name, &rows)?;
     let png_path = o.out_dir.join(format!("{name}.png"));
     let labels: Vec<String> = cfg
         .temperatures_k

@@ -59,6 +59,19 @@ impl From<std::io::Error> for CliError {
     }
 }
 
+/// Serialize rows (serde structs) to CSV bytes with a header row.
+pub fn csv_bytes<T: serde::Serialize>(
+    rows: impl IntoIterator<Item = T>,
+) -> Result<Vec<u8>, CliError> {
+    let mut w = csv::Writer::from_writer(Vec::new());
+    for r in rows {
+        w.serialize(r)
+            .map_err(|e| CliError::failed(format!("csv: {e}")))?;
+    }
+    w.into_inner()
+        .map_err(|e| CliError::failed(format!("csv: {e}")))
+}
+
 /// Print a one-line error and exit with its code.
 pub fn exit_with(e: CliError) -> ! {
     let line = e.message.lines().next().unwrap_or("").trim();

@@ -3,6 +3,7 @@
 //! log, and a text summary. Everything is computed before anything is written; every file is
 //! written atomically.
 
+use crate::csv_bytes;
 use crate::fly::{json_schema_of, sample_parts, trajectory_plots, write_csv};
 use crate::{plots, CliError};
 use absrp_sizing::design::Architecture;
@@ -129,16 +130,6 @@ fn row(r: &DesignResult) -> Row<'_> {
         targeting_iterations: ev.map_or(0, |e| e.targeting_iterations),
         reason: &r.reason,
     }
-}
-
-fn csv_bytes<T: Serialize>(rows: impl IntoIterator<Item = T>) -> Result<Vec<u8>, CliError> {
-    let mut w = csv::Writer::from_writer(Vec::new());
-    for r in rows {
-        w.serialize(r)
-            .map_err(|e| CliError::failed(format!("csv: {e}")))?;
-    }
-    w.into_inner()
-        .map_err(|e| CliError::failed(format!("csv: {e}")))
 }
 
 fn config_key(r: &DesignResult) -> String {

@@ -33,19 +33,7 @@ impl ThermoDb {
                 message: "no species records found".into(),
             });
         }
-        let mut index = HashMap::with_capacity(list.len());
-        let mut species = Vec::with_capacity(list.len());
-        for sp in list {
-            if !index.contains_key(&sp.name) {
-                index.insert(sp.name.clone(), species.len());
-                species.push(sp);
-            }
-        }
-        Ok(Self {
-            species,
-            index,
-            source_hash: fnv1a64(text.as_bytes()),
-        })
+        Self::from_species(list, fnv1a64(text.as_bytes()))
     }
 
     /// A database of the given records (e.g. a filtered or modified copy of another's).
