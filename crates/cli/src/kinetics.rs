@@ -326,16 +326,13 @@ pub fn run_ignition(o: KineticsOptions) -> Result<String, CliError> {
             let r = ignition(&mech, &db, &feed, &cfg.options);
             pb.inc(1);
             let r = r.map_err(|e| {
-                let mut c = CliError::from(e);
-                c.message = format!(
-                    "point {} Mg({}) pressure ratio {:.3} preheat {:.3}: {}",
+                CliError::from(e).context(format!(
+                    "point {} Mg({}) pressure ratio {:.3} preheat {:.3}",
                     pt.label,
                     mg_name(mg),
                     prs[ir],
-                    alphas[ia],
-                    c.message
-                );
-                c
+                    alphas[ia]
+                ))
             })?;
             let outcome = match &r.outcome {
                 Ignition::Ignited { .. } => "ignited",
@@ -524,11 +521,7 @@ pub fn run_burn(o: KineticsOptions) -> Result<String, CliError> {
         .map(|&(t, p)| {
             let r = burn_time(&mech, &db, t, p, cfg.of_ratio, cfg.magnesium, &cfg.options);
             pb.inc(1);
-            let r = r.map_err(|e| {
-                let mut c = CliError::from(e);
-                c.message = format!("T {t} K, p {p:.1} Pa: {}", c.message);
-                c
-            })?;
+            let r = r.map_err(|e| CliError::from(e).context(format!("T {t} K, p {p:.1} Pa")))?;
             Ok(BurnRow {
                 t_initial_k: t,
                 p_pa: p,
@@ -645,10 +638,10 @@ pub fn run_profile(o: ProfileOptions) -> Result<String, CliError> {
     check_options(&o.options)?;
     let db = ThermoDb::embedded();
     let mech = load_mechanism(&o.mechanism, &db)?;
-    let ign = ignition(&mech, &db, &o.feed, &o.options)?;
     let (st, sol, reactor) =
         absrp_kinetics::combustion::simulate_feed(&mech, &db, &o.feed, &o.options)?;
     let eq = absrp_kinetics::equilibrium_reference(&reactor, &st.n_mol_kg)?;
+    let ign = absrp_kinetics::combustion::classify_ignition(&sol, eq.t_k, &o.options);
     let mut header = vec!["t_s".to_string(), "T_K".to_string(), "p_Pa".to_string()];
     for s in &mech.species {
         header.push(format!("n_{}_mol_kg", s.name));

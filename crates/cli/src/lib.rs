@@ -38,6 +38,11 @@ impl CliError {
             message: message.into(),
         }
     }
+    /// The same error with `prefix: ` before its message (which case failed).
+    pub fn context(mut self, prefix: impl std::fmt::Display) -> Self {
+        self.message = format!("{prefix}: {}", self.message);
+        self
+    }
 }
 
 impl From<ThermoError> for CliError {

@@ -36,6 +36,17 @@ pub struct Heatmap<'a> {
     pub values: Vec<Vec<f64>>,
 }
 
+/// Smallest and largest finite value of a grid (±inf when there is none).
+fn finite_range(values: &[Vec<f64>]) -> (f64, f64) {
+    values
+        .iter()
+        .flat_map(|r| r.iter().copied())
+        .filter(|v| v.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+            (a.min(v), b.max(v))
+        })
+}
+
 fn edges(nodes: &[f64]) -> Vec<f64> {
     // geometric mid-points, extended by half a cell at both ends
     let n = nodes.len();
@@ -60,14 +71,7 @@ pub fn heatmap(path: &Path, h: &Heatmap) -> Result<(), CliError> {
         .flat_map(|r| r.iter().copied())
         .filter(|v| v.is_finite() && *v > 0.0)
         .fold((f64::INFINITY, 0.0f64), |(a, b), v| (a.min(v), b.max(v)));
-    let (vmin, vmax) = h
-        .values
-        .iter()
-        .flat_map(|r| r.iter().copied())
-        .filter(|v| v.is_finite())
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
-            (a.min(v), b.max(v))
-        });
+    let (vmin, vmax) = finite_range(&h.values);
     if !(vmin.is_finite() && vmax.is_finite() && ymin < ymax) {
         return Err(CliError::failed(format!(
             "plot {}: no finite data",
@@ -193,15 +197,7 @@ pub fn grid_heatmap(path: &Path, h: &GridHeatmap) -> Result<(), CliError> {
     let (plot, bar) = root.split_horizontally(820);
     let xe = edges(&h.x_nodes);
     let ye = linear_edges(&h.y_nodes);
-    let (vmin, vmax) = h.value_range.unwrap_or_else(|| {
-        h.values
-            .iter()
-            .flat_map(|r| r.iter().copied())
-            .filter(|v| v.is_finite())
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
-                (a.min(v), b.max(v))
-            })
-    });
+    let (vmin, vmax) = h.value_range.unwrap_or_else(|| finite_range(&h.values));
     if !(vmin.is_finite() && vmax.is_finite()) {
         return Err(CliError::failed(format!(
             "plot {}: no finite data",

@@ -5,9 +5,9 @@
 use crate::error::{KineticsError, Result};
 use crate::integrator::{integrate, Solution, SolverOptions, Stats};
 use crate::mechanism::Mechanism;
-use crate::reactor::{Reactor, ReactorKind, T_CEILING_K, T_FLOOR_K};
+use crate::reactor::{gas_volume_m3_kg, Reactor, ReactorKind, T_CEILING_K, T_FLOOR_K};
 use absrp_thermo::mixture::{condensed_phase_at, reactant_enthalpy};
-use absrp_thermo::{ChemicalSystem, Constraint, ThermoDb};
+use absrp_thermo::{Constraint, ThermoDb};
 use serde::{Deserialize, Serialize};
 
 /// How the magnesium enters the reactor (thesis §2.4.2).
@@ -187,9 +187,7 @@ pub struct EquilibriumReference {
 /// Solve the equilibrium of state (T, n) at the reactor's constraint with `thermo`.
 pub fn equilibrium_reference(reactor: &Reactor, n: &[f64]) -> Result<EquilibriumReference> {
     let mech = reactor.mech;
-    let db = ThermoDb::from_species(mech.records.clone(), 0)?;
-    let els: Vec<&str> = mech.elements.iter().map(|s| s.as_str()).collect();
-    let sys = ChemicalSystem::with_filter(&db, &els, |_| true)?;
+    let sys = &mech.reference;
     let b_mech = mech.element_amounts(n);
     let b0: Vec<f64> = sys
         .elements()
@@ -336,15 +334,8 @@ pub fn temperature_peak(sol: &Solution) -> (usize, f64) {
 
 fn reactor_for<'m>(mech: &'m Mechanism, st: &FeedState, o: &StudyOptions) -> Result<Reactor<'m>> {
     let kind = if o.constant_volume {
-        let ng: f64 = mech
-            .species
-            .iter()
-            .zip(&st.n_mol_kg)
-            .filter(|(s, _)| s.gas)
-            .map(|(_, x)| x)
-            .sum();
         ReactorKind::ConstantVolume {
-            v_m3_kg: ng * absrp_thermo::R_J_MOL_K * st.t_k / st.p_pa,
+            v_m3_kg: gas_volume_m3_kg(mech, st.t_k, st.p_pa, &st.n_mol_kg),
         }
     } else {
         ReactorKind::ConstantPressure { p_pa: st.p_pa }
@@ -390,25 +381,32 @@ pub fn ignition(
     };
     let (sol, reactor) = run(mech, &st, o)?;
     let eq = equilibrium_reference(&reactor, &st.n_mol_kg)?;
-    let (_, t_max) = temperature_peak(&sol);
-    let t0 = st.t_k;
-    let outcome = if eq.t_k <= t0 + 1.0 {
+    Ok(classify_ignition(&sol, eq.t_k, o))
+}
+
+/// The ignition outcome of an integrated run (thesis §2.4.2): ignited when the temperature
+/// rose by `steady_fraction` of the way to the equilibrium temperature `t_eq_k` within the
+/// run; the delay is then the Eq 21 crossing with the maximum temperature as T_final.
+pub fn classify_ignition(sol: &Solution, t_eq_k: f64, o: &StudyOptions) -> IgnitionResult {
+    let (_, t_max) = temperature_peak(sol);
+    let t0 = sol.temperature(0);
+    let outcome = if t_eq_k <= t0 + 1.0 {
         Ignition::NotIgnited(NoIgnition::NoHeatRelease)
-    } else if t_max - t0 < o.steady_fraction * (eq.t_k - t0) {
+    } else if t_max - t0 < o.steady_fraction * (t_eq_k - t0) {
         Ignition::NotIgnited(NoIgnition::NoRise {
             t_end_k: sol.temperature(sol.len() - 1),
         })
     } else {
-        let delay = crossing_time(&sol, induction_temperature(t0, t_max)).unwrap_or(f64::NAN);
+        let delay = crossing_time(sol, induction_temperature(t0, t_max)).unwrap_or(f64::NAN);
         Ignition::Ignited { delay_s: delay }
     };
-    Ok(IgnitionResult {
+    IgnitionResult {
         outcome,
         t_initial_k: t0,
         t_max_k: t_max,
-        t_equilibrium_k: eq.t_k,
+        t_equilibrium_k: t_eq_k,
         stats: sol.stats,
-    })
+    }
 }
 
 fn run<'m>(

@@ -259,7 +259,7 @@ pub fn integrate_until(
         }
         // accepted: enforce the energy balance (Eq 20) by re-solving T
         let n = &ynew.as_slice()[1..];
-        let (t_proj, _) = reactor.temperature_for_energy(ynew[0], n)?;
+        let (t_proj, _, energy_error) = reactor.temperature_for_energy(ynew[0], n)?;
         let dt_proj = (t_proj - ynew[0]).abs();
         ynew[0] = t_proj;
         t = if last { t_end_s } else { t + h };
@@ -276,9 +276,7 @@ pub fn integrate_until(
             .fold(0.0, f64::max)
             / total;
         stats.max_element_error = stats.max_element_error.max(eb);
-        let ee =
-            (reactor.energy(y[0], n) - reactor.energy_j_kg).abs() / reactor.energy_scale(y[0], n);
-        stats.max_energy_error = stats.max_energy_error.max(ee);
+        stats.max_energy_error = stats.max_energy_error.max(energy_error);
         if !(T_FLOOR_K..=T_CEILING_K).contains(&y[0]) {
             return Err(fail(
                 t,

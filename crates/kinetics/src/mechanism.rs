@@ -3,7 +3,7 @@
 
 use crate::error::{KineticsError, Result};
 use absrp_thermo::species::{Interval, TPowers};
-use absrp_thermo::{Phase, Species, ThermoDb, R_J_MOL_K};
+use absrp_thermo::{ChemicalSystem, Phase, Species, ThermoDb, R_J_MOL_K};
 use serde::Deserialize;
 use std::collections::BTreeMap;
 
@@ -73,9 +73,8 @@ pub struct Arrhenius {
 impl Arrhenius {
     /// k(T) and d ln k / dT.
     #[inline]
-    pub fn eval(&self, t: f64, ln_t: f64, inv_t: f64) -> (f64, f64) {
+    pub fn eval(&self, ln_t: f64, inv_t: f64) -> (f64, f64) {
         let k = self.a * (self.b * ln_t - self.ta_k * inv_t).exp();
-        let _ = t;
         (k, (self.b + self.ta_k * inv_t) * inv_t)
     }
 }
@@ -176,7 +175,7 @@ impl SpeciesThermo {
 }
 
 /// A compiled mechanism.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone)]
 pub struct Mechanism {
     pub description: String,
     pub elements: Vec<String>,
@@ -186,6 +185,15 @@ pub struct Mechanism {
     /// [`crate::reactor::T_FLOOR_K`] (see the crate docs, "Thermo outside the data"); the
     /// equilibrium reference is built from these so that both see the same thermo.
     pub records: Vec<Species>,
+    /// The equilibrium system over exactly these species and records (built once).
+    pub reference: ChemicalSystem,
+}
+
+/// The equilibrium system of `records` over `elements`.
+fn reference_system(records: &[Species], elements: &[String]) -> Result<ChemicalSystem> {
+    let db = ThermoDb::from_species(records.to_vec(), 0)?;
+    let els: Vec<&str> = elements.iter().map(|s| s.as_str()).collect();
+    Ok(ChemicalSystem::with_filter(&db, &els, |_| true)?)
 }
 
 /// Largest number of species a mechanism may hold (fixed-size scratch arrays).
@@ -558,18 +566,20 @@ impl Mechanism {
         if reactions.is_empty() {
             return Err(bad("reactions", "no reactions"));
         }
+        let reference = reference_system(&records, &elements)?;
         Ok(Mechanism {
             description: file.description,
             elements,
             species,
             reactions,
             records,
+            reference,
         })
     }
 
     /// The gas-phase part: condensed species and every reaction involving one removed
     /// (what an ideal-gas code such as Cantera can run; `python/kinetics_cantera.py`).
-    pub fn gas_phase(&self) -> Mechanism {
+    pub fn gas_phase(&self) -> Result<Mechanism> {
         let keep: Vec<usize> = (0..self.n_species())
             .filter(|&i| self.species[i].gas)
             .collect();
@@ -602,13 +612,15 @@ impl Mechanism {
                 }
             })
             .collect();
-        Mechanism {
+        let records: Vec<Species> = keep.iter().map(|&i| self.records[i].clone()).collect();
+        Ok(Mechanism {
             description: format!("{} (gas phase)", self.description),
             elements: self.elements.clone(),
             species: keep.iter().map(|&i| self.species[i].clone()).collect(),
             reactions,
-            records: keep.iter().map(|&i| self.records[i].clone()).collect(),
-        }
+            reference: reference_system(&records, &self.elements)?,
+            records,
+        })
     }
 
     pub fn n_species(&self) -> usize {

@@ -50,6 +50,18 @@ pub struct Reactor<'m> {
     pub b0: Vec<f64>,
 }
 
+/// Gas volume per kg of amounts `n` at (T, P), m³/kg (ideal gas; condensed volume neglected).
+pub fn gas_volume_m3_kg(mech: &Mechanism, t_k: f64, p_pa: f64, n: &[f64]) -> f64 {
+    let ng: f64 = mech
+        .species
+        .iter()
+        .zip(n)
+        .filter(|(s, _)| s.gas)
+        .map(|(_, x)| x)
+        .sum();
+    R_J_MOL_K * t_k * ng / p_pa
+}
+
 /// Scratch space and the results of one rate evaluation.
 #[derive(Debug, Clone)]
 pub struct Work {
@@ -131,13 +143,14 @@ impl<'m> Reactor<'m> {
             }
             _ => {}
         }
-        let total: f64 = mech.element_amounts(n).iter().sum();
+        let b0 = mech.element_amounts(n);
+        let total: f64 = b0.iter().sum();
         let mut r = Self {
             mech,
             kind,
             energy_j_kg: 0.0,
             eps_cond: CONDENSED_ACTIVITY_EPS * total,
-            b0: mech.element_amounts(n),
+            b0,
         };
         r.energy_j_kg = r.energy(t_k, n);
         Ok(r)
@@ -169,7 +182,7 @@ impl<'m> Reactor<'m> {
     /// Gas volume per kg, m³/kg (Eq K5).
     pub fn volume_m3_kg(&self, t_k: f64, n: &[f64]) -> f64 {
         match self.kind {
-            ReactorKind::ConstantPressure { p_pa } => R_J_MOL_K * t_k * self.gas_moles(n) / p_pa,
+            ReactorKind::ConstantPressure { p_pa } => gas_volume_m3_kg(self.mech, t_k, p_pa, n),
             ReactorKind::ConstantVolume { v_m3_kg } => v_m3_kg,
         }
     }
@@ -197,48 +210,58 @@ impl<'m> Reactor<'m> {
         }
     }
 
+    /// Energy E = Σ n_i e_i (J/kg), heat capacity Σ n_i c_i (J/(kg K)) and the scale of the
+    /// energy balance max(Σ |n_i e_i|, C T) of state (T, n), from one thermo evaluation.
+    fn energy_terms(&self, t_k: f64, n: &[f64]) -> (f64, f64, f64) {
+        let p = TPowers::new(t_k);
+        let (mut e, mut c, mut abs) = (0.0, 0.0, 0.0);
+        for (i, s) in self.mech.species.iter().enumerate() {
+            let (ei, ci) = self.energy_and_capacity(i, &s.eval(&p), t_k);
+            e += n[i] * ei;
+            c += n[i] * ci;
+            abs += (n[i] * ei).abs();
+        }
+        (e, c, abs.max(c * t_k))
+    }
+
     /// The conserved energy (H or U per kg) of state (T, n), J/kg.
     pub fn energy(&self, t_k: f64, n: &[f64]) -> f64 {
-        let p = TPowers::new(t_k);
-        self.mech
-            .species
-            .iter()
-            .enumerate()
-            .map(|(i, s)| n[i] * self.energy_and_capacity(i, &s.eval(&p), t_k).0)
-            .sum()
+        self.energy_terms(t_k, n).0
     }
 
     /// Mixture heat capacity (cp or cv per kg), J/(kg K).
     pub fn heat_capacity(&self, t_k: f64, n: &[f64]) -> f64 {
-        let p = TPowers::new(t_k);
-        self.mech
-            .species
-            .iter()
-            .enumerate()
-            .map(|(i, s)| n[i] * self.energy_and_capacity(i, &s.eval(&p), t_k).1)
-            .sum()
+        self.energy_terms(t_k, n).1
+    }
+
+    /// Σ |n_i e_i|: the scale of the energy balance, J/kg.
+    pub fn energy_scale(&self, t_k: f64, n: &[f64]) -> f64 {
+        self.energy_terms(t_k, n).2
     }
 
     /// Temperature at which the state's energy equals the reactor's (Newton on Eq K7, the
-    /// thesis's Eq 20 enforced after each accepted step). Returns (T, iterations).
-    pub fn temperature_for_energy(&self, t_guess: f64, n: &[f64]) -> Result<(f64, usize)> {
+    /// thesis's Eq 20 enforced after each accepted step). Returns (T, iterations, relative
+    /// energy residual |E − E0| / scale at that T).
+    pub fn temperature_for_energy(&self, t_guess: f64, n: &[f64]) -> Result<(f64, usize, f64)> {
         let mut t = t_guess.clamp(T_FLOOR_K, T_CEILING_K);
-        let scale = self.energy_scale(t, n);
         let mut last = f64::INFINITY;
         for it in 1..=50 {
-            let r = self.energy(t, n) - self.energy_j_kg;
+            let (e, c, scale) = self.energy_terms(t, n);
+            let r = e - self.energy_j_kg;
             last = r;
-            let c = self.heat_capacity(t, n);
-            let dt = r / c;
-            t -= dt;
-            if !t.is_finite() {
-                break;
-            }
             // NASA-9 intervals meet with a small enthalpy step (~1e-10 of the scale), so the
             // tolerance is set above it
-            if r.abs() <= ENERGY_TOLERANCE * scale || dt.abs() < 1e-13 * t {
-                return Ok((t, it));
+            if r.abs() <= ENERGY_TOLERANCE * scale {
+                return Ok((t, it, r.abs() / scale));
             }
+            let dt = r / c;
+            if !(t - dt).is_finite() {
+                break;
+            }
+            if dt.abs() < 1e-13 * t {
+                return Ok((t - dt, it, r.abs() / scale));
+            }
+            t -= dt;
         }
         Err(KineticsError::NoConvergence {
             solver: "reactor temperature from energy",
@@ -246,18 +269,6 @@ impl<'m> Reactor<'m> {
             residual: last,
             reason: format!("energy {:.6e} J/kg", self.energy_j_kg),
         })
-    }
-
-    /// Σ |n_i e_i|: the scale of the energy balance, J/kg.
-    pub fn energy_scale(&self, t_k: f64, n: &[f64]) -> f64 {
-        let p = TPowers::new(t_k);
-        self.mech
-            .species
-            .iter()
-            .enumerate()
-            .map(|(i, s)| (n[i] * self.energy_and_capacity(i, &s.eval(&p), t_k).0).abs())
-            .sum::<f64>()
-            .max(self.heat_capacity(t_k, n) * t_k)
     }
 
     /// Rates of progress and species production rates at (T, x) (Eqs K1–K4); with
@@ -286,16 +297,16 @@ impl<'m> Reactor<'m> {
             // rate coefficient factor (k, or k [M]) and its derivatives (Eq K2)
             let (kfac, dlnk_dt, dkfac_dm) = match &rx.law {
                 RateLaw::Elementary(a) => {
-                    let (k, d) = a.eval(t, p.ln_t, p.inv_t);
+                    let (k, d) = a.eval(p.ln_t, p.inv_t);
                     (k, d, 0.0)
                 }
                 RateLaw::ThreeBody(a) => {
-                    let (k, d) = a.eval(t, p.ln_t, p.inv_t);
+                    let (k, d) = a.eval(p.ln_t, p.inv_t);
                     (k * m, d, k)
                 }
                 RateLaw::Falloff { low, high } => {
-                    let (k0, d0) = low.eval(t, p.ln_t, p.inv_t);
-                    let (ki, di) = high.eval(t, p.ln_t, p.inv_t);
+                    let (k0, d0) = low.eval(p.ln_t, p.inv_t);
+                    let (ki, di) = high.eval(p.ln_t, p.inv_t);
                     let pr = k0 * m / ki;
                     let k = ki * pr / (1.0 + pr);
                     (

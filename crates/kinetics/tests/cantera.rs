@@ -2,6 +2,7 @@
 //! (gas-phase part, converted to YAML by `python/kinetics_cantera.py`, which also wrote the
 //! golden CSV), at constant pressure and (cases `*_cv`) constant volume. Profiles are compared at Cantera's output times by interpolating ours.
 
+use absrp_kinetics::reactor::gas_volume_m3_kg;
 use absrp_kinetics::{integrate, Mechanism, Reactor, ReactorKind, SolverOptions};
 use std::collections::BTreeMap;
 
@@ -27,7 +28,7 @@ fn pressure(name: &str) -> f64 {
 
 #[test]
 fn profiles_match_cantera() {
-    let mech = Mechanism::mg_co2().unwrap().gas_phase();
+    let mech = Mechanism::mg_co2().unwrap().gas_phase().unwrap();
     let mut lines = GOLDEN
         .lines()
         .filter(|l| !l.starts_with('"') && !l.starts_with('#'));
@@ -72,16 +73,9 @@ fn profiles_match_cantera() {
             .map(|(a, s)| a * s.molar_mass_kg_mol)
             .sum();
         let n: Vec<f64> = x.iter().map(|a| a / m_mix).collect();
-        let cp = Reactor::new(
-            &mech,
-            ReactorKind::ConstantPressure { p_pa: case.p_pa },
-            *t0,
-            &n,
-        )
-        .unwrap();
         let kind = if name.ends_with("_cv") {
             ReactorKind::ConstantVolume {
-                v_m3_kg: cp.volume_m3_kg(*t0, &n),
+                v_m3_kg: gas_volume_m3_kg(&mech, *t0, case.p_pa, &n),
             }
         } else {
             ReactorKind::ConstantPressure { p_pa: case.p_pa }

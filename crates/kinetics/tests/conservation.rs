@@ -2,6 +2,7 @@
 //! long-time state against the thermo equilibrium solver at the same H and P (or U and V).
 
 use absrp_kinetics::combustion::{equilibrium_reference, feed_state};
+use absrp_kinetics::reactor::gas_volume_m3_kg;
 use absrp_kinetics::{integrate, Feed, Magnesium, Mechanism, Reactor, ReactorKind, SolverOptions};
 use absrp_thermo::ThermoDb;
 use proptest::prelude::*;
@@ -14,15 +15,8 @@ fn reactor_case<'m>(
 ) -> (Reactor<'m>, Vec<f64>) {
     let st = feed_state(mech, db, feed).unwrap();
     let kind = if constant_volume {
-        let r = Reactor::new(
-            mech,
-            ReactorKind::ConstantPressure { p_pa: st.p_pa },
-            st.t_k,
-            &st.n_mol_kg,
-        )
-        .unwrap();
         ReactorKind::ConstantVolume {
-            v_m3_kg: r.volume_m3_kg(st.t_k, &st.n_mol_kg),
+            v_m3_kg: gas_volume_m3_kg(mech, st.t_k, st.p_pa, &st.n_mol_kg),
         }
     } else {
         ReactorKind::ConstantPressure { p_pa: st.p_pa }

@@ -51,7 +51,7 @@ fn bundled_mechanism_compiles_with_sources() {
     // condensed species have no third-body efficiency
     let il = m.species_index("MgO(L)").unwrap();
     assert!(m.reactions.iter().all(|r| r.efficiencies[il] == 0.0));
-    let gas = m.gas_phase();
+    let gas = m.gas_phase().unwrap();
     assert_eq!(gas.n_species(), 7);
     assert_eq!(gas.reactions.len(), 8);
 }
