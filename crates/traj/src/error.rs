@@ -16,6 +16,13 @@ pub enum TrajError {
     Map(#[from] absrp_propmap::PropMapError),
     #[error("integrator: {0}")]
     Integrator(String),
+    /// The guidance solver failed on a problem it should solve (numerics, not physics).
+    #[error("landing guidance: {0}")]
+    Guidance(String),
+    /// No landing exists from the state (physics: too low, too fast, too little thrust or
+    /// propellant).
+    #[error("cannot land from here: {0}")]
+    LandingInfeasible(String),
 }
 
 pub type Result<T> = std::result::Result<T, TrajError>;

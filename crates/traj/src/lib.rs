@@ -14,10 +14,14 @@ pub mod atmosphere;
 pub mod engine;
 /// Typed errors.
 pub mod error;
+/// Fuel-optimal landing guidance: lossless convexification, Clarabel SOCP.
+pub mod guidance;
 /// The impulsive maneuver (Eqs 61–71).
 pub mod impulsive;
 /// Dormand–Prince 5(4) with dense output and events.
 pub mod integrator;
+/// The flown powered landing: engines, closed-loop guidance, ignition search.
+pub mod landing;
 /// Whole flights from TOML: phases, engines, impulsive maneuver.
 pub mod mission;
 /// Mars constants and gravity.

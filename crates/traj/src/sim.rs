@@ -11,12 +11,15 @@
 use crate::atmosphere::{AtmState, Atmosphere, GAMMA_CO2};
 use crate::engine::{AbsrpEngine, ImpulsiveEngine, G0_M_S2};
 use crate::error::{Result, TrajError};
+use crate::guidance::GuidanceSolution;
 use crate::impulsive::solve_burn_from_start;
 use crate::integrator::{integrate, Settings, Step};
+use crate::landing::LandingEngine;
 use crate::planet::Planet;
 use crate::shock::normal_shock;
 use crate::vehicle::{Aeroshell, BankProfile};
 use nalgebra::{SVector, Vector3};
+use std::sync::Arc;
 
 /// State vector length.
 pub const NS: usize = 10;
@@ -44,6 +47,39 @@ pub enum Propulsion {
         of: f64,
         inlet_area_m2: f64,
     },
+    /// The powered landing: a throttled engine steered against the velocity or along a
+    /// guidance plan ([`crate::landing`]).
+    Landing(Box<LandingThrust>),
+}
+
+/// Engine and steering of a landing phase.
+#[derive(Debug, Clone)]
+pub struct LandingThrust {
+    pub engine: LandingEngine,
+    pub steering: Steering,
+}
+
+/// Gain of the terminal descent after a plan's final time, 1/s.
+pub const TERMINAL_GAIN_PER_S: f64 = 1.0;
+/// The engine is cut in the terminal descent once a free fall from the current state touches
+/// down at no more than this multiple of the terminal rate (a touchdown sensor's cut-off; it
+/// lets an engine whose minimum thrust exceeds the weight land instead of climbing).
+pub const TERMINAL_CUTOFF_FRACTION: f64 = 1.5;
+
+/// Thrust direction and magnitude of a landing phase.
+#[derive(Debug, Clone)]
+pub enum Steering {
+    /// Full thrust against the velocity (a gravity turn).
+    Retrograde,
+    /// The thrust of a guidance plan started at `t0_s`, in the local frame whose east, north
+    /// and up axes (planet-fixed) are `basis`. After the plan's final time: terminal descent,
+    /// thrust m (g ẑ + k (v_target − v)) towards a vertical descent at `terminal_rate_m_s`.
+    Plan {
+        t0_s: f64,
+        plan: Arc<GuidanceSolution>,
+        basis: [Vector3<f64>; 3],
+        terminal_rate_m_s: f64,
+    },
 }
 
 /// When a phase ends (TOML: `stop = [{ mach_below = 3.0 }, { altitude_below = 500.0 }]`).
@@ -57,6 +93,8 @@ pub enum Stop {
     MassBelow(f64),
     /// Stored oxidizer at or above.
     OxidizerStoredAbove(f64),
+    /// Stored oxidizer at or below (storage exhausted by a landing burn).
+    OxidizerStoredBelow(f64),
     /// Phase duration, s.
     Duration(f64),
     /// The altitude left equals what an impulsive burn of this engine needs to stop the
@@ -220,6 +258,7 @@ impl<'a> Flight<'a> {
             (0.0, 0.0, 0.0, 0.0, 0.0, 0.0, false);
         let (mut dm, mut dox, mut dfuel) = (0.0, 0.0, 0.0);
         let mut prop_force = 0.0;
+        let mut thrust_vec: Option<Vector3<f64>> = None;
         match &p.propulsion {
             Propulsion::None => {}
             Propulsion::Absrp(e) => {
@@ -265,10 +304,70 @@ impl<'a> Flight<'a> {
                 dm = -mdot_ox / of;
                 dfuel = -dm;
             }
+            Propulsion::Landing(l) => {
+                let up = r / rn;
+                let (_, t_max) = l.engine.thrust_range(atm.p_pa);
+                let cmd = match &l.steering {
+                    Steering::Retrograde if speed > 1e-6 => -v * (t_max / speed),
+                    Steering::Retrograde => up * t_max,
+                    Steering::Plan {
+                        t0_s,
+                        plan,
+                        basis,
+                        terminal_rate_m_s,
+                    } => {
+                        let tt = t - t0_s;
+                        if tt <= plan.t_f_s {
+                            let c = plan.thrust_at(tt);
+                            basis[0] * c[0] + basis[1] * c[1] + basis[2] * c[2]
+                        } else {
+                            let g = self.planet.gravity(&r).norm();
+                            let vz = v.dot(&up);
+                            let fall = (vz * vz + 2.0 * g * h.max(0.0)).sqrt();
+                            if fall <= TERMINAL_CUTOFF_FRACTION * *terminal_rate_m_s {
+                                // engine cut-off: a free fall from here touches down softly
+                                Vector3::zeros()
+                            } else {
+                                let v_target = -up * *terminal_rate_m_s;
+                                let a = up * g + (v_target - v) * TERMINAL_GAIN_PER_S;
+                                // never below the horizon
+                                let a_up = a.dot(&up).max(0.05 * a.norm()).max(1e-6);
+                                (a - up * a.dot(&up) + up * a_up) * m
+                            }
+                        }
+                    }
+                };
+                let mag = cmd.norm();
+                let dir = if mag > 1e-9 { cmd / mag } else { up };
+                let mut f = l.engine.flow(mag, atm.p_pa);
+                if mag == 0.0 {
+                    // engine off
+                    f.thrust_n = 0.0;
+                    f.mdot_kg_s = 0.0;
+                    f.mdot_stored_ox_kg_s = 0.0;
+                }
+                thrust = f.thrust_n;
+                isp = if f.mdot_kg_s > 0.0 {
+                    f.thrust_n / (G0_M_S2 * f.mdot_kg_s)
+                } else {
+                    0.0
+                };
+                pcomb = f.p_comb_pa;
+                thrust_vec = Some(dir * f.thrust_n);
+                dm = -f.mdot_kg_s;
+                dox = -f.mdot_stored_ox_kg_s;
+                dfuel = f.mdot_kg_s - f.mdot_stored_ox_kg_s;
+            }
+        }
+        let mut non_grav_vec = Vector3::zeros();
+        if let Some(tv) = thrust_vec {
+            acc += tv / m;
+            non_grav_vec += tv / m;
         }
         if speed > 1e-6 {
             let vh = v / speed;
             acc -= vh * ((drag + prop_force) / m);
+            non_grav_vec -= vh * ((drag + prop_force) / m);
             if let Some(bank) = &p.bank {
                 lift = a.l_over_d * drag;
                 let hv = r.cross(&v);
@@ -302,7 +401,7 @@ impl<'a> Flight<'a> {
         let east = Vector3::new(-lon.sin(), lon.cos(), 0.0);
         let north = up.cross(&east);
         let heading = v.dot(&east).atan2(v.dot(&north));
-        let non_grav = (drag + prop_force) / m;
+        let non_grav = non_grav_vec.norm();
         let sample = Sample {
             phase,
             t_s: t,
@@ -388,6 +487,7 @@ impl<'a> Flight<'a> {
                         Stop::SpeedBelow(vv) => speed - vv,
                         Stop::MassBelow(mm) => s[6] - mm,
                         Stop::OxidizerStoredAbove(x) => x - s[8],
+                        Stop::OxidizerStoredBelow(x) => s[8] - x,
                         Stop::Duration(d) => t_phase + d - tt,
                         Stop::ImpulsiveAltitude {
                             mdot_kg_s,

@@ -1,0 +1,518 @@
+//! The flown powered landing: from a state of the 3DOF simulation, the fuel-optimal guidance
+//! ([`crate::guidance`]) is solved in the local flat frame, the simulation flies its thrust
+//! over the rotating spherical planet with the true atmosphere, drag and engine, and the
+//! guidance is re-solved from the flown state every `resolve_interval_s` until the plan has
+//! less than `final_lock_s` to go; then the plan is flown out and a terminal descent at
+//! `terminal_rate_m_s` takes the vehicle to the ground. The touchdown is judged by the
+//! simulation: vertical speed ≤ `touchdown_vertical_m_s` and horizontal speed ≤
+//! `touchdown_horizontal_m_s`.
+//!
+//! Powered phases fly at zero lift (thesis §4.2); drag acts along −v̂ whatever the thrust
+//! direction. The thrust may point at most `pointing_max_deg` from the local vertical (default
+//! 90°: never towards the ground; the engine is in the forebody and the vehicle pitches to
+//! point it).
+//!
+//! The ignition search of [`latest_ignition`] finds, along a flown descent, the last state from
+//! which a full-thrust burn against the velocity (a gravity turn) stops the vehicle above the
+//! ground: the flyable counterpart of the thesis's instantaneous impulsive point.
+
+mod engine;
+
+pub use engine::{LandingEngine, LandingFlow, StoredOxidizerEngine, ThrottleLevel};
+
+use crate::error::{Result, TrajError};
+use crate::guidance::{self, GuidanceDrag, GuidanceSettings, GuidanceSolution, LandingProblem};
+use crate::sim::{
+    EventRecord, Flight, Initial, LandingThrust, Phase, Propulsion, Sample, State, Steering, Stop,
+    Trajectory,
+};
+use nalgebra::Vector3;
+use serde::{Deserialize, Serialize};
+use std::sync::Arc;
+
+/// Settings of a flown landing.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct LandingOptions {
+    /// Guidance time intervals N.
+    pub guidance_nodes: usize,
+    /// Interval between guidance solves from the flown state, s.
+    pub resolve_interval_s: f64,
+    /// No re-solve once the plan has less than this to go, s.
+    pub final_lock_s: f64,
+    /// Largest thrust angle from the local vertical, deg.
+    pub pointing_max_deg: f64,
+    /// Lowest throttle: fraction of full thrust (rocket) or of full combustion pressure
+    /// (ABSRP on stored oxidizer). An assumption (deep-throttling engines reach 0.1–0.2;
+    /// 0.4 keeps the engine well inside its tested range).
+    pub throttle_min: f64,
+    pub touchdown_vertical_m_s: f64,
+    pub touchdown_horizontal_m_s: f64,
+    /// Descent rate of the terminal phase after the plan's end, m/s.
+    pub terminal_rate_m_s: f64,
+    /// Longest terminal phase, s.
+    pub terminal_max_s: f64,
+    /// Drag in the guidance model (the simulation always flies it).
+    pub guidance_drag: bool,
+}
+
+impl Default for LandingOptions {
+    fn default() -> Self {
+        Self {
+            guidance_nodes: 40,
+            resolve_interval_s: 2.0,
+            final_lock_s: 4.0,
+            pointing_max_deg: 90.0,
+            throttle_min: 0.4,
+            touchdown_vertical_m_s: 2.0,
+            touchdown_horizontal_m_s: 1.0,
+            terminal_rate_m_s: 1.0,
+            terminal_max_s: 60.0,
+            guidance_drag: true,
+        }
+    }
+}
+
+impl LandingOptions {
+    pub fn validate(&self) -> Result<()> {
+        let chk = |field: &'static str, v: f64, ok: bool, exp: &str| {
+            if ok {
+                Ok(())
+            } else {
+                Err(TrajError::InvalidInput {
+                    field,
+                    value: v,
+                    expected: exp.into(),
+                })
+            }
+        };
+        let n = self.guidance_nodes as f64;
+        chk(
+            "landing.guidance_nodes",
+            n,
+            (4..=400).contains(&self.guidance_nodes),
+            "must be in 4..=400",
+        )?;
+        let pos = |v: f64| v > 0.0 && v.is_finite();
+        chk(
+            "landing.resolve_interval_s",
+            self.resolve_interval_s,
+            self.resolve_interval_s >= 0.1 && self.resolve_interval_s.is_finite(),
+            "must be >= 0.1 s",
+        )?;
+        chk(
+            "landing.final_lock_s",
+            self.final_lock_s,
+            self.final_lock_s >= 0.0 && self.final_lock_s.is_finite(),
+            "must be >= 0 s",
+        )?;
+        chk(
+            "landing.pointing_max_deg",
+            self.pointing_max_deg,
+            (0.0..=180.0).contains(&self.pointing_max_deg),
+            "must be in 0..=180",
+        )?;
+        chk(
+            "landing.throttle_min",
+            self.throttle_min,
+            self.throttle_min > 0.0 && self.throttle_min <= 1.0,
+            "must be in (0, 1]",
+        )?;
+        chk(
+            "landing.touchdown_vertical_m_s",
+            self.touchdown_vertical_m_s,
+            pos(self.touchdown_vertical_m_s),
+            "must be > 0",
+        )?;
+        chk(
+            "landing.touchdown_horizontal_m_s",
+            self.touchdown_horizontal_m_s,
+            pos(self.touchdown_horizontal_m_s),
+            "must be > 0",
+        )?;
+        chk(
+            "landing.terminal_rate_m_s",
+            self.terminal_rate_m_s,
+            pos(self.terminal_rate_m_s),
+            "must be > 0",
+        )?;
+        chk(
+            "landing.terminal_max_s",
+            self.terminal_max_s,
+            pos(self.terminal_max_s) && self.terminal_max_s <= 3600.0,
+            "must be in (0, 3600] s",
+        )
+    }
+
+    fn guidance_settings(&self) -> GuidanceSettings {
+        GuidanceSettings {
+            nodes: self.guidance_nodes,
+            ..GuidanceSettings::default()
+        }
+    }
+}
+
+/// A flown landing.
+#[derive(Debug, Clone)]
+pub struct LandingFlight {
+    /// The landing burn (from ignition to touchdown or failure).
+    pub trajectory: Trajectory,
+    pub landed: bool,
+    /// Why the landing failed (empty when it landed).
+    pub reason: String,
+    pub touchdown_vertical_m_s: f64,
+    pub touchdown_horizontal_m_s: f64,
+    pub start_altitude_m: f64,
+    pub start_speed_m_s: f64,
+    pub start_mach: f64,
+    pub duration_s: f64,
+    /// Propellant burned (all of it, carried and stored), kg.
+    pub propellant_kg: f64,
+    /// Of which stored oxidizer, kg.
+    pub stored_oxidizer_kg: f64,
+    /// The first plan (from ignition) and what it promised.
+    pub first_plan: Option<GuidanceSolution>,
+    pub guidance_solves: usize,
+    pub socp_solves: usize,
+    /// Largest relaxation gap and drag residual of any solve.
+    pub max_relaxation_gap: f64,
+    pub max_drag_residual_m_s2: f64,
+}
+
+/// East, north, up at the position of state `y`, the altitude and the local velocity.
+pub fn local_frame(flight: &Flight, y: &State) -> ([Vector3<f64>; 3], f64, [f64; 3]) {
+    let r = Vector3::new(y[0], y[1], y[2]);
+    let v = Vector3::new(y[3], y[4], y[5]);
+    let rn = r.norm();
+    let up = r / rn;
+    let lon = r.y.atan2(r.x);
+    let east = Vector3::new(-lon.sin(), lon.cos(), 0.0);
+    let north = up.cross(&east);
+    (
+        [east, north, up],
+        rn - flight.planet.radius_m,
+        [v.dot(&east), v.dot(&north), v.dot(&up)],
+    )
+}
+
+/// The state vector of a logged sample (position, velocity, mass, heat load, stored oxidizer,
+/// fuel used).
+pub fn state_of_sample(flight: &Flight, s: &Sample) -> State {
+    let mut y = flight.state_from(&Initial {
+        altitude_m: s.altitude_m,
+        latitude_rad: s.latitude_deg.to_radians(),
+        longitude_rad: s.longitude_deg.to_radians(),
+        speed_m_s: s.speed_m_s,
+        gamma_rad: s.gamma_deg.to_radians(),
+        heading_rad: s.heading_deg.to_radians(),
+        mass_kg: s.mass_kg,
+    });
+    y[7] = s.heat_load_j_cm2 * 1e4;
+    y[8] = s.oxidizer_stored_kg;
+    y[9] = s.fuel_used_kg;
+    y
+}
+
+/// The landing problem seen from state `y`: thrust bounds and I_SP conservative over the
+/// ambient pressures between here and the ground.
+fn problem_at<'a>(
+    flight: &'a Flight,
+    y: &State,
+    engine: &LandingEngine,
+    cd_area_m2: f64,
+    min_mass_kg: f64,
+    opts: &LandingOptions,
+) -> LandingProblem<'a> {
+    let (_, h, vloc) = local_frame(flight, y);
+    let p_here = flight.atmosphere.state(h.max(0.0)).p_pa;
+    let p_ground = flight.atmosphere.state(0.0).p_pa;
+    let (lo_h, hi_h) = engine.thrust_range(p_here);
+    let (lo_g, hi_g) = engine.thrust_range(p_ground);
+    let drag = (opts.guidance_drag && cd_area_m2 > 0.0).then_some(GuidanceDrag {
+        cd_area_m2,
+        atmosphere: flight.atmosphere,
+    });
+    LandingProblem {
+        mass_kg: y[6],
+        min_mass_kg,
+        position_m: [0.0, 0.0, h.max(0.0)],
+        velocity_m_s: vloc,
+        gravity_m_s2: flight.planet.g_at_altitude(h.max(0.0)),
+        thrust_min_n: lo_h.max(lo_g).min(hi_h.min(hi_g)),
+        thrust_max_n: hi_h.min(hi_g),
+        isp_s: engine
+            .isp_eff_min_s(p_here)
+            .min(engine.isp_eff_min_s(p_ground)),
+        pointing_max_rad: opts.pointing_max_deg.to_radians(),
+        drag,
+        target_m: None,
+        t_f_hint_s: None,
+    }
+}
+
+/// Lowest mass a landing from `y` may reach: the stored oxidizer bounds an ABSRP landing;
+/// a rocket is bounded by `carried_min_mass_kg`.
+fn min_mass_at(y: &State, engine: &LandingEngine, carried_min_mass_kg: f64) -> f64 {
+    match engine.of() {
+        Some(of) => (y[6] - y[8].max(0.0) * (1.0 + of) / of).max(carried_min_mass_kg),
+        None => carried_min_mass_kg,
+    }
+}
+
+/// Solve the landing guidance from state `y` (no flight).
+pub fn plan_from(
+    flight: &Flight,
+    y: &State,
+    engine: &LandingEngine,
+    cd_area_m2: f64,
+    carried_min_mass_kg: f64,
+    opts: &LandingOptions,
+    t_f_hint_s: Option<f64>,
+) -> Result<GuidanceSolution> {
+    let min_mass = min_mass_at(y, engine, carried_min_mass_kg);
+    if !(min_mass < y[6]) {
+        return Err(TrajError::LandingInfeasible(
+            "no propellant left for the landing (stored oxidizer exhausted)".into(),
+        ));
+    }
+    let mut p = problem_at(flight, y, engine, cd_area_m2, min_mass, opts);
+    p.t_f_hint_s = t_f_hint_s;
+    guidance::solve(&p, &opts.guidance_settings())
+}
+
+/// Fly the closed-loop landing from state `y0` at time `t0_s`. `carried_min_mass_kg`: the
+/// lowest mass the carried propellant allows (the dry mass when it is known; sizing passes a
+/// floor and sizes the propellant from what was burned).
+pub fn fly_landing(
+    flight: &Flight,
+    y0: &State,
+    t0_s: f64,
+    engine: &LandingEngine,
+    carried_min_mass_kg: f64,
+    opts: &LandingOptions,
+    t_max_s: f64,
+) -> Result<LandingFlight> {
+    opts.validate()?;
+    let cd_area = flight.aeroshell.cd * flight.aeroshell.reference_area_m2;
+    let (_, h0, vl0) = local_frame(flight, y0);
+    let speed0 = (vl0[0] * vl0[0] + vl0[1] * vl0[1] + vl0[2] * vl0[2]).sqrt();
+    let mach0 = speed0 / flight.atmosphere.state(h0.max(0.0)).sound_speed_m_s;
+    let stored = engine.of().is_some();
+    let mut out = LandingFlight {
+        trajectory: Trajectory {
+            samples: vec![],
+            events: vec![],
+            final_state: *y0,
+            final_time_s: t0_s,
+            steps: 0,
+            rejected: 0,
+        },
+        landed: false,
+        reason: String::new(),
+        touchdown_vertical_m_s: f64::NAN,
+        touchdown_horizontal_m_s: f64::NAN,
+        start_altitude_m: h0,
+        start_speed_m_s: speed0,
+        start_mach: mach0,
+        duration_s: 0.0,
+        propellant_kg: 0.0,
+        stored_oxidizer_kg: 0.0,
+        first_plan: None,
+        guidance_solves: 0,
+        socp_solves: 0,
+        max_relaxation_gap: 0.0,
+        max_drag_residual_m_s2: 0.0,
+    };
+    let (mut y, mut t) = (*y0, t0_s);
+    let mut hint: Option<f64> = None;
+    loop {
+        let plan = match plan_from(flight, &y, engine, cd_area, carried_min_mass_kg, opts, hint) {
+            Ok(p) => p,
+            Err(TrajError::LandingInfeasible(why)) => {
+                let (_, h, vl) = local_frame(flight, &y);
+                out.reason = format!(
+                    "cannot land from {h:.0} m at {:.1} m/s horizontal, {:.1} m/s vertical \
+                     ({:.1} s into the landing): {why}",
+                    (vl[0] * vl[0] + vl[1] * vl[1]).sqrt(),
+                    vl[2],
+                    t - t0_s
+                );
+                break;
+            }
+            Err(e) => return Err(e),
+        };
+        out.guidance_solves += 1;
+        out.socp_solves += plan.socp_solves;
+        out.max_relaxation_gap = out.max_relaxation_gap.max(plan.relaxation_gap);
+        out.max_drag_residual_m_s2 = out.max_drag_residual_m_s2.max(plan.drag_residual_m_s2);
+        let last = plan.t_f_s <= opts.resolve_interval_s + opts.final_lock_s;
+        hint = Some(plan.t_f_s - opts.resolve_interval_s);
+        let segment = if last {
+            plan.t_f_s + opts.terminal_max_s
+        } else {
+            opts.resolve_interval_s
+        };
+        let (basis, _, _) = local_frame(flight, &y);
+        if out.first_plan.is_none() {
+            out.first_plan = Some(plan.clone());
+        }
+        let mut stops = vec![Stop::Duration(segment)];
+        if stored {
+            stops.push(Stop::OxidizerStoredBelow(0.0));
+        }
+        let phase = Phase {
+            name: "landing".into(),
+            propulsion: Propulsion::Landing(Box::new(LandingThrust {
+                engine: engine.clone(),
+                steering: Steering::Plan {
+                    t0_s: t,
+                    plan: Arc::new(plan),
+                    basis,
+                    terminal_rate_m_s: opts.terminal_rate_m_s,
+                },
+            })),
+            bank: None,
+            stops,
+        };
+        let tr = flight.fly_state(&y, t, std::slice::from_ref(&phase), t_max_s)?;
+        append(&mut out.trajectory, tr);
+        y = out.trajectory.final_state;
+        t = out.trajectory.final_time_s;
+        let what = out
+            .trajectory
+            .events
+            .last()
+            .map(|e| e.what.clone())
+            .unwrap_or_default();
+        match what.as_str() {
+            "ground" => break,
+            "time limit" => {
+                out.reason = "the flight time limit was reached during the landing".into();
+                break;
+            }
+            w if w.starts_with("OxidizerStoredBelow") => {
+                let (_, h, _) = local_frame(flight, &y);
+                out.reason = format!(
+                    "stored oxidizer exhausted {h:.0} m above the ground at {:.1} m/s",
+                    Vector3::new(y[3], y[4], y[5]).norm()
+                );
+                break;
+            }
+            _ if last => {
+                let (_, h, _) = local_frame(flight, &y);
+                out.reason = format!(
+                    "still {h:.1} m above the ground {:.0} s after the plan ended (minimum \
+                     thrust above weight?)",
+                    opts.terminal_max_s
+                );
+                break;
+            }
+            _ => {}
+        }
+    }
+    let (_, h, vl) = local_frame(flight, &y);
+    out.touchdown_vertical_m_s = -vl[2];
+    out.touchdown_horizontal_m_s = (vl[0] * vl[0] + vl[1] * vl[1]).sqrt();
+    out.duration_s = t - t0_s;
+    out.propellant_kg = y0[6] - y[6];
+    out.stored_oxidizer_kg = y0[8] - y[8];
+    if out.reason.is_empty() {
+        if h > 0.5 {
+            out.reason = format!("the landing ended {h:.1} m above the ground");
+        } else if out.touchdown_vertical_m_s.abs() > opts.touchdown_vertical_m_s
+            || out.touchdown_horizontal_m_s > opts.touchdown_horizontal_m_s
+        {
+            out.reason = format!(
+                "touchdown at {:.2} m/s vertical, {:.2} m/s horizontal (limits {} and {} m/s)",
+                out.touchdown_vertical_m_s,
+                out.touchdown_horizontal_m_s,
+                opts.touchdown_vertical_m_s,
+                opts.touchdown_horizontal_m_s
+            );
+        } else {
+            out.landed = true;
+        }
+    }
+    Ok(out)
+}
+
+/// Append a continuation to a trajectory (its first sample repeats the last one).
+fn append(to: &mut Trajectory, tr: Trajectory) {
+    let skip = usize::from(!to.samples.is_empty());
+    to.samples.extend(tr.samples.into_iter().skip(skip));
+    to.events.extend(tr.events);
+    to.final_state = tr.final_state;
+    to.final_time_s = tr.final_time_s;
+    to.steps += tr.steps;
+    to.rejected += tr.rejected;
+}
+
+/// A full-thrust retrograde burn (gravity turn) from `y`: Some(altitude where the speed falls
+/// below 1 m/s, the burn) or None when it reaches the ground first (or storage runs out).
+pub fn gravity_turn_burn(
+    flight: &Flight,
+    y: &State,
+    t_s: f64,
+    engine: &LandingEngine,
+    t_max_s: f64,
+) -> Result<Option<(f64, Trajectory)>> {
+    let mut stops = vec![Stop::SpeedBelow(1.0)];
+    if engine.of().is_some() {
+        stops.push(Stop::OxidizerStoredBelow(0.0));
+    }
+    let phase = Phase {
+        name: "gravity turn".into(),
+        propulsion: Propulsion::Landing(Box::new(LandingThrust {
+            engine: engine.clone(),
+            steering: Steering::Retrograde,
+        })),
+        bank: None,
+        stops,
+    };
+    let tr = flight.fly_state(y, t_s, std::slice::from_ref(&phase), t_max_s)?;
+    let stopped = tr
+        .events
+        .last()
+        .is_some_and(|e: &EventRecord| e.what.starts_with("SpeedBelow"));
+    Ok(stopped.then(|| (tr.last().altitude_m, tr)))
+}
+
+/// The latest sample of `descent` among `candidates` (increasing indices) from which a
+/// gravity-turn burn of the engine `engine_at(sample)` stops the vehicle at least `margin_m`
+/// above the ground: bisection on the candidates (feasible early, infeasible late). None when
+/// even the first candidate cannot stop.
+pub fn latest_ignition(
+    flight: &Flight,
+    descent: &Trajectory,
+    candidates: &[usize],
+    engine_at: &dyn Fn(&Sample) -> Result<LandingEngine>,
+    margin_m: f64,
+    t_max_s: f64,
+) -> Result<Option<usize>> {
+    if candidates.is_empty() {
+        return Ok(None);
+    }
+    let ok = |k: usize| -> Result<bool> {
+        let s = &descent.samples[candidates[k]];
+        let y = state_of_sample(flight, s);
+        let e = engine_at(s)?;
+        Ok(gravity_turn_burn(flight, &y, s.t_s, &e, t_max_s)?.is_some_and(|(h, _)| h >= margin_m))
+    };
+    let n = candidates.len();
+    if ok(n - 1)? {
+        return Ok(Some(candidates[n - 1]));
+    }
+    if !ok(0)? {
+        return Ok(None);
+    }
+    let (mut lo, mut hi) = (0, n - 1);
+    while hi - lo > 1 {
+        let mid = (lo + hi) / 2;
+        if ok(mid)? {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    Ok(Some(candidates[lo]))
+}

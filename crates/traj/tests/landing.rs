@@ -1,0 +1,78 @@
+//! The flown landing in the 3DOF simulation: closed-loop guidance lands from supersonic
+//! states, the gravity-turn ignition search, and the engines' throttle models.
+
+use absrp_traj::atmosphere::LayeredExponential;
+use absrp_traj::integrator::Settings;
+use absrp_traj::landing::{fly_landing, gravity_turn_burn, LandingEngine, LandingOptions};
+use absrp_traj::planet::Planet;
+use absrp_traj::sim::{Flight, Initial};
+use absrp_traj::vehicle::Aeroshell;
+
+fn flight(atm: &LayeredExponential) -> Flight<'_> {
+    Flight {
+        planet: Planet::mars(),
+        atmosphere: atm,
+        aeroshell: Aeroshell::blunt_10m(),
+        settings: Settings {
+            log_interval_s: 0.5,
+            ..Settings::default()
+        },
+    }
+}
+
+#[test]
+fn closed_loop_rocket_landing_touches_down_softly() {
+    let atm = LayeredExponential::mars_mean();
+    let f = flight(&atm);
+    let engine = LandingEngine::rocket(1.2e6, 370.0, 0.4).unwrap();
+    for (h, v, gamma) in [
+        (6000.0, 450.0, -25.0),
+        (3000.0, 250.0, -40.0),
+        (8000.0, 600.0, -15.0),
+    ] {
+        let y = f.state_from(&Initial {
+            altitude_m: h,
+            latitude_rad: 0.3,
+            longitude_rad: 1.0,
+            speed_m_s: v,
+            gamma_rad: f64::to_radians(gamma),
+            heading_rad: 1.2,
+            mass_kg: 80e3,
+        });
+        let opts = LandingOptions::default();
+        let l = fly_landing(&f, &y, 0.0, &engine, 20e3, &opts, 3000.0).unwrap();
+        let plan = l.first_plan.as_ref().unwrap();
+        println!(
+            "{h} m {v} m/s {gamma} deg: landed {} ({}) vz {:.3} vh {:.3} m/s, {:.0} kg flown vs {:.0} kg planned, {:.1} s, {} solves, gap {:.1e}",
+            l.landed, l.reason, l.touchdown_vertical_m_s, l.touchdown_horizontal_m_s, l.propellant_kg,
+            plan.propellant_kg, l.duration_s, l.guidance_solves, l.max_relaxation_gap
+        );
+        assert!(l.landed, "{}", l.reason);
+        assert!(l.touchdown_vertical_m_s.abs() <= opts.touchdown_vertical_m_s);
+        assert!(l.touchdown_horizontal_m_s <= opts.touchdown_horizontal_m_s);
+        // closed loop costs little over the first plan (model differences are small)
+        assert!((l.propellant_kg - plan.propellant_kg).abs() < 0.05 * plan.propellant_kg);
+    }
+}
+
+#[test]
+fn gravity_turn_from_too_low_reaches_the_ground() {
+    let atm = LayeredExponential::mars_mean();
+    let f = flight(&atm);
+    let engine = LandingEngine::rocket(1.2e6, 370.0, 0.4).unwrap();
+    let at = |h: f64| {
+        f.state_from(&Initial {
+            altitude_m: h,
+            latitude_rad: 0.0,
+            longitude_rad: 0.0,
+            speed_m_s: 500.0,
+            gamma_rad: -0.5,
+            heading_rad: 1.57,
+            mass_kg: 80e3,
+        })
+    };
+    let high = gravity_turn_burn(&f, &at(8000.0), 0.0, &engine, 1000.0).unwrap();
+    let low = gravity_turn_burn(&f, &at(500.0), 0.0, &engine, 1000.0).unwrap();
+    assert!(high.is_some_and(|(h, _)| h > 0.0));
+    assert!(low.is_none());
+}
