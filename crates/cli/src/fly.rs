@@ -19,7 +19,9 @@ impl From<TrajError> for CliError {
                 CliError::input(e.to_string())
             }
             TrajError::Map(m) => m.into(),
-            TrajError::Integrator(_) => CliError::failed(e.to_string()),
+            TrajError::Integrator(_) | TrajError::Guidance(_) | TrajError::LandingInfeasible(_) => {
+                CliError::failed(e.to_string())
+            }
         }
     }
 }

@@ -2,7 +2,7 @@
 //! (thesis §3.3.2–3.3.4.5).
 //!
 //! Targeting (stated here because the thesis only names its SQP). The impulsive maneuver is
-//! placed by [`ImpulsiveModel`]:
+//! placed by [`LandingModel`]:
 //! - `Instantaneous` (the thesis's, §3.3.4.4: an impulsive Δv with the gravity loss of Eq 68
 //!   but no altitude or drag loss): the powered descent is flown to touchdown (or rest) and
 //!   the burn starts at the logged point that minimises the carried propellant, a
@@ -29,6 +29,7 @@ use absrp_traj::atmosphere::{Atmosphere, GAMMA_CO2};
 use absrp_traj::engine::{AbsrpEngine, ImpulsiveEngine};
 use absrp_traj::impulsive::{solve_burn_from_start, ImpulsiveBurn};
 use absrp_traj::integrator::Settings;
+use absrp_traj::landing::{LandingEngine, LandingOptions, StoredOxidizerEngine};
 use absrp_traj::planet::Planet;
 use absrp_traj::shock::normal_shock;
 use absrp_traj::sim::{Flight, Initial, Phase, Propulsion, Sample, Stop, Trajectory};
@@ -86,20 +87,50 @@ pub struct Evaluation {
     pub impulsive_altitude_needed_m: f64,
     pub absrp_max_thrust_n: f64,
     pub mass: MassBreakdown,
+    /// What the mass model was given (flight, heat load, engines).
+    pub vehicle: FlownVehicle,
+    /// The landing model ([`LandingModel::label`]).
+    pub landing_model: String,
+    /// Mach number at the landing (impulsive) start and the landing burn's duration, s.
+    pub landing_start_mach: f64,
+    pub landing_duration_s: f64,
+    /// Verified by a closed-loop flown landing: did it touch down within the criteria, and at
+    /// what speed (None / NaN until verified).
+    pub landed: Option<bool>,
+    pub touchdown_speed_m_s: f64,
+    /// Stored-oxidizer tank pressure (ABSRP-Only), Pa.
+    pub tank_pressure_pa: f64,
     /// Iterations of the entry-mass loop and of the oxidizer targeting.
     pub mass_iterations: usize,
     pub targeting_iterations: usize,
 }
 
-/// Placement of the impulsive maneuver (see the module docs).
+/// The terminal maneuver (see the module docs).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
-pub enum ImpulsiveModel {
-    /// The thesis's instantaneous Δv at the propellant-optimal point of the descent.
+pub enum LandingModel {
+    /// A landing flown in the simulation ([`crate::landing`]): ignition at the latest state
+    /// from which a full-thrust burn stops the vehicle, the fuel-optimal guided landing of the
+    /// verified design flown closed loop to touchdown.
     #[default]
+    Flown,
+    /// The thesis's instantaneous Δv at the propellant-optimal point of the descent
+    /// (idealized: no vehicle can fly it; kept to reproduce the thesis).
     Instantaneous,
-    /// A vertical burn that needs the altitude it covers, started as late as possible.
+    /// A vertical drag-free burn that needs the altitude it covers, started as late as
+    /// possible (pessimistic).
     VerticalBurn,
+}
+
+impl LandingModel {
+    /// Name in configs and outputs (the instantaneous model is labelled idealized).
+    pub fn label(self) -> &'static str {
+        match self {
+            Self::Flown => "flown",
+            Self::Instantaneous => "instantaneous (idealized)",
+            Self::VerticalBurn => "vertical_burn",
+        }
+    }
 }
 
 /// Where the stored oxidizer's tank pressure (compressor outlet, P_stag · PR) is taken.
@@ -134,7 +165,9 @@ pub struct Setup<'a> {
     pub dry_mass_kg: f64,
     pub params: MassParams,
     pub t_max_s: f64,
-    pub impulsive: ImpulsiveModel,
+    pub landing: LandingModel,
+    /// Guidance, throttle and touchdown settings of the flown landing.
+    pub landing_options: LandingOptions,
     pub tank_pressure: TankPressure,
     /// Fixed entry mass instead of a fixed dry mass (the convergence the thesis could not
     /// afford, §4.5.2): every design enters at this mass and its dry mass is what is left
@@ -154,7 +187,8 @@ impl<'a> Setup<'a> {
             dry_mass_kg: THESIS_DRY_MASS_KG,
             params: MassParams::default(),
             t_max_s: 3000.0,
-            impulsive: ImpulsiveModel::Instantaneous,
+            landing: LandingModel::Flown,
+            landing_options: LandingOptions::default(),
             tank_pressure: TankPressure::IngestionStart,
             entry_mass_kg: None,
             max_impulsive_mach: None,
@@ -162,14 +196,19 @@ impl<'a> Setup<'a> {
     }
 }
 
-struct Flown {
-    trajectory: Trajectory,
-    fuel_kg: f64,
-    oxidizer_needed_kg: f64,
-    stored_kg: f64,
-    impulsive: Option<(f64, f64, f64, f64)>, // (m_prop, start altitude, speed, altitude needed)
-    absrp_max_thrust_n: f64,
-    reason: String,
+pub(crate) struct Flown {
+    pub(crate) trajectory: Trajectory,
+    pub(crate) fuel_kg: f64,
+    pub(crate) oxidizer_needed_kg: f64,
+    pub(crate) stored_kg: f64,
+    /// (m_prop, start altitude, speed, altitude needed)
+    pub(crate) impulsive: Option<(f64, f64, f64, f64)>,
+    pub(crate) absrp_max_thrust_n: f64,
+    pub(crate) reason: String,
+    /// Tank pressure of the stored oxidizer (ABSRP-Only), Pa.
+    pub(crate) tank_pressure_pa: f64,
+    /// Duration of the landing burn (flown model's gravity turn), s.
+    pub(crate) landing_duration_s: f64,
 }
 
 pub(crate) fn shell_of(kind: AeroshellKind) -> (Aeroshell, Shape) {
@@ -323,18 +362,16 @@ pub fn evaluate_flown(
         Architecture::RocketImpulsive => rockets.push(d.impulsive_thrust_n),
         Architecture::AbsrpOnly => {}
     }
-    let mass = size(
-        &FlownVehicle {
-            dry_mass_kg,
-            propellant_kg: prop,
-            heat_load_j_cm2: heat,
-            q_max_pa: q_max,
-            shape,
-            rocket_thrusts_n: rockets,
-            absrp_max_thrust_n: flown.absrp_max_thrust_n,
-        },
-        &setup.params,
-    )?;
+    let vehicle = FlownVehicle {
+        dry_mass_kg,
+        propellant_kg: prop,
+        heat_load_j_cm2: heat,
+        q_max_pa: q_max,
+        shape,
+        rocket_thrusts_n: rockets,
+        absrp_max_thrust_n: flown.absrp_max_thrust_n,
+    };
+    let mass = size(&vehicle, &setup.params)?;
     let (m_imp, h_imp, v_imp, h_need) =
         flown
             .impulsive
@@ -358,21 +395,49 @@ pub fn evaluate_flown(
         impulsive_altitude_needed_m: h_need,
         absrp_max_thrust_n: flown.absrp_max_thrust_n,
         mass,
+        vehicle,
+        landing_model: setup.landing.label().into(),
+        landing_start_mach: match flown.impulsive {
+            Some(_) => flown.trajectory.last().mach,
+            None => f64::NAN,
+        },
+        landing_duration_s: if flown.impulsive.is_some() {
+            flown.landing_duration_s
+        } else {
+            f64::NAN
+        },
+        landed: None,
+        touchdown_speed_m_s: f64::NAN,
+        tank_pressure_pa: flown.tank_pressure_pa,
         mass_iterations,
         targeting_iterations,
     };
     Ok((ev, flown.trajectory))
 }
 
-fn traj_err(e: absrp_traj::TrajError) -> SizingError {
+/// Largest steady-state ABSRP thrust flown (samples with ram drag), N.
+pub(crate) fn absrp_peak_thrust_n(tr: &Trajectory) -> f64 {
+    tr.samples
+        .iter()
+        .map(|s| {
+            if s.isp_s > 0.0 && s.ram_drag_n > 0.0 {
+                s.thrust_n
+            } else {
+                0.0
+            }
+        })
+        .fold(0.0, f64::max)
+}
+
+pub(crate) fn traj_err(e: absrp_traj::TrajError) -> SizingError {
     SizingError::Flight(e.to_string())
 }
 
 /// Stops of the powered descent under the impulsive model.
-fn descent_stops(model: ImpulsiveModel, imp: &ImpulsiveEngine) -> Vec<Stop> {
+fn descent_stops(model: LandingModel, imp: &ImpulsiveEngine) -> Vec<Stop> {
     match model {
-        ImpulsiveModel::Instantaneous => vec![Stop::SpeedBelow(0.1)],
-        ImpulsiveModel::VerticalBurn => vec![
+        LandingModel::Instantaneous | LandingModel::Flown => vec![Stop::SpeedBelow(0.1)],
+        LandingModel::VerticalBurn => vec![
             Stop::ImpulsiveAltitude {
                 mdot_kg_s: imp.mdot_kg_s,
                 isp_eff_s: imp.isp_eff_s(),
@@ -416,10 +481,20 @@ fn fly_design(
                 name: "descent".into(),
                 propulsion: descent,
                 bank: None,
-                stops: descent_stops(setup.impulsive, &imp),
+                stops: descent_stops(setup.landing, &imp),
             }];
             let tr = flight.fly(&ic, &phases, setup.t_max_s).map_err(traj_err)?;
-            let flown = finish(setup, tr, 0, &|_| Ok(imp), None, None);
+            let flown = if setup.landing == LandingModel::Flown {
+                let le = LandingEngine::rocket(
+                    d.impulsive_thrust_n,
+                    ROCKET_ISP_S,
+                    setup.landing_options.throttle_min,
+                )
+                .map_err(traj_err)?;
+                crate::landing::place_flown(setup, flight, tr, 0, &le, None)?
+            } else {
+                finish(setup, tr, 0, &|_| Ok(imp), None, None)
+            };
             Ok((flown, 0))
         }
         Architecture::AbsrpOnly => {
@@ -429,7 +504,13 @@ fn fly_design(
             // start from a token store (a zero target would end the ingestion phase at once)
             let mut x0 = 1.0;
             let f0 = eval(x0)?;
-            let g = |f: &Flown, x: f64| f.oxidizer_needed_kg - x;
+            // the flown landing stores a margin over the screen's need (its guidance throttles
+            // and flies a different path than the full-thrust gravity turn)
+            let margin = match setup.landing {
+                LandingModel::Flown => 1.0 + setup.landing_options.stored_oxidizer_margin,
+                _ => 1.0,
+            };
+            let g = |f: &Flown, x: f64| f.oxidizer_needed_kg * margin - x;
             let mut g0 = g(&f0, x0);
             if !(g0 > 0.0) {
                 return Ok((f0, 1));
@@ -529,13 +610,14 @@ fn fly_absrp_only(
     if t1.events.last().is_some_and(|ev| ev.what == "ground") {
         let mut f = finish(setup, t1, usize::MAX, &imp_at, of, Some(x_kg));
         f.reason = "reached the ground while storing oxidizer".into();
+        f.tank_pressure_pa = tank;
         return Ok(f);
     }
     let descent = Phase {
         name: "descent".into(),
         propulsion: Propulsion::Absrp(e.clone()),
         bank: None,
-        stops: descent_stops(setup.impulsive, &imp_at(&s1)?),
+        stops: descent_stops(setup.landing, &imp_at(&s1)?),
     };
     let t2 = flight
         .fly_state(
@@ -555,7 +637,22 @@ fn fly_absrp_only(
     tr.events.extend(t2.events);
     tr.final_state = t2.final_state;
     tr.final_time_s = t2.final_time_s;
-    Ok(finish(setup, tr, 1, &imp_at, of, Some(x_kg)))
+    let mut f = if setup.landing == LandingModel::Flown {
+        let le = LandingEngine::StoredAbsrp(
+            StoredOxidizerEngine::new(
+                e,
+                tank,
+                d.impulsive_pressure_ratio,
+                setup.landing_options.throttle_min,
+            )
+            .map_err(traj_err)?,
+        );
+        crate::landing::place_flown(setup, flight, tr, 1, &le, Some(x_kg))?
+    } else {
+        finish(setup, tr, 1, &imp_at, of, Some(x_kg))
+    };
+    f.tank_pressure_pa = tank;
+    Ok(f)
 }
 
 /// Carried propellant if the impulsive burn of `imp` starts at sample `s`: (propellant, burn,
@@ -595,17 +692,17 @@ fn finish(
             .max_impulsive_mach
             .is_none_or(|m| tr.samples[i].mach <= m)
     };
-    let candidates: Vec<usize> = match setup.impulsive {
-        ImpulsiveModel::Instantaneous => (0..tr.samples.len())
+    let candidates: Vec<usize> = match setup.landing {
+        LandingModel::Instantaneous | LandingModel::Flown => (0..tr.samples.len())
             .filter(|&i| {
                 tr.samples[i].phase == descent_phase
                     && tr.samples[i].altitude_m >= 0.0
                     && mach_ok(i)
             })
             .collect(),
-        ImpulsiveModel::VerticalBurn if landed && tr.last().speed_m_s > 1.0 => vec![],
-        ImpulsiveModel::VerticalBurn if !mach_ok(tr.samples.len() - 1) => vec![],
-        ImpulsiveModel::VerticalBurn => vec![tr.samples.len() - 1],
+        LandingModel::VerticalBurn if landed && tr.last().speed_m_s > 1.0 => vec![],
+        LandingModel::VerticalBurn if !mach_ok(tr.samples.len() - 1) => vec![],
+        LandingModel::VerticalBurn => vec![tr.samples.len() - 1],
     };
     let within = |ox: f64| ox_limit.is_none_or(|x| ox <= x * (1.0 + 1e-3) + 1.0);
     // best: (index, propellant, burn, oxidizer); feasible (within the store) before closest
@@ -639,10 +736,11 @@ fn finish(
         }
     }
     let mut reason = String::new();
+    let impulsive_duration = best.as_ref().map_or(0.0, |b| b.2.duration_s);
     let (fuel, ox_needed, impulsive, imp_thrust) = match best {
         Some((i, p, b, ox, imp)) => {
             let s = tr.samples[i];
-            if setup.impulsive == ImpulsiveModel::VerticalBurn
+            if setup.landing == LandingModel::VerticalBurn
                 && b.altitude_needed_m > s.altitude_m + 1.0
             {
                 reason = format!(
@@ -681,17 +779,7 @@ fn finish(
             (tr.last().fuel_used_kg, 0.0, None, 0.0)
         }
     };
-    let absrp_max = tr
-        .samples
-        .iter()
-        .map(|s| {
-            if s.isp_s > 0.0 && s.ram_drag_n > 0.0 {
-                s.thrust_n
-            } else {
-                0.0
-            }
-        })
-        .fold(0.0, f64::max);
+    let absrp_max = absrp_peak_thrust_n(&tr);
     Flown {
         fuel_kg: fuel,
         oxidizer_needed_kg: ox_needed,
@@ -700,5 +788,7 @@ fn finish(
         absrp_max_thrust_n: absrp_max.max(imp_thrust),
         reason,
         trajectory: tr,
+        tank_pressure_pa: 0.0,
+        landing_duration_s: impulsive_duration,
     }
 }

@@ -15,6 +15,8 @@ pub mod error;
 pub mod evaluate;
 /// Hypersonic bank-profile genetic algorithm with the propellant-mass loop.
 pub mod hypersonic;
+/// The flown landing: gravity-turn ignition screen, fuel-optimal verification.
+pub mod landing;
 /// Mass estimating relations and payload.
 pub mod mass;
 /// The supersonic staging map over (h, v, γ).

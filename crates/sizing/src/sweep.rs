@@ -23,12 +23,14 @@ use crate::design::{
 };
 use crate::error::{Result, SizingError};
 use crate::evaluate::{
-    evaluate_flown, Evaluation, ImpulsiveModel, Setup, Staging, TankPressure, THESIS_DRY_MASS_KG,
+    evaluate_flown, Evaluation, LandingModel, Setup, Staging, TankPressure, THESIS_DRY_MASS_KG,
 };
 use crate::hypersonic::{fly_entry, optimise, EntryState, GaSettings};
+use crate::landing::{resize, verify_landing, LandingVerification};
 use crate::mass::{MassBreakdown, MassParams};
 use crate::staging::{StagingGrid, StagingMap};
 use absrp_propmap::PropMap;
+use absrp_traj::landing::LandingOptions;
 use absrp_traj::mission::AtmosphereConfig;
 use absrp_traj::sim::{Sample, Trajectory};
 use rand_chacha::rand_core::{RngCore, SeedableRng};
@@ -169,7 +171,12 @@ pub struct VehicleSettings {
     pub entry_mass_kg: Option<f64>,
     /// Highest Mach at which the impulsive burn may start (1.0: subsonic impulsive).
     pub max_impulsive_mach: Option<f64>,
-    pub impulsive: ImpulsiveModel,
+    /// The terminal maneuver: `"flown"` (default), `"instantaneous"` (the thesis's, idealized)
+    /// or `"vertical_burn"` (`impulsive = ...` is accepted for older configs).
+    #[serde(alias = "impulsive")]
+    pub landing: LandingModel,
+    /// Settings of the flown landing.
+    pub landing_options: LandingOptions,
     pub tank_pressure: TankPressure,
     pub mass: MassParams,
     pub t_max_s: f64,
@@ -181,7 +188,8 @@ impl Default for VehicleSettings {
             dry_mass_kg: THESIS_DRY_MASS_KG,
             entry_mass_kg: None,
             max_impulsive_mach: None,
-            impulsive: ImpulsiveModel::default(),
+            landing: LandingModel::default(),
+            landing_options: LandingOptions::default(),
             tank_pressure: TankPressure::default(),
             mass: MassParams::default(),
             t_max_s: 3000.0,
@@ -290,6 +298,10 @@ impl SweepConfig {
                 "must be > 0",
             );
         }
+        self.vehicle
+            .landing_options
+            .validate()
+            .map_err(|e| SizingError::Flight(e.to_string()))?;
         if let Some(m) = self.vehicle.entry_mass_kg {
             if !(m > 0.0) {
                 return bad("vehicle.entry_mass_kg", m, "must be > 0");
@@ -625,6 +637,8 @@ pub struct DesignResult {
     pub verification_attempts: usize,
     /// Flights of the staging-instant refinement along the chosen entry.
     pub refinement_flights: usize,
+    /// The verifying flown landing (flown landing model).
+    pub landing: Option<LandingVerification>,
     /// Entry + powered descent of the verified design (kept only for the best designs).
     #[serde(skip)]
     pub trajectory: Option<Trajectory>,
@@ -682,6 +696,7 @@ pub fn run_design(
         ga_payload_fraction: f64::NEG_INFINITY,
         verification_attempts: 0,
         refinement_flights: 0,
+        landing: None,
         trajectory: None,
     };
     if sm.feasible_states == 0 {
@@ -802,19 +817,45 @@ pub fn run_design(
     }
     res.refinement_flights = n;
     if let Some(FlownPoint {
-        ev,
-        powered,
+        mut ev,
+        mut powered,
         staging: st,
         t_s,
         mach,
     }) = best
     {
+        if ctx.setup.landing == LandingModel::Flown {
+            let v = verify_landing(&ctx.setup, arch, kind, d, map.clone(), &ev, &powered)?;
+            ev = resize(&ctx.setup, &ev, &v)?;
+            if let Some(l) = &v.trajectory {
+                // the powered descent up to the flown ignition, then the landing
+                let t_ign = l.samples.first().map_or(f64::INFINITY, |s| s.t_s);
+                powered.samples.retain(|s| s.t_s < t_ign);
+                let phase = powered.samples.last().map_or(0, |s| s.phase) + 1;
+                powered
+                    .samples
+                    .extend(l.samples.iter().map(|s| Sample { phase, ..*s }));
+                powered.events.extend(l.events.iter().cloned());
+                powered.final_state = l.final_state;
+                powered.final_time_s = l.final_time_s;
+            }
+            res.landing = Some(v);
+            if !ev.feasible {
+                res.reason = ev.reason.clone();
+                res.mass = Some(ev.mass);
+                res.staging = Some(st);
+                res.staging_mach = mach;
+                res.evaluation = Some(ev);
+                res.trajectory = Some(join(entry, t_s, powered));
+                return Ok(res);
+            }
+        }
         res.feasible = true;
         res.payload_fraction = ev.mass.payload_fraction;
         res.mass = Some(ev.mass);
         res.staging = Some(st);
         res.staging_mach = mach;
-        res.impulsive_mach = powered.last().mach;
+        res.impulsive_mach = ev.landing_start_mach;
         res.bank_deg = bank.to_vec();
         res.trajectory = Some(join(entry, t_s, powered));
         res.evaluation = Some(ev);
@@ -1033,7 +1074,8 @@ pub fn run_sweep(
             dry_mass_kg: cfg.vehicle.dry_mass_kg,
             params: cfg.vehicle.mass,
             t_max_s: cfg.vehicle.t_max_s,
-            impulsive: cfg.vehicle.impulsive,
+            landing: cfg.vehicle.landing,
+            landing_options: cfg.vehicle.landing_options,
             tank_pressure: cfg.vehicle.tank_pressure,
             entry_mass_kg: cfg.vehicle.entry_mass_kg,
             max_impulsive_mach: cfg.vehicle.max_impulsive_mach,

@@ -61,10 +61,6 @@ pub struct LandingThrust {
 
 /// Gain of the terminal descent after a plan's final time, 1/s.
 pub const TERMINAL_GAIN_PER_S: f64 = 1.0;
-/// The engine is cut in the terminal descent once a free fall from the current state touches
-/// down at no more than this multiple of the terminal rate (a touchdown sensor's cut-off; it
-/// lets an engine whose minimum thrust exceeds the weight land instead of climbing).
-pub const TERMINAL_CUTOFF_FRACTION: f64 = 1.5;
 
 /// Thrust direction and magnitude of a landing phase.
 #[derive(Debug, Clone)]
@@ -95,6 +91,12 @@ pub enum Stop {
     OxidizerStoredAbove(f64),
     /// Stored oxidizer at or below (storage exhausted by a landing burn).
     OxidizerStoredBelow(f64),
+    /// A free fall from the current state would touch down within these vertical and
+    /// horizontal speeds, m/s (the engine cut-off of a landing).
+    SoftFallWithin {
+        vertical_m_s: f64,
+        horizontal_m_s: f64,
+    },
     /// Phase duration, s.
     Duration(f64),
     /// The altitude left equals what an impulsive burn of this engine needs to stop the
@@ -318,34 +320,22 @@ impl<'a> Flight<'a> {
                     } => {
                         let tt = t - t0_s;
                         if tt <= plan.t_f_s {
-                            let c = plan.thrust_at(tt);
-                            basis[0] * c[0] + basis[1] * c[1] + basis[2] * c[2]
+                            let c = plan.acceleration_at(tt);
+                            (basis[0] * c[0] + basis[1] * c[1] + basis[2] * c[2]) * m
                         } else {
                             let g = self.planet.gravity(&r).norm();
-                            let vz = v.dot(&up);
-                            let fall = (vz * vz + 2.0 * g * h.max(0.0)).sqrt();
-                            if fall <= TERMINAL_CUTOFF_FRACTION * *terminal_rate_m_s {
-                                // engine cut-off: a free fall from here touches down softly
-                                Vector3::zeros()
-                            } else {
-                                let v_target = -up * *terminal_rate_m_s;
-                                let a = up * g + (v_target - v) * TERMINAL_GAIN_PER_S;
-                                // never below the horizon
-                                let a_up = a.dot(&up).max(0.05 * a.norm()).max(1e-6);
-                                (a - up * a.dot(&up) + up * a_up) * m
-                            }
+                            let v_target = -up * *terminal_rate_m_s;
+                            let a = up * g + (v_target - v) * TERMINAL_GAIN_PER_S;
+                            // mostly upward: the horizontal correction never turns the
+                            // thrust more than ~63° from the vertical
+                            let a_up = a.dot(&up);
+                            (a - up * a_up + up * a_up.max(0.5 * g)) * m
                         }
                     }
                 };
                 let mag = cmd.norm();
                 let dir = if mag > 1e-9 { cmd / mag } else { up };
-                let mut f = l.engine.flow(mag, atm.p_pa);
-                if mag == 0.0 {
-                    // engine off
-                    f.thrust_n = 0.0;
-                    f.mdot_kg_s = 0.0;
-                    f.mdot_stored_ox_kg_s = 0.0;
-                }
+                let f = l.engine.flow(mag, atm.p_pa);
                 thrust = f.thrust_n;
                 isp = if f.mdot_kg_s > 0.0 {
                     f.thrust_n / (G0_M_S2 * f.mdot_kg_s)
@@ -488,6 +478,18 @@ impl<'a> Flight<'a> {
                         Stop::MassBelow(mm) => s[6] - mm,
                         Stop::OxidizerStoredAbove(x) => x - s[8],
                         Stop::OxidizerStoredBelow(x) => s[8] - x,
+                        Stop::SoftFallWithin {
+                            vertical_m_s,
+                            horizontal_m_s,
+                        } => {
+                            let up = r / r.norm();
+                            let v = Vector3::new(s[3], s[4], s[5]);
+                            let vz = v.dot(&up);
+                            let vh = (v - up * vz).norm();
+                            let g = planet.gravity(&r).norm();
+                            let fall = (vz * vz + 2.0 * g * h.max(0.0)).sqrt();
+                            (fall - vertical_m_s).max(vh - horizontal_m_s)
+                        }
                         Stop::Duration(d) => t_phase + d - tt,
                         Stop::ImpulsiveAltitude {
                             mdot_kg_s,
@@ -572,7 +574,19 @@ impl<'a> Flight<'a> {
                         }
                     }
                 },
-            )?;
+            )
+            .map_err(|e| match e {
+                TrajError::Integrator(m) => {
+                    let last = samples.last();
+                    TrajError::Integrator(format!(
+                        "{m} in phase \"{}\" (last logged: {:.1} m, {:.2} m/s)",
+                        p.name,
+                        last.map_or(f64::NAN, |s| s.altitude_m),
+                        last.map_or(f64::NAN, |s| s.speed_m_s)
+                    ))
+                }
+                other => other,
+            })?;
             if let Some(e) = err {
                 return Err(e);
             }

@@ -71,8 +71,8 @@ fn gravity_turn_from_too_low_reaches_the_ground() {
             mass_kg: 80e3,
         })
     };
-    let high = gravity_turn_burn(&f, &at(8000.0), 0.0, &engine, 1000.0).unwrap();
-    let low = gravity_turn_burn(&f, &at(500.0), 0.0, &engine, 1000.0).unwrap();
+    let high = gravity_turn_burn(&f, &at(8000.0), 0.0, &engine, true, 1000.0).unwrap();
+    let low = gravity_turn_burn(&f, &at(500.0), 0.0, &engine, true, 1000.0).unwrap();
     assert!(high.is_some_and(|(h, _)| h > 0.0));
     assert!(low.is_none());
 }

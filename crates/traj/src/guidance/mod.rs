@@ -148,6 +148,36 @@ pub struct GuidanceSolution {
 }
 
 impl GuidanceSolution {
+    /// Commanded acceleration u = T/m at time `t_s` from the start (linear between nodes,
+    /// held after t_f), m/s²: flown as thrust = (actual mass) · u, so a mass that differs from
+    /// the plan's does not change the path.
+    pub fn acceleration_at(&self, t_s: f64) -> [f64; 3] {
+        let n = self.nodes.len();
+        let u = |k: usize| {
+            let nd = &self.nodes[k];
+            [
+                nd.thrust_n[0] / nd.mass_kg,
+                nd.thrust_n[1] / nd.mass_kg,
+                nd.thrust_n[2] / nd.mass_kg,
+            ]
+        };
+        if t_s <= self.nodes[0].t_s {
+            return u(0);
+        }
+        if t_s >= self.nodes[n - 1].t_s {
+            return u(n - 1);
+        }
+        let dt = self.nodes[1].t_s - self.nodes[0].t_s;
+        let k = ((t_s / dt) as usize).min(n - 2);
+        let w = (t_s - self.nodes[k].t_s) / dt;
+        let (a, b) = (u(k), u(k + 1));
+        [
+            a[0] + w * (b[0] - a[0]),
+            a[1] + w * (b[1] - a[1]),
+            a[2] + w * (b[2] - a[2]),
+        ]
+    }
+
     /// Thrust vector at time `t_s` from the start (linear between nodes, held after t_f), N.
     pub fn thrust_at(&self, t_s: f64) -> [f64; 3] {
         let n = self.nodes.len();

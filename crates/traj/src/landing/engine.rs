@@ -179,16 +179,16 @@ impl LandingEngine {
         }
     }
 
-    /// Lowest effective I_SP over the throttle range at `p_inf_pa` (what the guidance assumes:
-    /// it then never plans on more impulse than the engine gives), s.
-    pub fn isp_eff_min_s(&self, p_inf_pa: f64) -> f64 {
+    /// Effective I_SP at full thrust and ambient pressure `p_inf_pa` (what the guidance
+    /// assumes: a fuel-optimal landing burns mostly at full thrust; throttled, the ABSRP engine
+    /// over-expands and gives less, which the flown landing then pays for), s.
+    pub fn isp_eff_full_s(&self, p_inf_pa: f64) -> f64 {
         match self {
             Self::Rocket { isp_s, .. } => *isp_s,
-            Self::StoredAbsrp(e) => e
-                .levels
-                .iter()
-                .map(|l| e.thrust_of(l, p_inf_pa).max(0.0) / (G0_M_S2 * l.mdot_kg_s))
-                .fold(f64::INFINITY, f64::min),
+            Self::StoredAbsrp(e) => {
+                let l = e.levels.last().expect("levels");
+                e.thrust_of(l, p_inf_pa).max(0.0) / (G0_M_S2 * l.mdot_kg_s)
+            }
         }
     }
 

@@ -1,8 +1,8 @@
 //! The flown powered landing: from a state of the 3DOF simulation, the fuel-optimal guidance
 //! ([`crate::guidance`]) is solved in the local flat frame, the simulation flies its thrust
 //! over the rotating spherical planet with the true atmosphere, drag and engine, and the
-//! guidance is re-solved from the flown state every `resolve_interval_s` until the plan has
-//! less than `final_lock_s` to go; then the plan is flown out and a terminal descent at
+//! guidance is re-solved from the flown state every `resolve_interval_s` (and every third of
+//! the time to go near the end) until the plan has less than `final_lock_s` to go; then the plan is flown out and a terminal descent at
 //! `terminal_rate_m_s` takes the vehicle to the ground. The touchdown is judged by the
 //! simulation: vertical speed ≤ `touchdown_vertical_m_s` and horizontal speed ≤
 //! `touchdown_horizontal_m_s`.
@@ -30,6 +30,9 @@ use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 use std::sync::Arc;
 
+/// Engine cut-off once a free fall would touch down within this fraction of the limits.
+pub const CUTOFF_FRACTION: f64 = 0.75;
+
 /// Settings of a flown landing.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -54,6 +57,9 @@ pub struct LandingOptions {
     pub terminal_max_s: f64,
     /// Drag in the guidance model (the simulation always flies it).
     pub guidance_drag: bool,
+    /// Stored oxidizer carried beyond what the ignition screen's full-thrust burn needs, as a
+    /// fraction (sizing of ABSRP-Only; a design choice, not from the thesis).
+    pub stored_oxidizer_margin: f64,
 }
 
 impl Default for LandingOptions {
@@ -61,7 +67,7 @@ impl Default for LandingOptions {
         Self {
             guidance_nodes: 40,
             resolve_interval_s: 2.0,
-            final_lock_s: 4.0,
+            final_lock_s: 1.5,
             pointing_max_deg: 90.0,
             throttle_min: 0.4,
             touchdown_vertical_m_s: 2.0,
@@ -69,6 +75,7 @@ impl Default for LandingOptions {
             terminal_rate_m_s: 1.0,
             terminal_max_s: 60.0,
             guidance_drag: true,
+            stored_oxidizer_margin: 0.1,
         }
     }
 }
@@ -135,6 +142,12 @@ impl LandingOptions {
             self.terminal_rate_m_s,
             pos(self.terminal_rate_m_s),
             "must be > 0",
+        )?;
+        chk(
+            "landing.stored_oxidizer_margin",
+            self.stored_oxidizer_margin,
+            (0.0..=2.0).contains(&self.stored_oxidizer_margin),
+            "must be in 0..=2",
         )?;
         chk(
             "landing.terminal_max_s",
@@ -213,8 +226,8 @@ pub fn state_of_sample(flight: &Flight, s: &Sample) -> State {
     y
 }
 
-/// The landing problem seen from state `y`: thrust bounds and I_SP conservative over the
-/// ambient pressures between here and the ground.
+/// The landing problem seen from state `y`: thrust bounds and full-thrust I_SP conservative
+/// over the ambient pressures between here and the ground.
 fn problem_at<'a>(
     flight: &'a Flight,
     y: &State,
@@ -241,8 +254,8 @@ fn problem_at<'a>(
         thrust_min_n: lo_h.max(lo_g).min(hi_h.min(hi_g)),
         thrust_max_n: hi_h.min(hi_g),
         isp_s: engine
-            .isp_eff_min_s(p_here)
-            .min(engine.isp_eff_min_s(p_ground)),
+            .isp_eff_full_s(p_here)
+            .min(engine.isp_eff_full_s(p_ground)),
         pointing_max_rad: opts.pointing_max_deg.to_radians(),
         drag,
         target_m: None,
@@ -345,18 +358,32 @@ pub fn fly_landing(
         out.socp_solves += plan.socp_solves;
         out.max_relaxation_gap = out.max_relaxation_gap.max(plan.relaxation_gap);
         out.max_drag_residual_m_s2 = out.max_drag_residual_m_s2.max(plan.drag_residual_m_s2);
-        let last = plan.t_f_s <= opts.resolve_interval_s + opts.final_lock_s;
-        hint = Some(plan.t_f_s - opts.resolve_interval_s);
+        // re-solve more often as the ground nears (a third of the time to go, not below
+        // 0.5 s) until the plan has less than final_lock_s to go
+        let last = plan.t_f_s <= opts.final_lock_s;
+        let interval = opts
+            .resolve_interval_s
+            .min((plan.t_f_s / 3.0).max(0.5))
+            .min(plan.t_f_s);
+        hint = Some(plan.t_f_s - interval);
         let segment = if last {
             plan.t_f_s + opts.terminal_max_s
         } else {
-            opts.resolve_interval_s
+            interval
         };
         let (basis, _, _) = local_frame(flight, &y);
         if out.first_plan.is_none() {
             out.first_plan = Some(plan.clone());
         }
         let mut stops = vec![Stop::Duration(segment)];
+        if last {
+            // engine cut-off once a free fall touches down softly (lets an engine whose
+            // minimum thrust exceeds the weight land instead of climbing)
+            stops.push(Stop::SoftFallWithin {
+                vertical_m_s: CUTOFF_FRACTION * opts.touchdown_vertical_m_s,
+                horizontal_m_s: CUTOFF_FRACTION * opts.touchdown_horizontal_m_s,
+            });
+        }
         if stored {
             stops.push(Stop::OxidizerStoredBelow(0.0));
         }
@@ -388,6 +415,20 @@ pub fn fly_landing(
             "ground" => break,
             "time limit" => {
                 out.reason = "the flight time limit was reached during the landing".into();
+                break;
+            }
+            w if w.starts_with("SoftFallWithin") => {
+                // engine off: fall to the ground
+                let coast = Phase {
+                    name: "cut-off".into(),
+                    propulsion: Propulsion::None,
+                    bank: None,
+                    stops: vec![Stop::Duration(opts.terminal_max_s)],
+                };
+                let tr = flight.fly_state(&y, t, std::slice::from_ref(&coast), t_max_s)?;
+                append(&mut out.trajectory, tr);
+                y = out.trajectory.final_state;
+                t = out.trajectory.final_time_s;
                 break;
             }
             w if w.starts_with("OxidizerStoredBelow") => {
@@ -448,16 +489,19 @@ fn append(to: &mut Trajectory, tr: Trajectory) {
 }
 
 /// A full-thrust retrograde burn (gravity turn) from `y`: Some(altitude where the speed falls
-/// below 1 m/s, the burn) or None when it reaches the ground first (or storage runs out).
+/// below 1 m/s, the burn) or None when it reaches the ground first. `respect_storage`: the
+/// burn also fails when the stored oxidizer runs out (otherwise the store may go negative,
+/// which tells how much the burn needs).
 pub fn gravity_turn_burn(
     flight: &Flight,
     y: &State,
     t_s: f64,
     engine: &LandingEngine,
+    respect_storage: bool,
     t_max_s: f64,
 ) -> Result<Option<(f64, Trajectory)>> {
     let mut stops = vec![Stop::SpeedBelow(1.0)];
-    if engine.of().is_some() {
+    if respect_storage && engine.of().is_some() {
         stops.push(Stop::OxidizerStoredBelow(0.0));
     }
     let phase = Phase {
@@ -478,41 +522,47 @@ pub fn gravity_turn_burn(
 }
 
 /// The latest sample of `descent` among `candidates` (increasing indices) from which a
-/// gravity-turn burn of the engine `engine_at(sample)` stops the vehicle at least `margin_m`
-/// above the ground: bisection on the candidates (feasible early, infeasible late). None when
-/// even the first candidate cannot stop.
+/// gravity-turn burn of `engine` stops the vehicle at least `margin_m` above the ground, and
+/// that burn: bisection on the candidates (feasible early, infeasible late). None when even the
+/// first candidate cannot stop.
 pub fn latest_ignition(
     flight: &Flight,
     descent: &Trajectory,
     candidates: &[usize],
-    engine_at: &dyn Fn(&Sample) -> Result<LandingEngine>,
+    engine: &LandingEngine,
+    respect_storage: bool,
     margin_m: f64,
     t_max_s: f64,
-) -> Result<Option<usize>> {
+) -> Result<Option<(usize, Trajectory)>> {
     if candidates.is_empty() {
         return Ok(None);
     }
-    let ok = |k: usize| -> Result<bool> {
+    let burn = |k: usize| -> Result<Option<Trajectory>> {
         let s = &descent.samples[candidates[k]];
         let y = state_of_sample(flight, s);
-        let e = engine_at(s)?;
-        Ok(gravity_turn_burn(flight, &y, s.t_s, &e, t_max_s)?.is_some_and(|(h, _)| h >= margin_m))
+        Ok(
+            gravity_turn_burn(flight, &y, s.t_s, engine, respect_storage, t_max_s)?
+                .filter(|(h, _)| *h >= margin_m)
+                .map(|(_, tr)| tr),
+        )
     };
     let n = candidates.len();
-    if ok(n - 1)? {
-        return Ok(Some(candidates[n - 1]));
+    if let Some(tr) = burn(n - 1)? {
+        return Ok(Some((candidates[n - 1], tr)));
     }
-    if !ok(0)? {
+    let Some(mut best) = burn(0)? else {
         return Ok(None);
-    }
+    };
     let (mut lo, mut hi) = (0, n - 1);
     while hi - lo > 1 {
         let mid = (lo + hi) / 2;
-        if ok(mid)? {
-            lo = mid;
-        } else {
-            hi = mid;
+        match burn(mid)? {
+            Some(tr) => {
+                lo = mid;
+                best = tr;
+            }
+            None => hi = mid,
         }
     }
-    Ok(Some(candidates[lo]))
+    Ok(Some((candidates[lo], best)))
 }
