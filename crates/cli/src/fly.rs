@@ -47,12 +47,17 @@ struct FlySummary<'a> {
     oxidizer_stored_kg: f64,
     map_clamped_samples: usize,
     impulsive: Option<&'a absrp_traj::mission::ImpulsiveOutcome>,
+    /// Did the flight touch down within the criteria, and if not why.
+    landed: bool,
+    landed_reason: String,
+    landing: Option<&'a absrp_traj::mission::LandingOutcome>,
     steps: usize,
     files: Vec<String>,
 }
 
-/// Fly, write the files, return the summary text.
-pub fn run_fly(o: FlyOptions) -> Result<String, CliError> {
+/// Fly, write the files, return the summary text and whether the flight landed (the binary
+/// exits 1 when a requested `[landing]` failed).
+pub fn run_fly(o: FlyOptions) -> Result<(String, bool), CliError> {
     let text = std::fs::read_to_string(&o.config)
         .map_err(|e| CliError::input(format!("cannot read config {}: {e}", o.config.display())))?;
     let cfg = MissionConfig::from_toml(&text)
@@ -82,6 +87,18 @@ pub fn run_fly(o: FlyOptions) -> Result<String, CliError> {
     }
     let tr = &res.trajectory;
     let end = tr.last();
+    let (landed, landed_reason) = match &res.landing {
+        Some(l) => (l.landed, l.reason.clone()),
+        None => (
+            false,
+            format!(
+                "no [landing] configured: the flight ends at {:.0} m and {:.1} m/s ({})",
+                end.altitude_m,
+                end.speed_m_s,
+                tr.events.last().map_or("", |e| e.what.as_str())
+            ),
+        ),
+    };
     let summary = FlySummary {
         name: &cfg.name,
         events: &tr.events,
@@ -96,6 +113,9 @@ pub fn run_fly(o: FlyOptions) -> Result<String, CliError> {
         oxidizer_stored_kg: end.oxidizer_stored_kg,
         map_clamped_samples: tr.samples.iter().filter(|s| s.map_clamped).count(),
         impulsive: res.impulsive.as_ref(),
+        landed,
+        landed_reason: landed_reason.clone(),
+        landing: res.landing.as_ref(),
         steps: tr.steps,
         files: files.clone(),
     };
@@ -161,8 +181,43 @@ pub fn run_fly(o: FlyOptions) -> Result<String, CliError> {
             }
         }
     }
+    match &res.landing {
+        Some(l) if l.landed => {
+            let _ = writeln!(
+                t,
+                "  LANDED: ignition at {:.0} m, Mach {:.2}; {:.1} s guided burn, {:.0} kg propellant \
+                 (first plan {:.0} kg), touchdown {:.2} m/s vertical, {:.2} m/s horizontal; {} \
+                 guidance solves",
+                l.start_altitude_m,
+                l.start_mach,
+                l.duration_s,
+                l.propellant_kg,
+                l.planned_propellant_kg,
+                l.touchdown_vertical_m_s,
+                l.touchdown_horizontal_m_s,
+                l.guidance_solves
+            );
+        }
+        Some(l) => {
+            let _ = writeln!(t, "  DID NOT LAND: {}", l.reason);
+        }
+        None => {
+            let _ = writeln!(t, "  not a landing: {landed_reason}");
+            if res.trajectory.samples.iter().any(|s| {
+                cfg.phases.get(s.phase).is_some_and(|p| {
+                    p.propulsion == absrp_traj::mission::PropulsionKind::FirstOrder
+                })
+            }) {
+                let _ = writeln!(
+                    t,
+                    "  (the thesis's §3.2 first-order demonstration: steady-state ABSRP alone \
+                     reaches its limit before the ground; it is not meant to land)"
+                );
+            }
+        }
+    }
     let _ = writeln!(t, "  files: {}", files.join(", "));
-    Ok(t)
+    Ok((t, res.landing.as_ref().is_none_or(|l| l.landed)))
 }
 
 pub(crate) fn sanitize(s: &str) -> String {

@@ -6,6 +6,7 @@
 pub mod droplet;
 pub mod fly;
 pub mod kinetics;
+pub mod land;
 pub mod maps;
 pub mod plots;
 pub mod point;

@@ -70,6 +70,19 @@ struct Row<'a> {
     impulsive_altitude_needed_m: f64,
     oxidizer_stored_t: f64,
     impulsive_propellant_t: f64,
+    landing_model: &'a str,
+    landed: Option<bool>,
+    touchdown_speed_m_s: f64,
+    touchdown_vertical_m_s: f64,
+    touchdown_horizontal_m_s: f64,
+    landing_start_altitude_m: f64,
+    landing_start_mach: f64,
+    landing_duration_s: f64,
+    landing_propellant_t: f64,
+    landing_planned_propellant_t: f64,
+    landing_screen_propellant_t: f64,
+    landing_ignition_advance_s: f64,
+    landing_guidance_solves: usize,
     staging_feasible_states: usize,
     staging_states: usize,
     ga_evaluations: usize,
@@ -89,6 +102,9 @@ fn row(r: &DesignResult) -> Row<'_> {
     let st = r.staging;
     let s = |f: fn(&absrp_sizing::evaluate::Staging) -> f64| st.as_ref().map_or(f64::NAN, f);
     let d = &r.design;
+    let l = |f: fn(&absrp_sizing::landing::LandingVerification) -> f64| {
+        r.landing.as_ref().map_or(f64::NAN, f)
+    };
     Row {
         index: r.index,
         architecture: r.architecture,
@@ -121,6 +137,19 @@ fn row(r: &DesignResult) -> Row<'_> {
         impulsive_altitude_needed_m: e(|e| e.impulsive_altitude_needed_m),
         oxidizer_stored_t: e(|e| 1e-3 * e.oxidizer_stored_kg),
         impulsive_propellant_t: e(|e| 1e-3 * e.impulsive_m_prop_kg),
+        landing_model: ev.map_or("", |e| e.landing_model.as_str()),
+        landed: ev.and_then(|e| e.landed),
+        touchdown_speed_m_s: e(|e| e.touchdown_speed_m_s),
+        touchdown_vertical_m_s: l(|l| l.touchdown_vertical_m_s),
+        touchdown_horizontal_m_s: l(|l| l.touchdown_horizontal_m_s),
+        landing_start_altitude_m: e(|e| e.impulsive_start_altitude_m),
+        landing_start_mach: e(|e| e.landing_start_mach),
+        landing_duration_s: e(|e| e.landing_duration_s),
+        landing_propellant_t: e(|e| 1e-3 * e.impulsive_m_prop_kg),
+        landing_planned_propellant_t: l(|l| 1e-3 * l.planned_propellant_kg),
+        landing_screen_propellant_t: l(|l| 1e-3 * l.screen_propellant_kg),
+        landing_ignition_advance_s: l(|l| l.ignition_advance_s),
+        landing_guidance_solves: r.landing.as_ref().map_or(0, |l| l.guidance_solves),
         staging_feasible_states: r.staging_feasible_states,
         staging_states: r.staging_states,
         ga_evaluations: r.ga_evaluations,
@@ -388,14 +417,23 @@ fn summary_text(cfg: &SweepConfig, res: &SweepResult, seconds: f64, files: &[Str
                 let m = b.mass.as_ref();
                 let _ = writeln!(
                     t,
-                    "  {key:<26} {ok:>3}/{:<3} closed; best {:>5.1} % payload ({}, entry {:.1} t, propellant {:.2} t, staging Mach {:.2}, impulsive Mach {:.2})",
+                    "  {key:<26} {ok:>3}/{:<3} closed; best {:>5.1} % payload ({}, entry {:.1} t, propellant {:.2} t, staging Mach {:.2}, {} Mach {:.2}{})",
                     rs.len(),
                     100.0 * b.payload_fraction,
                     b.label,
                     m.map_or(f64::NAN, |m| 1e-3 * m.entry_mass_kg),
                     m.map_or(f64::NAN, |m| 1e-3 * m.propellant_kg),
                     b.staging_mach,
-                    b.impulsive_mach
+                    if b.landing.is_some() { "landing" } else { "impulsive (idealized)" },
+                    b.impulsive_mach,
+                    match &b.landing {
+                        Some(l) => format!(
+                            " at {:.0} m, touchdown {:.2} m/s",
+                            l.start_altitude_m,
+                            l.touchdown_vertical_m_s.hypot(l.touchdown_horizontal_m_s)
+                        ),
+                        None => String::new(),
+                    }
                 );
             }
             None => {

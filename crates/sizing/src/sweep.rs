@@ -225,8 +225,9 @@ pub struct SweepConfig {
     pub staging: StagingAxes,
     #[serde(default)]
     pub vehicle: VehicleSettings,
-    /// `model = "mars_mean"` (default), `"exponential"` or `"table"` (as in `absrp-sweep fly`).
-    #[serde(default = "mars_mean")]
+    /// `model = "mars_gram"` (default, the embedded Mars-GRAM mean table), `"mars_mean"` (its
+    /// layered fit), `"exponential"` or `"table"` (as in `absrp-sweep fly`).
+    #[serde(default = "mars_gram")]
     pub atmosphere: AtmosphereConfig,
     #[serde(default)]
     pub designs: Vec<DesignEntry>,
@@ -239,8 +240,8 @@ pub struct SweepConfig {
     pub trajectories_per_configuration: usize,
 }
 
-fn mars_mean() -> AtmosphereConfig {
-    AtmosphereConfig::MarsMean
+fn mars_gram() -> AtmosphereConfig {
+    AtmosphereConfig::MarsGram
 }
 fn default_name() -> String {
     "sweep".into()

@@ -143,7 +143,10 @@ impl Atmosphere for Exponential {
 }
 
 /// A user table (e.g. an exported Mars-GRAM profile): CSV columns altitude m, T K, p Pa,
-/// ρ kg/m³; log-linear interpolation of p and ρ, linear of T; held constant past the ends.
+/// ρ kg/m³ (a fifth column, sound speed, is accepted and ignored: it is recomputed from T with
+/// γ = 1.3, which reproduces the Mars-GRAM table's to 0.1 %); log-linear interpolation of p
+/// and ρ, linear of T; below the first row held constant, above the last row p and ρ continue
+/// log-linearly along the last interval at constant T.
 #[derive(Debug, Clone)]
 pub struct TableAtmosphere {
     h: Vec<f64>,
@@ -170,10 +173,11 @@ impl TableAtmosphere {
                     })
                 }
             };
-            if f.len() != 4 || !(f[1] > 0.0 && f[2] > 0.0 && f[3] > 0.0) {
+            if !(f.len() == 4 || f.len() == 5) || !(f[1] > 0.0 && f[2] > 0.0 && f[3] > 0.0) {
                 return Err(TrajError::AtmosphereTable {
                     line: k + 1,
-                    message: "expected altitude_m, T_K, p_Pa, rho_kg_m3 with positive T, p, rho"
+                    message: "expected altitude_m, T_K, p_Pa, rho_kg_m3 (and optionally the \
+                              sound speed) with positive T, p, rho"
                         .into(),
                 });
             }
@@ -200,14 +204,29 @@ impl TableAtmosphere {
     }
 }
 
+/// The Mars-GRAM mean profile, 0–125 km every 1 km (`data/atmosphere/mars_gram_mean.csv`),
+/// embedded: the default atmosphere of flights and sizing.
+pub const MARS_GRAM_MEAN_CSV: &str = include_str!("../../../data/atmosphere/mars_gram_mean.csv");
+
+impl TableAtmosphere {
+    /// The embedded Mars-GRAM mean atmosphere.
+    pub fn mars_gram_mean() -> Self {
+        Self::from_csv(MARS_GRAM_MEAN_CSV).expect("embedded Mars-GRAM table parses (tested)")
+    }
+}
+
 impl Atmosphere for TableAtmosphere {
     fn state(&self, h_m: f64) -> AtmState {
         let n = self.h.len();
-        let hc = h_m.clamp(self.h[0], self.h[n - 1]);
+        let hc = h_m.max(self.h[0]);
         let k = self.h.partition_point(|&x| x <= hc).clamp(1, n - 1);
         let w = (hc - self.h[k - 1]) / (self.h[k] - self.h[k - 1]);
         let lerp = |v: &[f64]| v[k - 1] + w * (v[k] - v[k - 1]);
-        let t = lerp(&self.t);
+        let t = if hc >= self.h[n - 1] {
+            self.t[n - 1]
+        } else {
+            lerp(&self.t)
+        };
         AtmState {
             rho_kg_m3: lerp(&self.ln_rho).exp(),
             p_pa: lerp(&self.ln_p).exp(),

@@ -12,9 +12,13 @@ use crate::engine::{AbsrpEngine, ImpulsiveEngine};
 use crate::error::{Result, TrajError};
 use crate::impulsive::{solve_burn_from_start, ImpulsiveBurn};
 use crate::integrator::Settings;
+use crate::landing::{
+    fly_landing, latest_ignition, state_of_sample, LandingEngine, LandingOptions,
+    StoredOxidizerEngine,
+};
 use crate::planet::Planet;
 use crate::shock::normal_shock;
-use crate::sim::{Flight, Initial, Phase, Propulsion, Stop, Trajectory};
+use crate::sim::{EventRecord, Flight, Initial, Phase, Propulsion, Sample, Stop, Trajectory};
 use crate::vehicle::{Aeroshell, BankProfile, DEFAULT_MACH_NODES};
 use absrp_propmap::{MapModel, PropMap};
 use serde::{Deserialize, Serialize};
@@ -49,7 +53,9 @@ fn default_heading() -> f64 {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "model", rename_all = "snake_case", deny_unknown_fields)]
 pub enum AtmosphereConfig {
-    /// The embedded layered mean atmosphere.
+    /// The embedded Mars-GRAM mean table (the default).
+    MarsGram,
+    /// The embedded layered exponential fit to the Mars-GRAM mean.
     MarsMean,
     Exponential {
         rho0_kg_m3: f64,
@@ -155,8 +161,14 @@ pub struct MissionConfig {
     pub engine: Option<EngineConfig>,
     #[serde(default)]
     pub rocket: Option<RocketConfig>,
+    /// The thesis's idealized impulsive maneuver evaluated at the end of the flight (it is not
+    /// flown); prefer `[landing]`.
     #[serde(default = "default_impulsive")]
     pub impulsive: ImpulsiveConfig,
+    /// The flown landing: ignition at the latest state of the last phase from which a
+    /// full-thrust burn stops the vehicle, then the closed-loop fuel-optimal guided landing.
+    #[serde(default)]
+    pub landing: Option<LandingConfig>,
     #[serde(default = "default_tmax")]
     pub max_time_s: f64,
     /// Interval of the logged samples, s (dense output; 0 = integrator steps only).
@@ -164,10 +176,53 @@ pub struct MissionConfig {
     pub log_interval_s: f64,
 }
 
+/// The flown landing of a mission (`[landing]`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LandingConfig {
+    /// "rocket" (`thrust_n`, `isp_s`) or "absrp" (the `[engine]` on stored oxidizer,
+    /// `impulsive_pressure_ratio`).
+    pub engine: String,
+    #[serde(default)]
+    pub thrust_n: Option<f64>,
+    #[serde(default = "default_isp")]
+    pub isp_s: f64,
+    #[serde(default)]
+    pub impulsive_pressure_ratio: Option<f64>,
+    /// Lowest mass the carried propellant allows, kg (default: 25 % of the ignition mass).
+    #[serde(default)]
+    pub min_mass_kg: Option<f64>,
+    /// Guidance, throttle and touchdown settings (`[landing.options]`).
+    #[serde(default)]
+    pub options: LandingOptions,
+}
+
+/// The flown landing of a mission.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct LandingOutcome {
+    pub landed: bool,
+    pub reason: String,
+    pub ignition_t_s: f64,
+    pub start_altitude_m: f64,
+    pub start_speed_m_s: f64,
+    pub start_mach: f64,
+    pub duration_s: f64,
+    pub propellant_kg: f64,
+    pub stored_oxidizer_kg: f64,
+    /// Propellant of the first guidance plan (from ignition), kg.
+    pub planned_propellant_kg: f64,
+    pub touchdown_vertical_m_s: f64,
+    pub touchdown_horizontal_m_s: f64,
+    pub guidance_solves: usize,
+    pub socp_solves: usize,
+    pub max_relaxation_gap: f64,
+}
+
 impl AtmosphereConfig {
     /// The atmosphere this config names (a table is read from its file).
     pub fn build(&self) -> Result<Box<dyn Atmosphere>> {
         Ok(match self {
+            AtmosphereConfig::MarsGram => Box::new(TableAtmosphere::mars_gram_mean()),
             AtmosphereConfig::MarsMean => Box::new(LayeredExponential::mars_mean()),
             AtmosphereConfig::Exponential {
                 rho0_kg_m3,
@@ -200,7 +255,7 @@ impl AtmosphereConfig {
 }
 
 fn default_atm() -> AtmosphereConfig {
-    AtmosphereConfig::MarsMean
+    AtmosphereConfig::MarsGram
 }
 fn default_true() -> bool {
     true
@@ -254,6 +309,7 @@ impl From<ImpulsiveBurn> for ImpulsiveBurnOut {
 pub struct MissionResult {
     pub trajectory: Trajectory,
     pub impulsive: Option<ImpulsiveOutcome>,
+    pub landing: Option<LandingOutcome>,
 }
 
 fn bad(field: &'static str, value: f64, expected: &str) -> TrajError {
@@ -316,6 +372,13 @@ impl MissionConfig {
         }
         if self.phases.is_empty() {
             return Err(bad("phases", 0.0, "at least one [[phases]] entry"));
+        }
+        if self.landing.is_some() && self.impulsive != ImpulsiveConfig::None {
+            return Err(bad(
+                "impulsive",
+                f64::NAN,
+                "choose [landing] (flown) or [impulsive] (idealized), not both",
+            ));
         }
         let shell = self.aeroshell()?;
         let atm = self.atmosphere()?;
@@ -440,12 +503,185 @@ impl MissionConfig {
             heading_rad: self.entry.heading_deg.to_radians(),
             mass_kg: self.vehicle.mass_kg,
         };
-        let trajectory = flight.fly(&ic, &phases, self.max_time_s)?;
+        let mut trajectory = flight.fly(&ic, &phases, self.max_time_s)?;
         let impulsive = self.impulsive_outcome(&flight, &trajectory, engine.as_ref())?;
+        let landing = match &self.landing {
+            Some(l) => Some(self.fly_landing(&flight, &mut trajectory, engine.as_ref(), l)?),
+            None => None,
+        };
         Ok(MissionResult {
             trajectory,
             impulsive,
+            landing,
         })
+    }
+
+    /// Tank pressure of the stored oxidizer: compressor outlet (P_stag · PR) at the end of the
+    /// ingestion phase; None without an ingestion phase.
+    fn tank_pressure(&self, flight: &Flight, tr: &Trajectory, e: &AbsrpEngine) -> Option<f64> {
+        let s = tr.samples.iter().rev().find(|s| {
+            self.phases
+                .get(s.phase)
+                .is_some_and(|p| p.propulsion == PropulsionKind::Ingest)
+        })?;
+        let a = flight.atmosphere.state(s.altitude_m);
+        let sh = normal_shock(s.mach, a.p_pa, a.t_k, s.speed_m_s, GAMMA_CO2);
+        Some(sh.p_stag_pa * e.pressure_ratio)
+    }
+
+    /// Ignite at the latest state of the last phase from which a full-thrust burn stops the
+    /// vehicle, fly the guided landing, and splice it onto `tr`.
+    fn fly_landing(
+        &self,
+        flight: &Flight,
+        tr: &mut Trajectory,
+        engine: Option<&AbsrpEngine>,
+        l: &LandingConfig,
+    ) -> Result<LandingOutcome> {
+        l.options.validate()?;
+        let tmin = l.options.throttle_min;
+        let le = match l.engine.as_str() {
+            "rocket" => LandingEngine::rocket(
+                l.thrust_n.ok_or_else(|| {
+                    bad(
+                        "landing.thrust_n",
+                        f64::NAN,
+                        "a rocket landing needs thrust_n",
+                    )
+                })?,
+                l.isp_s,
+                tmin,
+            )?,
+            "absrp" => {
+                let e = engine.ok_or_else(|| {
+                    bad("landing", f64::NAN, "an ABSRP landing needs an [engine]")
+                })?;
+                let pr = l.impulsive_pressure_ratio.ok_or_else(|| {
+                    bad(
+                        "landing.impulsive_pressure_ratio",
+                        f64::NAN,
+                        "an ABSRP landing needs impulsive_pressure_ratio",
+                    )
+                })?;
+                let tank = self.tank_pressure(flight, tr, e).ok_or_else(|| {
+                    bad(
+                        "landing",
+                        f64::NAN,
+                        "an ABSRP landing burns stored oxidizer: add an ingest phase",
+                    )
+                })?;
+                LandingEngine::StoredAbsrp(StoredOxidizerEngine::new(e, tank, pr, tmin)?)
+            }
+            other => {
+                return Err(TrajError::InvalidInput {
+                    field: "landing.engine",
+                    value: f64::NAN,
+                    expected: format!("\"{other}\" is not one of \"rocket\", \"absrp\""),
+                })
+            }
+        };
+        let last_phase = tr.last().phase;
+        let candidates: Vec<usize> = (0..tr.samples.len())
+            .filter(|&i| tr.samples[i].phase == last_phase && tr.samples[i].altitude_m >= 0.0)
+            .collect();
+        let quiet = Flight {
+            planet: flight.planet,
+            atmosphere: flight.atmosphere,
+            aeroshell: flight.aeroshell,
+            settings: Settings {
+                log_interval_s: 0.0,
+                ..flight.settings
+            },
+        };
+        let mut out = LandingOutcome {
+            landed: false,
+            reason: String::new(),
+            ignition_t_s: f64::NAN,
+            start_altitude_m: f64::NAN,
+            start_speed_m_s: f64::NAN,
+            start_mach: f64::NAN,
+            duration_s: 0.0,
+            propellant_kg: 0.0,
+            stored_oxidizer_kg: 0.0,
+            planned_propellant_kg: f64::NAN,
+            touchdown_vertical_m_s: f64::NAN,
+            touchdown_horizontal_m_s: f64::NAN,
+            guidance_solves: 0,
+            socp_solves: 0,
+            max_relaxation_gap: 0.0,
+        };
+        let found = latest_ignition(&quiet, tr, &candidates, &le, true, 0.0, self.max_time_s)?;
+        let Some((i, _)) = found else {
+            let s = candidates.first().map(|&i| tr.samples[i]);
+            out.reason = match s {
+                Some(s) => format!(
+                    "no landing: a full-thrust burn from the first state of the last phase                      ({:.0} m, {:.1} m/s) already reaches the ground{}",
+                    s.altitude_m,
+                    s.speed_m_s,
+                    if le.of().is_some() {
+                        " or exhausts the stored oxidizer"
+                    } else {
+                        ""
+                    }
+                ),
+                None => "no landing: the last phase has no state above the ground".into(),
+            };
+            return Ok(out);
+        };
+        let s = tr.samples[i];
+        tr.samples.truncate(i + 1);
+        tr.events.retain(|e| e.t_s <= s.t_s);
+        let y = state_of_sample(flight, &s);
+        let min_mass = l.min_mass_kg.unwrap_or(0.25 * s.mass_kg);
+        let f = fly_landing(
+            flight,
+            &y,
+            s.t_s,
+            &le,
+            min_mass,
+            &l.options,
+            self.max_time_s,
+        )?;
+        let phase = self.phases.len();
+        tr.events.push(EventRecord {
+            phase: last_phase,
+            phase_name: self.phases[last_phase].name.clone(),
+            t_s: s.t_s,
+            what: "landing ignition".into(),
+        });
+        tr.samples.extend(
+            f.trajectory
+                .samples
+                .iter()
+                .skip(1)
+                .map(|x| Sample { phase, ..*x }),
+        );
+        tr.events
+            .extend(f.trajectory.events.iter().map(|e| EventRecord {
+                phase,
+                phase_name: "landing".into(),
+                ..e.clone()
+            }));
+        tr.final_state = f.trajectory.final_state;
+        tr.final_time_s = f.trajectory.final_time_s;
+        tr.steps += f.trajectory.steps;
+        tr.rejected += f.trajectory.rejected;
+        out.landed = f.landed;
+        out.reason = f.reason;
+        out.ignition_t_s = s.t_s;
+        out.start_altitude_m = f.start_altitude_m;
+        out.start_speed_m_s = f.start_speed_m_s;
+        out.start_mach = f.start_mach;
+        out.duration_s = f.duration_s;
+        out.propellant_kg = f.propellant_kg;
+        out.stored_oxidizer_kg = f.stored_oxidizer_kg;
+        out.planned_propellant_kg = f.first_plan.map_or(f64::NAN, |p| p.propellant_kg);
+        out.touchdown_vertical_m_s = f.touchdown_vertical_m_s;
+        out.touchdown_horizontal_m_s = f.touchdown_horizontal_m_s;
+        out.guidance_solves = f.guidance_solves;
+        out.socp_solves = f.socp_solves;
+        out.max_relaxation_gap = f.max_relaxation_gap;
+        Ok(out)
     }
 
     fn impulsive_outcome(
@@ -523,6 +759,7 @@ impl MissionConfig {
         }
         if let Some(b) = burn {
             if feasible && b.altitude_needed_m > end.altitude_m {
+                feasible = false;
                 reason = format!(
                     "the burn needs {:.0} m of altitude, {:.0} m remain",
                     b.altitude_needed_m, end.altitude_m

@@ -4,7 +4,7 @@
 
 use absrp_traj::atmosphere::Exponential;
 use absrp_traj::guidance::{
-    solve, GuidanceDrag, GuidanceSettings, GuidanceSolution, LandingProblem,
+    reflow, solve, GuidanceDrag, GuidanceSettings, GuidanceSolution, LandingProblem,
 };
 use absrp_traj::TrajError;
 
@@ -196,6 +196,16 @@ fn drag_lowers_the_fuel_of_a_descending_vehicle() {
     );
     assert!(yes.propellant_kg < no.propellant_kg);
     assert!(yes.drag_residual_m_s2 <= set.drag_tol_m_s2);
+    // the plan flown open loop with the true drag arrives on the ground, nearly at rest
+    let r = reflow(&p, &yes);
+    println!("re-flown: {r:?}");
+    assert!(
+        r.altitude_m.abs() < 1.0,
+        "altitude at t_f {:.2} m",
+        r.altitude_m
+    );
+    assert!(r.vertical_speed_m_s.abs() <= 2.0 && r.horizontal_speed_m_s <= 1.0);
+    assert!((r.propellant_kg - yes.propellant_kg).abs() < 1e-2 * yes.propellant_kg);
 }
 
 #[test]

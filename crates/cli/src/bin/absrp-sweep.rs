@@ -4,6 +4,7 @@
 //! the favourable designs of thesis Table 10) into `out/sweep/`.
 
 use absrp_cli::fly::{run_fly, FlyOptions};
+use absrp_cli::land::{run_land, LandOptions};
 use absrp_cli::sweep::{run, SweepOptions};
 use absrp_cli::{exit_with, parse_args};
 use clap::{Parser, Subcommand};
@@ -46,10 +47,31 @@ enum Command {
         #[arg(long)]
         map: Option<PathBuf>,
     },
+    /// One fuel-optimal landing-guidance solve from a state over a flat planet
+    /// (bundled: data/config/land_example.toml); exits 1 when no landing exists.
+    Land {
+        #[arg(long)]
+        config: PathBuf,
+        /// JSON instead of text.
+        #[arg(long)]
+        json: bool,
+    },
 }
 
 fn main() {
     let cli: Cli = parse_args();
+    if let Some(Command::Land { config, json }) = &cli.command {
+        match run_land(&LandOptions {
+            config: config.clone(),
+            json: *json,
+        }) {
+            Ok((text, landed)) => {
+                println!("{}", text.trim_end());
+                std::process::exit(if landed { 0 } else { absrp_cli::EXIT_FAILED });
+            }
+            Err(e) => exit_with(e),
+        }
+    }
     let out = match cli.command {
         None => run(SweepOptions {
             config: None,
@@ -68,11 +90,19 @@ fn main() {
             threads,
             quiet,
         }),
-        Some(Command::Fly { config, out, map }) => run_fly(FlyOptions {
+        Some(Command::Fly { config, out, map }) => match run_fly(FlyOptions {
             config,
             out_dir: out,
             map,
-        }),
+        }) {
+            Ok((text, true)) => Ok(text),
+            Ok((text, false)) => {
+                println!("{}", text.trim_end());
+                std::process::exit(absrp_cli::EXIT_FAILED);
+            }
+            Err(e) => Err(e),
+        },
+        Some(Command::Land { .. }) => unreachable!("handled above"),
     };
     match out {
         Ok(text) => println!("{}", text.trim_end()),

@@ -198,3 +198,85 @@ impl GuidanceSolution {
         ]
     }
 }
+
+/// A plan flown open loop by an integrator over the guidance's flat planet with the true
+/// (exponential-table) drag: where and how fast it arrives at t_f.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Reflown {
+    pub altitude_m: f64,
+    pub vertical_speed_m_s: f64,
+    pub horizontal_speed_m_s: f64,
+    /// Speed at t_f (the touchdown speed when the altitude there is ~0), m/s.
+    pub touchdown_speed_m_s: f64,
+    pub propellant_kg: f64,
+}
+
+/// Fly `plan` open loop (RK4, 10 ms steps) from the problem's initial state: thrust = mass ×
+/// the planned acceleration, clamped to the thrust bounds; drag from the atmosphere at the
+/// flown altitude and speed (the guidance converged it on its own iterate).
+pub fn reflow(p: &LandingProblem, plan: &GuidanceSolution) -> Reflown {
+    let alpha = 1.0 / (G0_M_S2 * p.isp_s);
+    let deriv = |t: f64, y: &[f64; 7]| -> [f64; 7] {
+        let u = plan.acceleration_at(t);
+        let m = y[6];
+        let mut thrust = [u[0] * m, u[1] * m, u[2] * m];
+        let tn = (thrust[0].powi(2) + thrust[1].powi(2) + thrust[2].powi(2)).sqrt();
+        let tc = tn.clamp(p.thrust_min_n, p.thrust_max_n);
+        if tn > 0.0 {
+            for c in &mut thrust {
+                *c *= tc / tn;
+            }
+        }
+        let v = [y[3], y[4], y[5]];
+        let sp = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+        let k = match p.drag {
+            Some(d) => -0.5 * d.atmosphere.state(y[2].max(0.0)).rho_kg_m3 * d.cd_area_m2 * sp / m,
+            None => 0.0,
+        };
+        [
+            v[0],
+            v[1],
+            v[2],
+            thrust[0] / m + k * v[0],
+            thrust[1] / m + k * v[1],
+            thrust[2] / m + k * v[2] - p.gravity_m_s2,
+            -alpha * tc,
+        ]
+    };
+    let mut y = [
+        p.position_m[0],
+        p.position_m[1],
+        p.position_m[2],
+        p.velocity_m_s[0],
+        p.velocity_m_s[1],
+        p.velocity_m_s[2],
+        p.mass_kg,
+    ];
+    let n = (plan.t_f_s / 0.01).ceil().max(1.0) as usize;
+    let h = plan.t_f_s / n as f64;
+    let add = |a: &[f64; 7], b: &[f64; 7], s: f64| {
+        let mut o = *a;
+        for i in 0..7 {
+            o[i] += s * b[i];
+        }
+        o
+    };
+    for i in 0..n {
+        let t = i as f64 * h;
+        let k1 = deriv(t, &y);
+        let k2 = deriv(t + 0.5 * h, &add(&y, &k1, 0.5 * h));
+        let k3 = deriv(t + 0.5 * h, &add(&y, &k2, 0.5 * h));
+        let k4 = deriv(t + h, &add(&y, &k3, h));
+        for c in 0..7 {
+            y[c] += h / 6.0 * (k1[c] + 2.0 * k2[c] + 2.0 * k3[c] + k4[c]);
+        }
+    }
+    let vh = (y[3] * y[3] + y[4] * y[4]).sqrt();
+    Reflown {
+        altitude_m: y[2],
+        vertical_speed_m_s: y[5],
+        horizontal_speed_m_s: vh,
+        touchdown_speed_m_s: (vh * vh + y[5] * y[5]).sqrt(),
+        propellant_kg: p.mass_kg - y[6],
+    }
+}
