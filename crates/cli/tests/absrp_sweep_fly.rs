@@ -54,13 +54,69 @@ fn fly_bundled_configs_write_csv_mcap_png() {
                 .unwrap();
         assert!(s["peak_heat_flux_w_cm2"].as_f64().is_some());
     }
-    // the ABSRP-Only flight stores its oxidizer, then burns fuel in the descent
-    let s: serde_json::Value =
-        serde_json::from_slice(&std::fs::read(d.join("absrp_only_blunt_summary.json")).unwrap())
-            .unwrap();
-    assert!((s["oxidizer_stored_kg"].as_f64().unwrap() - 3000.0).abs() < 1e-3);
-    assert!(s["fuel_used_kg"].as_f64().unwrap() > 0.0);
-    assert!(s["impulsive"]["tank_pressure_pa"].as_f64().unwrap() > 0.0);
+    // both landing configs touch down within the criteria; the ABSRP-Only landing burns its
+    // stored oxidizer; the first-order study is a demonstration, not a landing
+    let summary = |stem: &str| -> serde_json::Value {
+        serde_json::from_slice(&std::fs::read(d.join(format!("{stem}_summary.json"))).unwrap())
+            .unwrap()
+    };
+    for stem in ["absrp_only_blunt", "rocket_only_blunt"] {
+        let s = summary(stem);
+        assert_eq!(s["landed"], true, "{stem}: {}", s["landed_reason"]);
+        let l = &s["landing"];
+        assert!(l["touchdown_vertical_m_s"].as_f64().unwrap().abs() <= 2.0);
+        assert!(l["touchdown_horizontal_m_s"].as_f64().unwrap() <= 1.0);
+        assert!(s["final_altitude_m"].as_f64().unwrap().abs() < 0.5);
+    }
+    let a = summary("absrp_only_blunt");
+    let stored = a["landing"]["stored_oxidizer_kg"].as_f64().unwrap();
+    assert!(
+        stored > 0.0 && stored <= 24515.0 + 1e-6,
+        "stored oxidizer burned {stored}"
+    );
+    let f = summary("first_order_study");
+    assert_eq!(f["landed"], false);
+    assert!(f["landed_reason"]
+        .as_str()
+        .unwrap()
+        .contains("no [landing]"));
+    std::fs::remove_dir_all(&d).unwrap();
+}
+
+#[test]
+fn fly_that_does_not_land_exits_1_with_the_reason() {
+    let d = std::env::temp_dir().join(format!("absrp-fly-noland-{}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    // a landing rocket too weak to stop the vehicle from anywhere on the coast
+    let good = std::fs::read_to_string(data("fly_rocket_only.toml")).unwrap();
+    let text = good.replace(
+        "[landing]\nengine = \"rocket\"\nthrust_n = 1.0e6",
+        "[landing]\nengine = \"rocket\"\nthrust_n = 1.0e5",
+    );
+    assert_ne!(text, good);
+    let p = d.join("noland.toml");
+    std::fs::write(&p, text).unwrap();
+    let out = bin()
+        .args(["fly", "--config"])
+        .arg(&p)
+        .arg("--out")
+        .arg(d.join("o"))
+        .output()
+        .unwrap();
+    assert_eq!(
+        out.status.code(),
+        Some(1),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("DID NOT LAND"), "{text}");
+    let s: serde_json::Value = serde_json::from_slice(
+        &std::fs::read(d.join("o").join("rocket_only_blunt_summary.json")).unwrap(),
+    )
+    .unwrap();
+    assert_eq!(s["landed"], false);
+    assert!(!s["landed_reason"].as_str().unwrap().is_empty());
     std::fs::remove_dir_all(&d).unwrap();
 }
 

@@ -179,7 +179,17 @@ pub struct Setup<'a> {
 }
 
 impl<'a> Setup<'a> {
-    /// The thesis's study: Mars, 70 t dry mass, default mass relations, 3000 s flight limit.
+    /// This toolkit's default study: the thesis's vehicle ([`Setup::thesis`]) landing by the
+    /// flown, fuel-optimal guided landing.
+    pub fn flown(atmosphere: &'a dyn Atmosphere) -> Self {
+        Self {
+            landing: LandingModel::Flown,
+            ..Self::thesis(atmosphere)
+        }
+    }
+
+    /// The thesis's study as the thesis ran it: Mars, 70 t dry mass, default mass relations,
+    /// 3000 s flight limit, the instantaneous impulsive maneuver (idealized).
     pub fn thesis(atmosphere: &'a dyn Atmosphere) -> Self {
         Self {
             planet: Planet::mars(),
@@ -187,7 +197,7 @@ impl<'a> Setup<'a> {
             dry_mass_kg: THESIS_DRY_MASS_KG,
             params: MassParams::default(),
             t_max_s: 3000.0,
-            landing: LandingModel::Flown,
+            landing: LandingModel::Instantaneous,
             landing_options: LandingOptions::default(),
             tank_pressure: TankPressure::IngestionStart,
             entry_mass_kg: None,

@@ -18,7 +18,12 @@ use absrp_traj::atmosphere::LayeredExponential;
 fn val_thesis_table10_payload_fractions_and_ordering() {
     let atm = LayeredExponential::mars_mean();
     let db = absrp_thermo::ThermoDb::embedded();
-    let cfg = SweepConfig::from_toml("name = \"table10\"").unwrap();
+    // the thesis's own idealized impulsive maneuver (the flown landing is the default; see
+    // tests/flown_landing.rs)
+    let cfg = SweepConfig::from_toml(
+        "name = \"table10\"\n[vehicle]\nlanding = \"instantaneous\"\n[atmosphere]\nmodel = \"mars_mean\"",
+    )
+    .unwrap();
     let r = run_sweep(&cfg, &atm, &db, &|_, _| {}).unwrap();
     let thesis = |a: Architecture, k: AeroshellKind| match (a, k) {
         (Architecture::AbsrpOnly, AeroshellKind::Blunt) => 47.9,

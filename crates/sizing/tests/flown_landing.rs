@@ -1,0 +1,84 @@
+//! The thesis's question answered with the flown landing: the six Table 10 designs in the
+//! default (Mars-GRAM mean) atmosphere, each verified by a closed-loop landing flown to
+//! touchdown, beside the thesis's instantaneous impulsive maneuver in the same atmosphere.
+//! Nothing here is a reference value: the test asserts the landings, not a ranking.
+
+use absrp_sizing::design::Architecture;
+use absrp_sizing::sweep::{run_sweep_config, SweepConfig};
+use absrp_traj::landing::LandingOptions;
+
+#[test]
+fn table10_designs_land_when_flown() {
+    let db = absrp_thermo::ThermoDb::embedded();
+    let flown = run_sweep_config(
+        &SweepConfig::from_toml("name = \"table10\"").unwrap(),
+        &db,
+        &|_, _| {},
+    )
+    .unwrap();
+    let inst = run_sweep_config(
+        &SweepConfig::from_toml("name = \"table10\"\n[vehicle]\nlanding = \"instantaneous\"")
+            .unwrap(),
+        &db,
+        &|_, _| {},
+    )
+    .unwrap();
+    let crit = LandingOptions::default();
+    println!(
+        "{:<28} {:>9} {:>9}   {:>12} {:>12}   touchdown",
+        "configuration", "flown %", "inst. %", "landing t", "impulsive t"
+    );
+    for (f, i) in flown.results.iter().zip(&inst.results) {
+        assert_eq!((f.architecture, f.aeroshell), (i.architecture, i.aeroshell));
+        let prop = |r: &absrp_sizing::sweep::DesignResult| {
+            r.evaluation
+                .as_ref()
+                .map_or(f64::NAN, |e| 1e-3 * e.impulsive_m_prop_kg)
+        };
+        println!(
+            "{:<28} {:>9.1} {:>9.1}   {:>12.2} {:>12.2}   {}",
+            format!("{:?} {:?}", f.architecture, f.aeroshell),
+            100.0 * f.payload_fraction,
+            100.0 * i.payload_fraction,
+            prop(f),
+            prop(i),
+            match &f.landing {
+                Some(l) =>
+                    format!(
+                    "{:.2} m/s vertical, {:.2} m/s horizontal, ignition {:.0} m Mach {:.2} ({})",
+                    l.touchdown_vertical_m_s,
+                    l.touchdown_horizontal_m_s,
+                    l.start_altitude_m,
+                    l.start_mach,
+                    if l.landed { "landed" } else { l.reason.as_str() }
+                ),
+                None => f.reason.clone(),
+            }
+        );
+        if f.feasible {
+            let l = f
+                .landing
+                .as_ref()
+                .expect("a closed flown design has a landing");
+            assert!(l.landed, "{:?}: {}", f.architecture, l.reason);
+            assert!(l.touchdown_vertical_m_s.abs() <= crit.touchdown_vertical_m_s);
+            assert!(l.touchdown_horizontal_m_s <= crit.touchdown_horizontal_m_s);
+            let ev = f.evaluation.as_ref().unwrap();
+            assert_eq!(ev.landed, Some(true));
+            assert!(ev.landing_model == "flown");
+            // the reported payload is the one re-sized with the flown landing's propellant
+            assert!((ev.propellant_kg - l.total_propellant_kg).abs() < 1e-6);
+        }
+    }
+    // the rocket baselines must close: they are what ABSRP is compared with
+    for a in [Architecture::RocketImpulsive, Architecture::RocketOnly] {
+        assert!(
+            flown
+                .results
+                .iter()
+                .filter(|r| r.architecture == a)
+                .any(|r| r.feasible),
+            "{a:?} closes for some aeroshell"
+        );
+    }
+}
