@@ -77,6 +77,19 @@ fn bench(c: &mut Criterion) {
             r
         })
     });
+    // the same with the flown landing (ignition screen in every evaluation, guided closed-loop
+    // landing of the verified design)
+    let flown = absrp_sizing::sweep::RunContext {
+        setup: Setup::flown(&atm),
+        ..ctx
+    };
+    g.bench_function("design_chain_absrp_only_slender_flown", |b| {
+        b.iter(|| {
+            let r = absrp_sizing::sweep::run_design(&flown, 0, &case, Some(map.clone())).unwrap();
+            assert!(r.feasible, "{}", r.reason);
+            r
+        })
+    });
     g.finish();
 }
 

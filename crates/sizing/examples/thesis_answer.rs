@@ -1,17 +1,26 @@
-//! The thesis's answer (Tables 10–12) with this toolkit: each favourable Table 10 design gets
-//! its staging map (600 states), a GA over the bank profile, and a verifying flight of the
-//! chosen staging point; printed beside Tables 10–12:
+//! The thesis's answer (Tables 10–12) with this toolkit, in three columns: the flown landing
+//! (default: fuel-optimal guided landing flown closed loop to touchdown), the thesis's
+//! instantaneous impulsive maneuver (idealized), both in the default Mars-GRAM mean atmosphere,
+//! and the thesis. Each favourable Table 10 design gets its staging map (600 states), a GA over
+//! the bank profile and verifying flights:
 //! `cargo run --release -p absrp-sizing --example thesis_answer`.
-use absrp_sizing::sweep::{run_sweep, SweepConfig};
-use absrp_traj::atmosphere::LayeredExponential;
+use absrp_sizing::sweep::{run_sweep_config, SweepConfig, SweepResult};
 use std::time::Instant;
 
-fn main() {
-    let atm = LayeredExponential::mars_mean();
+fn run(landing: &str) -> (SweepResult, f64) {
     let db = absrp_thermo::ThermoDb::embedded();
-    let cfg = SweepConfig::from_toml("name = \"table10\"").unwrap();
+    let cfg = SweepConfig::from_toml(&format!(
+        "name = \"table10\"\n[vehicle]\nlanding = \"{landing}\""
+    ))
+    .unwrap();
     let t0 = Instant::now();
-    let r = run_sweep(&cfg, &atm, &db, &|_, _| {}).unwrap();
+    let r = run_sweep_config(&cfg, &db, &|_, _| {}).unwrap();
+    (r, t0.elapsed().as_secs_f64())
+}
+
+fn main() {
+    let (flown, t_flown) = run("flown");
+    let (inst, t_inst) = run("instantaneous");
     // thesis Tables 10-12: payload %, propellant, engine, structure, backshell, TPS (t)
     let thesis = |a: usize, k: usize| -> [f64; 6] {
         [
@@ -29,28 +38,53 @@ fn main() {
             ],
         ][a][k]
     };
-    for d in &r.results {
-        let t = thesis(d.architecture as usize, d.aeroshell as usize);
+    println!(
+        "{:<26} {:>8} {:>15} {:>8}   landing (flown)",
+        "payload fraction %", "flown", "instantaneous*", "thesis"
+    );
+    for (f, i) in flown.results.iter().zip(&inst.results) {
+        let t = thesis(f.architecture as usize, f.aeroshell as usize);
+        let cell = |r: &absrp_sizing::sweep::DesignResult| {
+            if r.feasible {
+                format!("{:.1}", 100.0 * r.payload_fraction)
+            } else {
+                "open".to_string()
+            }
+        };
+        let landing = match &f.landing {
+            Some(l) => format!(
+                "ignition {:.0} m Mach {:.2}, {:.1} s, {:.2} t; touchdown {:.2} m/s",
+                l.start_altitude_m,
+                l.start_mach,
+                l.duration_s,
+                1e-3 * l.propellant_kg,
+                l.touchdown_vertical_m_s.hypot(l.touchdown_horizontal_m_s)
+            ),
+            None => f.reason.clone(),
+        };
         println!(
-            "{:?} {:?}: payload {:.1} % (thesis {}) staging Mach {:.2}, impulsive Mach {:.2}; map {} of {} feasible, {} verification(s){}",
-            d.aeroshell,
-            d.architecture,
-            100.0 * d.payload_fraction,
+            "{:<26} {:>8} {:>15} {:>8}   {landing}",
+            format!("{:?} {:?}", f.architecture, f.aeroshell),
+            cell(f),
+            cell(i),
             t[0],
-            d.staging_mach,
-            d.impulsive_mach,
-            d.staging_feasible_states,
-            d.staging_states,
-            d.verification_attempts,
-            if d.feasible { String::new() } else { format!(" -- {}", d.reason) }
         );
-        if let (true, Some(m)) = (d.feasible, d.mass) {
+    }
+    println!("* idealized: an impulsive Δv at the propellant-optimal point, no altitude spent");
+    println!("\nmass breakdown, t: flown / instantaneous (thesis)");
+    for (f, i) in flown.results.iter().zip(&inst.results) {
+        let t = thesis(f.architecture as usize, f.aeroshell as usize);
+        if let (Some(a), Some(b)) = (f.mass, i.mass) {
             println!(
-                "    t: prop {:.2} ({}) engine {:.2} ({}) struct {:.2} ({}) back {:.2} ({}) TPS {:.2} ({}) | entry {:.1} payload {:.1}",
-                m.propellant_kg * 1e-3, t[1], m.engine_kg * 1e-3, t[2], m.structure_kg * 1e-3, t[3],
-                m.backshell_kg * 1e-3, t[4], m.tps_kg * 1e-3, t[5], m.entry_mass_kg * 1e-3, m.payload_kg * 1e-3
+                "  {:<24} prop {:.2}/{:.2} ({}) engine {:.2}/{:.2} ({}) struct {:.2}/{:.2} ({}) back {:.2}/{:.2} ({}) TPS {:.2}/{:.2} ({})",
+                format!("{:?} {:?}", f.architecture, f.aeroshell),
+                a.propellant_kg * 1e-3, b.propellant_kg * 1e-3, t[1],
+                a.engine_kg * 1e-3, b.engine_kg * 1e-3, t[2],
+                a.structure_kg * 1e-3, b.structure_kg * 1e-3, t[3],
+                a.backshell_kg * 1e-3, b.backshell_kg * 1e-3, t[4],
+                a.tps_kg * 1e-3, b.tps_kg * 1e-3, t[5],
             );
         }
     }
-    println!("total {:.1} s", t0.elapsed().as_secs_f64());
+    println!("\nwall time: flown {t_flown:.1} s, instantaneous {t_inst:.1} s");
 }

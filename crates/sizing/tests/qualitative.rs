@@ -21,7 +21,13 @@ fn val_qualitative_findings_of_the_design_space_exploration() {
         "/../../data/config/sweep_lhs.toml"
     ))
     .unwrap();
+    // the thesis's findings come from its idealized impulsive maneuver: reproduce them with it
+    let text = text.replace("landing = \"flown\"", "landing = \"instantaneous\"");
     let cfg = SweepConfig::from_toml(&text).unwrap();
+    assert_eq!(
+        cfg.vehicle.landing,
+        absrp_sizing::evaluate::LandingModel::Instantaneous
+    );
     let atm = LayeredExponential::mars_mean();
     let db = absrp_thermo::ThermoDb::embedded();
     let r = run_sweep(&cfg, &atm, &db, &|_, _| {}).unwrap();
