@@ -1,0 +1,104 @@
+//! End-to-end: `absrp-sweep land` on the bundled example (JSON keys, a landing that the
+//! re-flown integrator confirms), an impossible landing (exit 1, status "infeasible") and bad
+//! input (exit 2, one line naming the field).
+
+use std::process::Command;
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_absrp-sweep"))
+}
+
+fn example() -> String {
+    std::fs::read_to_string(format!(
+        "{}/../../data/config/land_example.toml",
+        env!("CARGO_MANIFEST_DIR")
+    ))
+    .unwrap()
+}
+
+fn land(text: &str, json: bool) -> std::process::Output {
+    let d = std::env::temp_dir().join(format!("absrp-land-{}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    static N: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+    let k = N.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    let p = d.join(format!("land-{k}.toml"));
+    std::fs::write(&p, text).unwrap();
+    let mut c = bin();
+    c.args(["land", "--config"]).arg(&p);
+    if json {
+        c.arg("--json");
+    }
+    c.output().unwrap()
+}
+
+#[test]
+fn land_example_solves_and_reflies_to_a_soft_touchdown() {
+    let out = land(&example(), true);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let j: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(j["status"], "solved");
+    let prop = j["propellant_kg"].as_f64().unwrap();
+    assert!(prop > 0.0 && prop < 30_000.0, "{prop}");
+    assert!(j["t_f_s"].as_f64().unwrap() > 0.0);
+    assert!(j["reflown_touchdown_speed_m_s"].as_f64().unwrap() < 1.0);
+    assert!(j["relaxation_gap"].as_f64().unwrap() < 1e-4);
+    assert!(j["socp_solves"].as_u64().unwrap() > 0);
+    // no drag costs more propellant from the same descending state
+    let no_drag = land(
+        &example().replace("cd_area_m2 = 111.8", "cd_area_m2 = 0.0"),
+        true,
+    );
+    let k: serde_json::Value = serde_json::from_slice(&no_drag.stdout).unwrap();
+    assert!(k["propellant_kg"].as_f64().unwrap() > prop);
+    // text output
+    let t = land(&example(), false);
+    assert!(String::from_utf8_lossy(&t.stdout).contains("status: solved"));
+}
+
+#[test]
+fn impossible_landing_exits_1_as_infeasible() {
+    let text = example()
+        .replace("altitude_m = 3000.0", "altitude_m = 200.0")
+        .replace("vertical_speed_m_s = -150.0", "vertical_speed_m_s = -300.0");
+    let out = land(&text, true);
+    assert_eq!(out.status.code(), Some(1));
+    let j: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(j["status"], "infeasible");
+    assert!(!j["reason"].as_str().unwrap().is_empty());
+}
+
+#[test]
+fn bad_land_input_names_the_field() {
+    for (from, to, needle) in [
+        ("isp_s = 370.0", "isp_s = -1.0", "engine.isp_s"),
+        ("mass_kg = 80000.0", "mass_kg = 0.0", "vehicle.mass_kg"),
+        (
+            "thrust_min_n = 480000.0",
+            "thrust_min_n = 2.0e6",
+            "engine.thrust_min_n",
+        ),
+        (
+            "altitude_m = 3000.0",
+            "altitude_m = -5.0",
+            "state.altitude_m",
+        ),
+        (
+            "scale_height_m = 11100.0",
+            "scale_height_m = 0.0",
+            "scale_height_m",
+        ),
+        ("[state]", "[state]\naltitude_ft = 3.0", "altitude_ft"),
+    ] {
+        let text = example().replace(from, to);
+        assert_ne!(text, example());
+        let out = land(&text, false);
+        assert_eq!(out.status.code(), Some(2), "{needle}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(err.trim().lines().count(), 1, "{err}");
+        assert!(err.contains(needle), "{needle}: {err}");
+    }
+}
