@@ -8,6 +8,26 @@ use crate::error::{Result, TrajError};
 const INV_PHI: f64 = 0.618_033_988_749_894_9;
 /// Factor between trial final times while bracketing.
 const BRACKET_STEP: f64 = 1.25;
+/// Intervals of the trial solves of the t_f search (the final solve uses the full count).
+const SEARCH_NODES: usize = 20;
+
+/// A node profile resampled to `n` intervals on normalised time (linear).
+fn resample(v: &[[f64; 3]], n: usize) -> Vec<[f64; 3]> {
+    let m = v.len() - 1;
+    if m == n {
+        return v.to_vec();
+    }
+    (0..=n)
+        .map(|k| {
+            let x = k as f64 / n as f64 * m as f64;
+            let i = (x.floor() as usize).min(m.saturating_sub(1));
+            let w = x - i as f64;
+            let j = (i + 1).min(m);
+            [0, 1, 2].map(|c| v[i][c] + w * (v[j][c] - v[i][c]))
+        })
+        .collect()
+}
+
 /// The same around a hinted final time.
 const HINTED_BRACKET_STEP: f64 = 1.05;
 /// Largest relative gap σ − ‖u‖ of a plan that can be flown. Where the thrust would rather
@@ -121,13 +141,15 @@ struct Search<'p, 'a> {
     solver_iterations: usize,
     /// Drag profile of the latest feasible trial (on the normalised time grid).
     drag_guess: Vec<[f64; 3]>,
+    /// Intervals of the current trials (coarser during the t_f search).
+    nodes: usize,
     last_status: String,
 }
 
 impl Search<'_, '_> {
     /// Solve at `t_f` with up to `iterations` drag fixed-point iterations; None: infeasible.
     fn trial(&mut self, t_f: f64, iterations: usize) -> Result<Option<Trial>> {
-        let mut drag = self.drag_guess.clone();
+        let mut drag = resample(&self.drag_guess, self.nodes);
         let mut residual = 0.0;
         let mut last: Option<Solved> = None;
         let mut used = drag.clone();
@@ -136,7 +158,7 @@ impl Search<'_, '_> {
             it += 1;
             let r = solve_fixed_tf(
                 self.p,
-                self.s.nodes,
+                self.nodes,
                 t_f,
                 &drag,
                 self.s.max_solver_iterations,
@@ -201,6 +223,7 @@ pub fn solve(p: &LandingProblem, settings: &GuidanceSettings) -> Result<Guidance
         solver_iterations: 0,
         drag_guess: vec![[0.0; 3]; settings.nodes + 1],
         last_status: String::new(),
+        nodes: settings.nodes.min(SEARCH_NODES),
     };
     // first guess: stop the speed at a mean deceleration of half the spare thrust
     let v0 = p.velocity_m_s;
@@ -309,7 +332,8 @@ pub fn solve(p: &LandingProblem, settings: &GuidanceSettings) -> Result<Guidance
             f_x2 = se.fuel(x2)?;
         }
     }
-    // the best final time, drag converged
+    // the best final time at full resolution, drag converged
+    se.nodes = settings.nodes;
     let final_trial = match se.trial(b, settings.max_drag_iterations)? {
         Some(t) => t,
         None => {
@@ -345,6 +369,7 @@ pub fn solve_fixed_final_time(
         solver_iterations: 0,
         drag_guess: vec![[0.0; 3]; settings.nodes + 1],
         last_status: String::new(),
+        nodes: settings.nodes,
     };
     Ok(se
         .trial(t_f_s, settings.max_drag_iterations)?
