@@ -648,6 +648,7 @@ impl MissionConfig {
             phase_name: self.phases[last_phase].name.clone(),
             t_s: s.t_s,
             what: "landing ignition".into(),
+            stop: None,
         });
         tr.samples.extend(
             f.trajectory

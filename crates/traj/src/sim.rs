@@ -110,6 +110,31 @@ pub enum Stop {
     },
 }
 
+impl std::fmt::Display for Stop {
+    /// The condition in words (event logs and printouts).
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match *self {
+            Stop::MachBelow(x) => write!(f, "Mach below {x}"),
+            Stop::AltitudeBelow(x) => write!(f, "altitude below {x} m"),
+            Stop::SpeedBelow(x) => write!(f, "speed below {x} m/s"),
+            Stop::MassBelow(x) => write!(f, "mass below {x} kg"),
+            Stop::OxidizerStoredAbove(x) => write!(f, "stored oxidizer above {x} kg"),
+            Stop::OxidizerStoredBelow(x) => write!(f, "stored oxidizer below {x} kg"),
+            Stop::SoftFallWithin {
+                vertical_m_s,
+                horizontal_m_s,
+            } => write!(
+                f,
+                "engine cut-off (free fall within {vertical_m_s} m/s vertical, {horizontal_m_s} m/s horizontal)"
+            ),
+            Stop::Duration(x) => write!(f, "after {x:.2} s"),
+            Stop::ImpulsiveAltitude { margin_m, .. } => {
+                write!(f, "impulsive-burn altitude reached (margin {margin_m} m)")
+            }
+        }
+    }
+}
+
 /// One flight phase.
 #[derive(Debug, Clone)]
 pub struct Phase {
@@ -171,7 +196,11 @@ pub struct EventRecord {
     pub phase: usize,
     pub phase_name: String,
     pub t_s: f64,
+    /// What ended the phase, in words ("ground", "time limit", or the stop condition).
     pub what: String,
+    /// The stop condition that ended the phase (None: the ground, the time limit, or a
+    /// mission event).
+    pub stop: Option<Stop>,
 }
 
 /// A flown trajectory.
@@ -526,6 +555,7 @@ impl<'a> Flight<'a> {
                     phase_name: p.name.clone(),
                     t_s: t,
                     what: "ground".into(),
+                    stop: None,
                 });
                 break;
             }
@@ -536,7 +566,8 @@ impl<'a> Flight<'a> {
                     phase: k,
                     phase_name: p.name.clone(),
                     t_s: t,
-                    what: format!("{:?}", p.stops[i - 1]),
+                    what: p.stops[i - 1].to_string(),
+                    stop: Some(p.stops[i - 1]),
                 });
                 continue;
             }
@@ -594,16 +625,17 @@ impl<'a> Flight<'a> {
             rejected += out.rejected;
             t = out.t;
             y = out.y;
-            let what = match out.event {
-                Some(0) => "ground".to_string(),
-                Some(i) => format!("{:?}", p.stops[i - 1]),
-                None => "time limit".to_string(),
+            let (what, stop) = match out.event {
+                Some(0) => ("ground".to_string(), None),
+                Some(i) => (p.stops[i - 1].to_string(), Some(p.stops[i - 1])),
+                None => ("time limit".to_string(), None),
             };
             events.push(EventRecord {
                 phase: k,
                 phase_name: p.name.clone(),
                 t_s: t,
-                what: what.clone(),
+                what,
+                stop,
             });
             if out.event == Some(0) || out.event.is_none() {
                 break;

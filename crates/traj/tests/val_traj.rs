@@ -514,7 +514,8 @@ fn ingestion_and_absrp_phases() {
         },
     ];
     let tr = flight.fly(&ic, &phases, 1e4).unwrap();
-    assert_eq!(tr.events[0].what, "OxidizerStoredAbove(2000.0)");
+    assert_eq!(tr.events[0].stop, Some(Stop::OxidizerStoredAbove(2000.0)));
+    assert_eq!(tr.events[0].what, "stored oxidizer above 2000 kg");
     let s1 = tr.samples.iter().rev().find(|s| s.phase == 0).unwrap();
     assert!((s1.oxidizer_stored_kg - 2000.0).abs() < 1e-3);
     assert!(
@@ -568,9 +569,13 @@ fn stop_met_at_phase_start_ends_the_phase() {
     assert_eq!(tr.events.len(), 2, "{:?}", tr.events);
     assert_eq!(tr.events[0].phase_name, "already-met");
     assert_eq!(tr.events[0].t_s, 0.0);
-    assert!(tr.events[0].what.contains("SpeedBelow"), "{:?}", tr.events);
     assert!(
-        tr.events[1].what.contains("AltitudeBelow"),
+        matches!(tr.events[0].stop, Some(Stop::SpeedBelow(_))),
+        "{:?}",
+        tr.events
+    );
+    assert!(
+        matches!(tr.events[1].stop, Some(Stop::AltitudeBelow(_))),
         "{:?}",
         tr.events
     );

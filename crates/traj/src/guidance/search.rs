@@ -156,13 +156,7 @@ impl Search<'_, '_> {
         let mut it = 0;
         while it < iterations.max(1) {
             it += 1;
-            let r = solve_fixed_tf(
-                self.p,
-                self.nodes,
-                t_f,
-                &drag,
-                self.s.max_solver_iterations,
-            )?;
+            let r = solve_fixed_tf(self.p, self.nodes, t_f, &drag, self.s.max_solver_iterations)?;
             self.socp_solves += 1;
             let solved = match r {
                 FixedTf::Solved(s) => *s,

@@ -405,19 +405,18 @@ pub fn fly_landing(
         append(&mut out.trajectory, tr);
         y = out.trajectory.final_state;
         t = out.trajectory.final_time_s;
-        let what = out
-            .trajectory
-            .events
-            .last()
-            .map(|e| e.what.clone())
-            .unwrap_or_default();
-        match what.as_str() {
-            "ground" => break,
-            "time limit" => {
+        let last_event = out.trajectory.events.last();
+        let (what, stop) = (
+            last_event.map(|e| e.what.clone()).unwrap_or_default(),
+            last_event.and_then(|e| e.stop),
+        );
+        match (what.as_str(), stop) {
+            ("ground", _) => break,
+            ("time limit", _) => {
                 out.reason = "the flight time limit was reached during the landing".into();
                 break;
             }
-            w if w.starts_with("SoftFallWithin") => {
+            (_, Some(Stop::SoftFallWithin { .. })) => {
                 // engine off: fall to the ground
                 let coast = Phase {
                     name: "cut-off".into(),
@@ -431,7 +430,7 @@ pub fn fly_landing(
                 t = out.trajectory.final_time_s;
                 break;
             }
-            w if w.starts_with("OxidizerStoredBelow") => {
+            (_, Some(Stop::OxidizerStoredBelow(_))) => {
                 let (_, h, _) = local_frame(flight, &y);
                 out.reason = format!(
                     "stored oxidizer exhausted {h:.0} m above the ground at {:.1} m/s",
@@ -451,6 +450,10 @@ pub fn fly_landing(
             _ => {}
         }
     }
+    // the re-solve intervals are not events of the flight
+    out.trajectory
+        .events
+        .retain(|e| !matches!(e.stop, Some(Stop::Duration(_))));
     let (_, h, vl) = local_frame(flight, &y);
     out.touchdown_vertical_m_s = -vl[2];
     out.touchdown_horizontal_m_s = (vl[0] * vl[0] + vl[1] * vl[1]).sqrt();
@@ -517,7 +520,7 @@ pub fn gravity_turn_burn(
     let stopped = tr
         .events
         .last()
-        .is_some_and(|e: &EventRecord| e.what.starts_with("SpeedBelow"));
+        .is_some_and(|e: &EventRecord| matches!(e.stop, Some(Stop::SpeedBelow(_))));
     Ok(stopped.then(|| (tr.last().altitude_m, tr)))
 }
 
