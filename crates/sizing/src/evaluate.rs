@@ -221,6 +221,20 @@ pub(crate) struct Flown {
     pub(crate) landing_duration_s: f64,
 }
 
+/// The powered descent's flight: the setup's planet and atmosphere, logged every
+/// [`DESCENT_LOG_INTERVAL_S`] (the landing start is chosen on that log).
+pub(crate) fn descent_flight<'a>(setup: &Setup<'a>, shell: Aeroshell) -> Flight<'a> {
+    Flight {
+        planet: setup.planet,
+        atmosphere: setup.atmosphere,
+        aeroshell: shell,
+        settings: Settings {
+            log_interval_s: DESCENT_LOG_INTERVAL_S,
+            ..Settings::default()
+        },
+    }
+}
+
 pub(crate) fn shell_of(kind: AeroshellKind) -> (Aeroshell, Shape) {
     match kind {
         AeroshellKind::Blunt => (Aeroshell::blunt_10m(), Shape::Blunt),
@@ -252,15 +266,7 @@ pub fn evaluate_flown(
 ) -> Result<(Evaluation, Trajectory)> {
     d.validate_physical(arch)?;
     let (shell, shape) = shell_of(kind);
-    let flight = Flight {
-        planet: setup.planet,
-        atmosphere: setup.atmosphere,
-        aeroshell: shell,
-        settings: Settings {
-            log_interval_s: DESCENT_LOG_INTERVAL_S,
-            ..Settings::default()
-        },
-    };
+    let flight = descent_flight(setup, shell);
     let engine = match arch {
         Architecture::RocketOnly => None,
         _ => {

@@ -17,13 +17,12 @@
 use crate::design::{AeroshellKind, Architecture, Design};
 use crate::error::{Result, SizingError};
 use crate::evaluate::{
-    absrp_peak_thrust_n, shell_of, traj_err, Evaluation, Flown, LandingModel, Setup,
-    DESCENT_LOG_INTERVAL_S, ROCKET_ISP_S,
+    absrp_peak_thrust_n, descent_flight, shell_of, traj_err, Evaluation, Flown, LandingModel,
+    Setup, ROCKET_ISP_S,
 };
 use crate::mass::{size, FlownVehicle};
 use absrp_propmap::PropMap;
 use absrp_traj::engine::AbsrpEngine;
-use absrp_traj::integrator::Settings;
 use absrp_traj::landing::{
     fly_landing, latest_ignition, plan_from, state_of_sample, LandingEngine, StoredOxidizerEngine,
 };
@@ -54,15 +53,7 @@ pub(crate) fn place_flown(
         })
         .collect();
     // the screening burns need only their end state
-    let quiet = Flight {
-        planet: flight.planet,
-        atmosphere: flight.atmosphere,
-        aeroshell: flight.aeroshell,
-        settings: Settings {
-            log_interval_s: 0.0,
-            ..flight.settings
-        },
-    };
+    let quiet = flight.without_log();
     let found = latest_ignition(&quiet, &tr, &candidates, engine, false, 0.0, setup.t_max_s)
         .map_err(traj_err)?;
     let of = engine.of();
@@ -212,15 +203,7 @@ pub fn verify_landing(
         });
     }
     let (shell, _) = shell_of(kind);
-    let flight = Flight {
-        planet: setup.planet,
-        atmosphere: setup.atmosphere,
-        aeroshell: shell,
-        settings: Settings {
-            log_interval_s: DESCENT_LOG_INTERVAL_S,
-            ..Settings::default()
-        },
-    };
+    let flight = descent_flight(setup, shell);
     let engine = landing_engine(setup, arch, d, map, ev.tank_pressure_pa)?;
     let share = |m: f64| match engine.of() {
         Some(of) => m / (1.0 + of),
@@ -230,7 +213,7 @@ pub fn verify_landing(
     let cd_area = shell.cd * shell.reference_area_m2;
     let last = powered.samples.len() - 1;
     let descent_phase = powered.samples[last].phase;
-    let steps_per_s = (1.0 / DESCENT_LOG_INTERVAL_S).round() as usize;
+    let steps_per_s = (1.0 / crate::evaluate::DESCENT_LOG_INTERVAL_S).round() as usize;
     // candidate ignitions with the guidance's landing propellant, best total first
     let mut ranked: Vec<(f64, usize, f64, f64)> = Vec::new();
     let mut first_err = String::new();

@@ -584,15 +584,7 @@ impl MissionConfig {
         let candidates: Vec<usize> = (0..tr.samples.len())
             .filter(|&i| tr.samples[i].phase == last_phase && tr.samples[i].altitude_m >= 0.0)
             .collect();
-        let quiet = Flight {
-            planet: flight.planet,
-            atmosphere: flight.atmosphere,
-            aeroshell: flight.aeroshell,
-            settings: Settings {
-                log_interval_s: 0.0,
-                ..flight.settings
-            },
-        };
+        let quiet = flight.without_log();
         let mut out = LandingOutcome {
             landed: false,
             reason: String::new(),

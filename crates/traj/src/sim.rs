@@ -251,6 +251,20 @@ struct Eval {
 }
 
 impl<'a> Flight<'a> {
+    /// The same flight logging only the integrator's step ends (for flights whose end state
+    /// is all that is needed, e.g. the landing ignition screen).
+    pub fn without_log(&self) -> Flight<'a> {
+        Flight {
+            planet: self.planet,
+            atmosphere: self.atmosphere,
+            aeroshell: self.aeroshell,
+            settings: Settings {
+                log_interval_s: 0.0,
+                ..self.settings
+            },
+        }
+    }
+
     /// Planet-fixed Cartesian state from flight-path coordinates.
     pub fn state_from(&self, ic: &Initial) -> State {
         let r = self.planet.radius_m + ic.altitude_m;

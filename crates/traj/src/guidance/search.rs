@@ -146,7 +146,19 @@ struct Search<'p, 'a> {
     last_status: String,
 }
 
-impl Search<'_, '_> {
+impl<'p, 'a> Search<'p, 'a> {
+    fn new(p: &'p LandingProblem<'a>, settings: &GuidanceSettings, nodes: usize) -> Self {
+        Self {
+            p,
+            s: *settings,
+            socp_solves: 0,
+            solver_iterations: 0,
+            drag_guess: vec![[0.0; 3]; settings.nodes + 1],
+            last_status: String::new(),
+            nodes,
+        }
+    }
+
     /// Solve at `t_f` with up to `iterations` drag fixed-point iterations; None: infeasible.
     fn trial(&mut self, t_f: f64, iterations: usize) -> Result<Option<Trial>> {
         let mut drag = resample(&self.drag_guess, self.nodes);
@@ -210,15 +222,7 @@ impl Search<'_, '_> {
 /// with [`TrajError::LandingInfeasible`] when no final time gives a landing.
 pub fn solve(p: &LandingProblem, settings: &GuidanceSettings) -> Result<GuidanceSolution> {
     validate(p, settings)?;
-    let mut se = Search {
-        p,
-        s: *settings,
-        socp_solves: 0,
-        solver_iterations: 0,
-        drag_guess: vec![[0.0; 3]; settings.nodes + 1],
-        last_status: String::new(),
-        nodes: settings.nodes.min(SEARCH_NODES),
-    };
+    let mut se = Search::new(p, settings, settings.nodes.min(SEARCH_NODES));
     // first guess: stop the speed at a mean deceleration of half the spare thrust
     let v0 = p.velocity_m_s;
     let speed = (v0[0] * v0[0] + v0[1] * v0[1] + v0[2] * v0[2]).sqrt();
@@ -356,15 +360,7 @@ pub fn solve_fixed_final_time(
     if !(t_f_s > 0.0 && t_f_s.is_finite()) {
         return Err(bad("t_f_s", t_f_s, "must be > 0"));
     }
-    let mut se = Search {
-        p,
-        s: *settings,
-        socp_solves: 0,
-        solver_iterations: 0,
-        drag_guess: vec![[0.0; 3]; settings.nodes + 1],
-        last_status: String::new(),
-        nodes: settings.nodes,
-    };
+    let mut se = Search::new(p, settings, settings.nodes);
     Ok(se
         .trial(t_f_s, settings.max_drag_iterations)?
         .map(|t| assemble(p, &se, t_f_s, t)))

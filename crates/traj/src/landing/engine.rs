@@ -119,17 +119,7 @@ pub struct LandingFlow {
 impl LandingEngine {
     /// A rocket throttleable down to `throttle_min` of `thrust_n`.
     pub fn rocket(thrust_n: f64, isp_s: f64, throttle_min: f64) -> Result<Self> {
-        let chk = |field: &'static str, v: f64, ok: bool, exp: &str| {
-            if ok {
-                Ok(())
-            } else {
-                Err(TrajError::InvalidInput {
-                    field,
-                    value: v,
-                    expected: exp.into(),
-                })
-            }
-        };
+        let chk = super::check;
         chk(
             "thrust_n",
             thrust_n,

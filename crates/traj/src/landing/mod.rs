@@ -30,6 +30,19 @@ use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
 use std::sync::Arc;
 
+/// `Ok` when `ok`, else an input error naming `field` with what was expected.
+pub(crate) fn check(field: &'static str, value: f64, ok: bool, expected: &str) -> Result<()> {
+    if ok {
+        Ok(())
+    } else {
+        Err(TrajError::InvalidInput {
+            field,
+            value,
+            expected: expected.into(),
+        })
+    }
+}
+
 /// Engine cut-off once a free fall would touch down within this fraction of the limits.
 pub const CUTOFF_FRACTION: f64 = 0.75;
 
@@ -82,17 +95,7 @@ impl Default for LandingOptions {
 
 impl LandingOptions {
     pub fn validate(&self) -> Result<()> {
-        let chk = |field: &'static str, v: f64, ok: bool, exp: &str| {
-            if ok {
-                Ok(())
-            } else {
-                Err(TrajError::InvalidInput {
-                    field,
-                    value: v,
-                    expected: exp.into(),
-                })
-            }
-        };
+        let chk = check;
         let n = self.guidance_nodes as f64;
         chk(
             "landing.guidance_nodes",
