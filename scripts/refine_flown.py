@@ -1,9 +1,9 @@
 #!/usr/bin/env python3
 """Write the refinement study of the flown landing: for each configuration (architecture x
 aeroshell), a Latin hypercube over +-25 % of each design variable around the best closed design
-of a flown-landing sweep (its summary.csv), clipped to Table 10's ranges except the impulsive
-pressure ratio, allowed up to 20 (a flown ABSRP-Only landing wants a stronger stored-oxidizer
-engine than Table 10's 1-10 allows).
+of a flown-landing sweep (its summary.csv), clipped to Table 10's ranges; the impulsive
+pressure ratio spans 0.75-3 times the best's, up to 20 (a flown ABSRP-Only landing may want a
+stronger stored-oxidizer engine than Table 10's 1-10 allows).
 
     python3 scripts/refine_flown.py out/lhs_flown/summary.csv data/config
 """
@@ -41,7 +41,7 @@ def main(summary, out_dir):
             f"# Refinement of the flown-landing design space around the best closed {arch} {shell}",
             f"# design of the 240-design Latin hypercube (payload {100 * float(r['payload_fraction']):.1f} %),",
             "# written by scripts/refine_flown.py: +-25 % of each variable, Table 10 ranges (impulsive",
-            "# pressure ratio up to 20).   absrp-sweep run --config <this file>",
+            "# pressure ratio 0.75-3x, up to 20).   absrp-sweep run --config <this file>",
             f'name = "refine_{arch}_{shell}"',
             f'architectures = ["{arch}"]',
             f'aeroshells = ["{shell}"]',
@@ -60,7 +60,8 @@ def main(summary, out_dir):
             key, scale = CSV_KEY.get(v, (v, 1.0))
             x = float(r[key]) * scale
             lo, hi = TABLE10[v]
-            a, b = max(lo, 0.75 * x), min(hi, 1.25 * x)
+            up = 3.0 if v == "impulsive_pressure_ratio" else 1.25
+            a, b = max(lo, 0.75 * x), min(hi, up * x)
             if v == "inlet_area_m2":
                 b = min(b, 65.7)
             lines.append(f"{v} = {{ min = {a:.6g}, max = {b:.6g} }}")
