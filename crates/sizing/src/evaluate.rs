@@ -2,7 +2,7 @@
 //! (thesis §3.3.2–3.3.4.5).
 //!
 //! Targeting (stated here because the thesis only names its SQP). The impulsive maneuver is
-//! placed by [`LandingModel`]:
+//! placed by [`crate::evaluate::LandingModel`]:
 //! - `Instantaneous` (the thesis's, §3.3.4.4: an impulsive Δv with the gravity loss of Eq 68
 //!   but no altitude or drag loss): the powered descent is flown to touchdown (or rest) and
 //!   the burn starts at the logged point that minimises the carried propellant, a
@@ -10,7 +10,7 @@
 //!   (exact on the log; the objective is smooth, so the error is second order).
 //! - `VerticalBurn` (stricter): the burn is a vertical drag-free deceleration that needs the
 //!   altitude it covers; the descent ends when the altitude left equals that
-//!   ([`Stop::ImpulsiveAltitude`]) — the latest start, hence the smallest impulsive Δv.
+//!   ([`absrp_traj::sim::Stop::ImpulsiveAltitude`]) — the latest start, hence the smallest impulsive Δv.
 //!
 //! For ABSRP-Only the stored-oxidizer mass X is the root of g(X) = X_needed(X) − X (the
 //! ingestion phase stores X; the impulsive burn, started at the best point whose oxidizer need

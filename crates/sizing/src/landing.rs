@@ -1,4 +1,4 @@
-//! The flown landing in sizing (the default [`LandingModel::Flown`]).
+//! The flown landing in sizing (the default [`crate::evaluate::LandingModel::Flown`]).
 //!
 //! Screening (every evaluation: staging map, GA, entry-mass loop, oxidizer targeting): the
 //! powered descent is flown to the ground or to rest, and the landing ignites at the latest

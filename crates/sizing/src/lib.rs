@@ -19,6 +19,8 @@ pub mod hypersonic;
 pub mod landing;
 /// Mass estimating relations and payload.
 pub mod mass;
+/// One design run: staging map, GA, verification.
+pub mod run;
 /// The supersonic staging map over (h, v, γ).
 pub mod staging;
 /// Design runs (staging map + GA + verification) and the studies of §4.4–4.5.

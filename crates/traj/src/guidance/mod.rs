@@ -25,11 +25,11 @@
 //! ```
 //!
 //! (both bounds conservative for δ ≥ 0). The relaxation is lossless: at the optimum
-//! ‖u‖ = σ; [`GuidanceSolution::relaxation_gap`] reports how tight it came out.
+//! ‖u‖ = σ; [`crate::guidance::GuidanceSolution::relaxation_gap`] reports how tight it came out.
 //!
 //! Aerodynamic drag a_D = −ρ(z) C_D A ‖v‖ v / (2m) is not convex in the state; it enters as
 //! a known acceleration evaluated on the previous solution (a fixed-point iteration on the
-//! iterate, converged to [`GuidanceSettings::drag_tol_m_s2`]; iterations and residual are
+//! iterate, converged to [`crate::guidance::GuidanceSettings::drag_tol_m_s2`]; iterations and residual are
 //! reported). The final time is found by a one-dimensional search (bracket, then golden
 //! section) on the propellant, which is unimodal in t_f over the feasible interval.
 //!

@@ -12,7 +12,7 @@
 //! 90°: never towards the ground; the engine is in the forebody and the vehicle pitches to
 //! point it).
 //!
-//! The ignition search of [`latest_ignition`] finds, along a flown descent, the last state from
+//! The ignition search of [`crate::landing::latest_ignition`] finds, along a flown descent, the last state from
 //! which a full-thrust burn against the velocity (a gravity turn) stops the vehicle above the
 //! ground: the flyable counterpart of the thesis's instantaneous impulsive point.
 
