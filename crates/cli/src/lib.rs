@@ -78,6 +78,22 @@ pub fn csv_bytes<T: serde::Serialize>(
         .map_err(|e| CliError::failed(format!("csv: {e}")))
 }
 
+/// Print a command's text result on standard output. A closed pipe (`| head`) ends the
+/// program quietly with success, as for other command-line tools; any other write error
+/// (a full disk, `> /dev/full`) is a one-line error with exit code 1. Never panics.
+pub fn print_out(text: &str) {
+    use std::io::Write;
+    let mut out = std::io::stdout().lock();
+    let r = writeln!(out, "{}", text.trim_end()).and_then(|_| out.flush());
+    match r {
+        Ok(()) => {}
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => std::process::exit(0),
+        Err(e) => exit_with(CliError::failed(format!(
+            "cannot write to standard output: {e}"
+        ))),
+    }
+}
+
 /// Print a one-line error and exit with its code.
 pub fn exit_with(e: CliError) -> ! {
     let line = e.message.lines().next().unwrap_or("").trim();

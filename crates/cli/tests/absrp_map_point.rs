@@ -134,3 +134,34 @@ fn point_bad_input() {
         assert!(err.contains(needle), "{args:?}: {err}");
     }
 }
+
+/// Standard output full or closed: a one-line error (exit 1) or a quiet end, never a panic.
+#[test]
+fn full_or_closed_stdout_does_not_panic() {
+    let args = [
+        "point", "--of", "4", "--p-comb", "1e6", "--p-exp", "1e3", "--json",
+    ];
+    if let Ok(full) = std::fs::File::create("/dev/full") {
+        let out = Command::new(env!("CARGO_BIN_EXE_absrp-map"))
+            .args(args)
+            .stdout(full)
+            .output()
+            .unwrap();
+        assert_eq!(out.status.code(), Some(1));
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(!err.contains("panicked"), "{err}");
+        assert_eq!(err.trim().lines().count(), 1, "{err}");
+        assert!(err.contains("standard output"), "{err}");
+    }
+    let mut child = Command::new(env!("CARGO_BIN_EXE_absrp-map"))
+        .args(args)
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(child.stdout.take()); // the reader goes away before the result is written
+    let out = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!err.contains("panicked"), "{err}");
+    assert!(out.status.success(), "{:?}: {err}", out.status);
+}

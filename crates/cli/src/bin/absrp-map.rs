@@ -192,7 +192,7 @@ fn main() {
         },
     };
     match out {
-        Ok(text) => println!("{}", text.trim_end()),
+        Ok(text) => absrp_cli::print_out(&text),
         Err(e) => exit_with(e),
     }
 }

@@ -66,7 +66,7 @@ fn main() {
             json: *json,
         }) {
             Ok((text, landed)) => {
-                println!("{}", text.trim_end());
+                absrp_cli::print_out(&text);
                 std::process::exit(if landed { 0 } else { absrp_cli::EXIT_FAILED });
             }
             Err(e) => exit_with(e),
@@ -97,7 +97,7 @@ fn main() {
         }) {
             Ok((text, true)) => Ok(text),
             Ok((text, false)) => {
-                println!("{}", text.trim_end());
+                absrp_cli::print_out(&text);
                 std::process::exit(absrp_cli::EXIT_FAILED);
             }
             Err(e) => Err(e),
@@ -105,7 +105,7 @@ fn main() {
         Some(Command::Land { .. }) => unreachable!("handled above"),
     };
     match out {
-        Ok(text) => println!("{}", text.trim_end()),
+        Ok(text) => absrp_cli::print_out(&text),
         Err(e) => exit_with(e),
     }
 }
