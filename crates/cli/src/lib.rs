@@ -101,7 +101,8 @@ pub fn exit_with(e: CliError) -> ! {
     std::process::exit(e.code)
 }
 
-/// Parse CLI arguments with clap, turning clap's usage errors into one-line errors (exit 2);
+/// Parse CLI arguments with clap. A usage error keeps all of clap's message (what is wrong,
+/// the "did you mean" tip, the valid values, the usage line) joined into one line, exit 2;
 /// `--help` and `--version` print normally.
 pub fn parse_args<T: clap::Parser>() -> T {
     match T::try_parse() {
@@ -110,15 +111,24 @@ pub fn parse_args<T: clap::Parser>() -> T {
             clap::error::ErrorKind::DisplayHelp
             | clap::error::ErrorKind::DisplayVersion
             | clap::error::ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand => e.exit(),
-            _ => {
-                let text = e.to_string();
-                let first = text
-                    .lines()
-                    .find(|l| !l.trim().is_empty())
-                    .unwrap_or("invalid arguments");
-                let first = first.trim().trim_start_matches("error:").trim();
-                exit_with(CliError::input(first.to_string()))
-            }
+            _ => exit_with(CliError::input(one_line(&e.render().to_string()))),
         },
+    }
+}
+
+/// A multi-line message as one line: trimmed non-empty lines joined by "; ", the leading
+/// "error:" dropped.
+pub fn one_line(text: &str) -> String {
+    let parts: Vec<&str> = text
+        .lines()
+        .map(str::trim)
+        .filter(|l| !l.is_empty())
+        .collect();
+    let joined = parts.join("; ");
+    let joined = joined.trim_start_matches("error:").trim();
+    if joined.is_empty() {
+        "invalid arguments".into()
+    } else {
+        joined.to_string()
     }
 }

@@ -4,7 +4,8 @@
 
 use absrp_traj::atmosphere::Exponential;
 use absrp_traj::guidance::{
-    reflow, solve, GuidanceDrag, GuidanceSettings, GuidanceSolution, LandingProblem,
+    reflow, solve, solve_fixed_final_time, GuidanceDrag, GuidanceSettings, GuidanceSolution,
+    LandingProblem,
 };
 use absrp_traj::TrajError;
 
@@ -225,4 +226,85 @@ fn impossible_landings_are_reported_as_infeasible() {
         solve(&p, &GuidanceSettings::default()),
         Err(TrajError::InvalidInput { field: "isp_s", .. })
     ));
+}
+
+/// A free landing is solved in the vertical plane of its velocity, a pinpoint one in 3-D: the
+/// plane may be turned, and a pinpoint landing at the free landing point costs the same.
+#[test]
+fn planar_and_full_layouts_agree() {
+    let set = GuidanceSettings::default();
+    let along_x = solve(&divert(100e3, None), &set).unwrap();
+    let mut turned = divert(100e3, None);
+    let (s30, c30) = 30f64.to_radians().sin_cos();
+    turned.velocity_m_s = [120.0 * c30, 120.0 * s30, -80.0];
+    turned.position_m = [200.0, -50.0, 2500.0];
+    let t = solve(&turned, &set).unwrap();
+    let rel = (t.propellant_kg - along_x.propellant_kg).abs() / along_x.propellant_kg;
+    assert!(rel < 1e-6, "turned plane changes the fuel by {rel:.1e}");
+    let ex = along_x.nodes.last().unwrap().position_m;
+    let et = t.nodes.last().unwrap().position_m;
+    let want = [200.0 + ex[0] * c30, -50.0 + ex[0] * s30];
+    assert!((et[0] - want[0]).abs() < 1e-3 * ex[0] && (et[1] - want[1]).abs() < 1e-3 * ex[0]);
+    // the plan's horizontal path follows its velocity (integrated after the solve)
+    for w in t.nodes.windows(2) {
+        let dt = w[1].t_s - w[0].t_s;
+        let mid = 0.5 * (w[0].velocity_m_s[1] + w[1].velocity_m_s[1]);
+        assert!(
+            (w[1].position_m[1] - w[0].position_m[1] - mid * dt).abs()
+                < 0.05 * mid.abs() * dt + 0.5
+        );
+    }
+    let mut pin = turned;
+    pin.target_m = Some([et[0], et[1]]);
+    let p3 = solve_fixed_final_time(&pin, &set, t.t_f_s)
+        .unwrap()
+        .unwrap();
+    let rel = (p3.propellant_kg - t.propellant_kg).abs() / t.propellant_kg;
+    assert!(
+        rel < 1e-5,
+        "3-D pinpoint at the free landing point differs by {rel:.1e}"
+    );
+}
+
+/// The derivative of the propellant with t_f from the duals equals a central difference.
+#[test]
+fn propellant_derivative_matches_finite_difference() {
+    let set = GuidanceSettings::default();
+    let p = divert(100e3, None);
+    let best = solve(&p, &set).unwrap();
+    for k in [0.97, 1.1, 1.4] {
+        let t = best.t_f_s * k;
+        let at = |t: f64| solve_fixed_final_time(&p, &set, t).unwrap().unwrap();
+        let h = 1e-3 * t;
+        let fd = (at(t + h).propellant_kg - at(t - h).propellant_kg) / (2.0 * h);
+        let g = at(t).dprop_dtf_kg_s;
+        println!("t_f {t:.2} s: duals {g:.4} kg/s, difference {fd:.4} kg/s");
+        assert!((g - fd).abs() < 0.01 * fd.abs() + 1e-3, "{g} against {fd}");
+    }
+}
+
+/// No final time near the one found lands with less propellant (a scan at full resolution).
+#[test]
+fn search_finds_the_least_propellant() {
+    let set = GuidanceSettings::default();
+    for p in [
+        divert(100e3, None),
+        divert(170e3, None),
+        vertical(2000.0, -100.0),
+    ] {
+        let s = solve(&p, &set).unwrap();
+        let scan = (-10..=10)
+            .filter_map(|i| {
+                let t = s.t_f_s * (1.0 + 0.005 * i as f64);
+                solve_fixed_final_time(&p, &set, t)
+                    .unwrap()
+                    .map(|x| x.propellant_kg)
+            })
+            .fold(f64::INFINITY, f64::min);
+        println!(
+            "search {:.3} kg at {:.3} s ({} SOCPs), scan ±5 % {scan:.3} kg",
+            s.propellant_kg, s.t_f_s, s.socp_solves
+        );
+        assert!(s.propellant_kg <= scan * (1.0 + 1e-3));
+    }
 }

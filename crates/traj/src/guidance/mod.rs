@@ -30,8 +30,11 @@
 //! Aerodynamic drag a_D = −ρ(z) C_D A ‖v‖ v / (2m) is not convex in the state; it enters as
 //! a known acceleration evaluated on the previous solution (a fixed-point iteration on the
 //! iterate, converged to [`crate::guidance::GuidanceSettings::drag_tol_m_s2`]; iterations and residual are
-//! reported). The final time is found by a one-dimensional search (bracket, then golden
-//! section) on the propellant, which is unimodal in t_f over the feasible interval.
+//! reported). The final time is found by a one-dimensional search on the propellant, which
+//! is convex and V-shaped in t_f over the feasible interval (a steep branch towards the
+//! shortest feasible time, a nearly straight one of gravity loss beyond the optimum): a
+//! bracket, then steps to where the secant lines of the two branches meet, which bound the
+//! minimum from below. Trial solves use 10 intervals, the final solve the full count.
 //!
 //! Time is discretised on N equal intervals with the acceleration piecewise linear
 //! (first-order hold); position and velocity are then integrated exactly.
@@ -87,8 +90,11 @@ pub struct LandingProblem<'a> {
 pub struct GuidanceSettings {
     /// Time intervals N.
     pub nodes: usize,
-    /// Relative width at which the t_f search stops.
+    /// Relative width of the t_f bracket at which the search stops.
     pub tf_rel_tol: f64,
+    /// The search also stops once the propellant is within this fraction of the propellant
+    /// of the best t_f found (a lower bound from the convexity of the propellant in t_f).
+    pub fuel_rel_tol: f64,
     /// Largest change of the drag acceleration between fixed-point iterates, m/s².
     pub drag_tol_m_s2: f64,
     pub max_drag_iterations: usize,
@@ -102,7 +108,8 @@ impl Default for GuidanceSettings {
     fn default() -> Self {
         Self {
             nodes: 40,
-            tf_rel_tol: 0.01,
+            tf_rel_tol: 1e-3,
+            fuel_rel_tol: 1e-3,
             drag_tol_m_s2: 1e-3,
             max_drag_iterations: 20,
             search_drag_iterations: 2,
@@ -145,6 +152,9 @@ pub struct GuidanceSolution {
     pub drag_residual_m_s2: f64,
     /// max over nodes of (σ − ‖u‖)/σ: zero when the relaxation is lossless.
     pub relaxation_gap: f64,
+    /// d(propellant)/d(t_f) at the solution with the drag held, kg/s (from the SOCP's duals;
+    /// zero at an interior optimum, where the search stops, up to its tolerance).
+    pub dprop_dtf_kg_s: f64,
 }
 
 impl GuidanceSolution {

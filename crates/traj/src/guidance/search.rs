@@ -4,12 +4,14 @@ use super::socp::{solve_fixed_tf, FixedTf, Solved};
 use super::{GuidanceSettings, GuidanceSolution, LandingProblem, PlanNode};
 use crate::error::{Result, TrajError};
 
-/// Golden ratio conjugate.
-const INV_PHI: f64 = 0.618_033_988_749_894_9;
 /// Factor between trial final times while bracketing.
 const BRACKET_STEP: f64 = 1.25;
 /// Intervals of the trial solves of the t_f search (the final solve uses the full count).
-const SEARCH_NODES: usize = 20;
+const SEARCH_NODES: usize = 10;
+/// Relative gap and feasibility tolerance of the final solve (Clarabel's default).
+const FINAL_TOL: f64 = 1e-8;
+/// The same for the trials of the t_f search: their propellant is compared to 1e-3.
+const SEARCH_TOL: f64 = 1e-6;
 
 /// A node profile resampled to `n` intervals on normalised time (linear).
 fn resample(v: &[[f64; 3]], n: usize) -> Vec<[f64; 3]> {
@@ -143,6 +145,8 @@ struct Search<'p, 'a> {
     drag_guess: Vec<[f64; 3]>,
     /// Intervals of the current trials (coarser during the t_f search).
     nodes: usize,
+    /// Solver tolerance of the current trials.
+    tol: f64,
     last_status: String,
 }
 
@@ -156,6 +160,7 @@ impl<'p, 'a> Search<'p, 'a> {
             drag_guess: vec![[0.0; 3]; settings.nodes + 1],
             last_status: String::new(),
             nodes,
+            tol: FINAL_TOL,
         }
     }
 
@@ -168,7 +173,14 @@ impl<'p, 'a> Search<'p, 'a> {
         let mut it = 0;
         while it < iterations.max(1) {
             it += 1;
-            let r = solve_fixed_tf(self.p, self.nodes, t_f, &drag, self.s.max_solver_iterations)?;
+            let r = solve_fixed_tf(
+                self.p,
+                self.nodes,
+                t_f,
+                &drag,
+                self.s.max_solver_iterations,
+                self.tol,
+            )?;
             self.socp_solves += 1;
             let solved = match r {
                 FixedTf::Solved(s) => *s,
@@ -210,11 +222,13 @@ impl<'p, 'a> Search<'p, 'a> {
         }))
     }
 
-    fn fuel(&mut self, t_f: f64) -> Result<f64> {
+    /// Propellant and its derivative at `t_f` (infinite and NaN: no landing).
+    fn fuel(&mut self, t_f: f64) -> Result<Point> {
         let it = self.s.search_drag_iterations;
-        Ok(self
-            .trial(t_f, it)?
-            .map_or(f64::INFINITY, |t| t.solved.propellant_kg))
+        let (f, g) = self.trial(t_f, it)?.map_or((f64::INFINITY, f64::NAN), |t| {
+            (t.solved.propellant_kg, t.solved.dprop_dtf_kg_s)
+        });
+        Ok(Point { t: t_f, f, g })
     }
 }
 
@@ -223,7 +237,8 @@ impl<'p, 'a> Search<'p, 'a> {
 pub fn solve(p: &LandingProblem, settings: &GuidanceSettings) -> Result<GuidanceSolution> {
     validate(p, settings)?;
     let mut se = Search::new(p, settings, settings.nodes.min(SEARCH_NODES));
-    // first guess: stop the speed at a mean deceleration of half the spare thrust
+    se.tol = SEARCH_TOL;
+    // first guess: stop the speed and the fall at the spare thrust
     let v0 = p.velocity_m_s;
     let speed = (v0[0] * v0[0] + v0[1] * v0[1] + v0[2] * v0[2]).sqrt();
     let a_max = p.thrust_max_n / p.mass_kg;
@@ -231,9 +246,7 @@ pub fn solve(p: &LandingProblem, settings: &GuidanceSettings) -> Result<Guidance
     let fall = (2.0 * p.position_m[2] / g).sqrt();
     let t_guess = match p.t_f_hint_s {
         Some(t) if t > 0.0 && t.is_finite() => t,
-        _ if a_max > g => {
-            ((speed + (2.0 * g * p.position_m[2]).sqrt()) / (0.5 * (a_max - g))).max(1.0)
-        }
+        _ if a_max > g => ((speed + (2.0 * g * p.position_m[2]).sqrt()) / (a_max - g)).max(1.0),
         _ => (speed / a_max).max(fall).max(1.0),
     };
     let step = if p.t_f_hint_s.is_some() {
@@ -241,97 +254,10 @@ pub fn solve(p: &LandingProblem, settings: &GuidanceSettings) -> Result<Guidance
     } else {
         BRACKET_STEP
     };
-    // find a feasible final time: up from the guess, then down
-    let mut feasible: Option<(f64, f64)> = None;
-    let mut t = t_guess;
-    for _ in 0..10 {
-        let f = se.fuel(t)?;
-        if f.is_finite() {
-            feasible = Some((t, f));
-            break;
-        }
-        t *= 1.5;
-    }
-    if feasible.is_none() {
-        t = t_guess;
-        for _ in 0..6 {
-            t /= 1.5;
-            let f = se.fuel(t)?;
-            if f.is_finite() {
-                feasible = Some((t, f));
-                break;
-            }
-        }
-    }
-    let Some((t1, f1)) = feasible else {
-        return Err(TrajError::LandingInfeasible(format!(
-            "no landing exists from here: every final time from {:.1} s to {:.1} s is infeasible \
-             ({} SOCPs, last status {})",
-            t_guess / 1.5f64.powi(6),
-            t_guess * 1.5f64.powi(9),
-            se.socp_solves,
-            se.last_status
-        )));
-    };
-    // bracket the minimum: a < b < c with f(b) below f(a) and f(c)
-    let t2 = t1 * step;
-    let f2 = se.fuel(t2)?;
-    let (a, mut b, c, mut fb) = if f2 < f1 {
-        let (mut a, mut b, mut fb) = (t1, t2, f2);
-        let mut c = t2 * step;
-        let mut fc = se.fuel(c)?;
-        for _ in 0..30 {
-            if fc >= fb {
-                break;
-            }
-            (a, b, fb) = (b, c, fc);
-            c *= step;
-            fc = se.fuel(c)?;
-        }
-        (a, b, c, fb)
-    } else {
-        let (mut c, mut b, mut fb) = (t2, t1, f1);
-        let mut a = t1 / step;
-        let mut fa = se.fuel(a)?;
-        for _ in 0..30 {
-            if fa >= fb {
-                break;
-            }
-            (c, b, fb) = (b, a, fa);
-            a /= step;
-            fa = se.fuel(a)?;
-        }
-        (a, b, c, fb)
-    };
-    // golden section on [a, c]; the best point seen is kept
-    let (mut lo, mut hi) = (a, c);
-    let mut x1 = hi - INV_PHI * (hi - lo);
-    let mut x2 = lo + INV_PHI * (hi - lo);
-    let mut f_x1 = se.fuel(x1)?;
-    let mut f_x2 = se.fuel(x2)?;
-    loop {
-        for (x, f) in [(x1, f_x1), (x2, f_x2)] {
-            if f < fb {
-                (b, fb) = (x, f);
-            }
-        }
-        if hi - lo <= settings.tf_rel_tol * b {
-            break;
-        }
-        if f_x1 <= f_x2 {
-            hi = x2;
-            (x2, f_x2) = (x1, f_x1);
-            x1 = hi - INV_PHI * (hi - lo);
-            f_x1 = se.fuel(x1)?;
-        } else {
-            lo = x1;
-            (x1, f_x1) = (x2, f_x2);
-            x2 = lo + INV_PHI * (hi - lo);
-            f_x2 = se.fuel(x2)?;
-        }
-    }
+    let b = minimise(&mut se, settings, t_guess, step)?;
     // the best final time at full resolution, drag converged
     se.nodes = settings.nodes;
+    se.tol = FINAL_TOL;
     let final_trial = match se.trial(b, settings.max_drag_iterations)? {
         Some(t) => t,
         None => {
@@ -390,5 +316,152 @@ fn assemble(p: &LandingProblem, se: &Search, t_f_s: f64, trial: Trial) -> Guidan
         drag_iterations: if p.drag.is_some() { drag_iterations } else { 0 },
         drag_residual_m_s2: if p.drag.is_some() { drag_residual } else { 0.0 },
         relaxation_gap: solved.relaxation_gap,
+        dprop_dtf_kg_s: solved.dprop_dtf_kg_s,
     }
+}
+
+/// One trial of the final-time search: propellant (infinite: no landing) and its derivative.
+#[derive(Clone, Copy, Debug)]
+struct Point {
+    t: f64,
+    f: f64,
+    g: f64,
+}
+
+/// Where the tangents at `l` (falling) and `r` (rising) meet, and their value there: for a
+/// convex propellant curve a lower bound of the minimum between them.
+fn tangent_meet(l: Point, r: Point) -> Option<(f64, f64)> {
+    let dg = r.g - l.g;
+    (dg > 0.0).then(|| {
+        let t = (l.f - r.f + r.g * r.t - l.g * l.t) / dg;
+        (t, l.f + l.g * (t - l.t))
+    })
+}
+
+/// The final time of least propellant. The propellant is convex in t_f with a kink-like
+/// minimum (steep towards the shortest feasible time, nearly straight beyond), and every trial
+/// also gives the derivative (from the duals): once trials fall on both sides of the
+/// minimum, the next one goes where their tangents meet (exact for straight branches), and
+/// the search stops when the best propellant is within `fuel_rel_tol` of the tangents'
+/// lower bound or the bracket is narrower than `tf_rel_tol`. Before that it steps by `step`
+/// towards the minimum and bisects towards the edge of the feasible interval.
+fn minimise(se: &mut Search, settings: &GuidanceSettings, t_guess: f64, step: f64) -> Result<f64> {
+    // a feasible final time: up from the guess, then down
+    let mut first: Option<Point> = None;
+    let mut t = t_guess;
+    let (mut inf_below, mut inf_above) = (None::<f64>, None::<f64>);
+    for _ in 0..10 {
+        let pt = se.fuel(t)?;
+        if pt.f.is_finite() {
+            first = Some(pt);
+            break;
+        }
+        inf_below = Some(t);
+        t *= 1.5;
+    }
+    if first.is_none() {
+        inf_below = None;
+        t = t_guess;
+        for _ in 0..6 {
+            inf_above = Some(t);
+            t /= 1.5;
+            let pt = se.fuel(t)?;
+            if pt.f.is_finite() {
+                first = Some(pt);
+                break;
+            }
+        }
+    }
+    let Some(first) = first else {
+        return Err(TrajError::LandingInfeasible(format!(
+            "no landing exists from here: every final time from {:.1} s to {:.1} s is infeasible \
+             ({} SOCPs, last status {})",
+            t_guess / 1.5f64.powi(6),
+            t_guess * 1.5f64.powi(9),
+            se.socp_solves,
+            se.last_status
+        )));
+    };
+    // feasible trials on the falling (g ≤ 0) and rising (g > 0) side of the minimum
+    let mut best = first;
+    let (mut left, mut right) = (None::<Point>, None::<Point>);
+    let place = |pt: Point, left: &mut Option<Point>, right: &mut Option<Point>| {
+        if pt.g <= 0.0 {
+            if left.is_none_or(|l| pt.t > l.t) {
+                *left = Some(pt);
+            }
+        } else if right.is_none_or(|r| pt.t < r.t) {
+            *right = Some(pt);
+        }
+    };
+    place(first, &mut left, &mut right);
+    for _ in 0..60 {
+        let width_tol = settings.tf_rel_tol * best.t;
+        let next = match (left, right) {
+            (Some(l), Some(r)) => {
+                if r.t - l.t <= width_tol {
+                    break;
+                }
+                let w = r.t - l.t;
+                match tangent_meet(l, r) {
+                    Some((t, lb)) => {
+                        if best.f - lb <= settings.fuel_rel_tol * best.f {
+                            break;
+                        }
+                        t.clamp(l.t + 0.02 * w, r.t - 0.02 * w)
+                    }
+                    None => 0.5 * (l.t + r.t),
+                }
+            }
+            // the minimum is below the rising trial: step down, or bisect towards the
+            // shortest feasible time
+            (None, Some(r)) => match inf_below {
+                // the tangent at r bounds the propellant down to the last infeasible time
+                Some(tb) if r.t - tb <= width_tol => break,
+                Some(tb) if r.g * (r.t - tb) <= settings.fuel_rel_tol * r.f => break,
+                Some(tb) => 0.5 * (tb + r.t),
+                None => r.t / step,
+            },
+            // above the falling trial: step up, or bisect towards the longest feasible time
+            (Some(l), None) => match inf_above {
+                Some(ta) if ta - l.t <= width_tol => break,
+                Some(ta) if -l.g * (ta - l.t) <= settings.fuel_rel_tol * l.f => break,
+                Some(ta) => 0.5 * (l.t + ta),
+                None => l.t * step,
+            },
+            (None, None) => unreachable!("the first feasible trial is placed"),
+        };
+        let pt = se.fuel(next)?;
+        if pt.f.is_finite() {
+            if pt.f < best.f {
+                best = pt;
+            }
+            place(pt, &mut left, &mut right);
+        } else {
+            let lo = left
+                .into_iter()
+                .chain(right)
+                .map(|p| p.t)
+                .fold(f64::INFINITY, f64::min);
+            let hi = left
+                .into_iter()
+                .chain(right)
+                .map(|p| p.t)
+                .fold(0.0, f64::max);
+            if next < lo {
+                inf_below = Some(inf_below.map_or(next, |b| b.max(next)));
+            } else if next > hi {
+                inf_above = Some(inf_above.map_or(next, |a| a.min(next)));
+            } else if best.t < next {
+                // no landing between the sides (the drag iterate can do this): keep to the
+                // side of the best trial
+                right = None;
+                inf_above = Some(next);
+            } else {
+                left = None;
+                inf_below = Some(next);
+            }
+        }
+    }
+    Ok(best.t)
 }

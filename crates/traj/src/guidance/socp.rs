@@ -10,12 +10,86 @@ use clarabel::solver::{
     DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT,
 };
 
-const NV: usize = 11;
-const R: usize = 0;
-const V: usize = 3;
-const Z: usize = 6;
-const U: usize = 7;
-const S: usize = 10;
+/// Where each variable of a node sits, and the frame its vector components are taken in.
+///
+/// With a free landing point (no target) the problem is symmetric about the vertical plane of
+/// the initial velocity, so a planar optimum exists and the program is solved in that plane:
+/// one horizontal and the vertical component of v and u, and only the altitude of r (the
+/// horizontal position enters no constraint; it is integrated afterwards). A pinpoint target
+/// needs the full 3-D layout.
+struct Layout {
+    /// Position components held as variables: 1 (altitude) or 3 (x, y, z).
+    np: usize,
+    /// Velocity and acceleration components: 2 (horizontal, vertical) or 3 (x, y, z).
+    nd: usize,
+    /// Unit vectors of the velocity/acceleration components, vertical last.
+    basis: [[f64; 3]; 3],
+}
+
+impl Layout {
+    fn new(p: &LandingProblem) -> Self {
+        if p.target_m.is_some() {
+            return Self {
+                np: 3,
+                nd: 3,
+                basis: [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
+            };
+        }
+        let v = p.velocity_m_s;
+        let vh = (v[0] * v[0] + v[1] * v[1]).sqrt();
+        let e_h = if vh > 1e-9 * (vh + v[2].abs()) && vh > 0.0 {
+            [v[0] / vh, v[1] / vh, 0.0]
+        } else {
+            [1.0, 0.0, 0.0]
+        };
+        Self {
+            np: 1,
+            nd: 2,
+            basis: [e_h, [0.0, 0.0, 1.0], [0.0; 3]],
+        }
+    }
+    fn nv(&self) -> usize {
+        self.np + 2 * self.nd + 2
+    }
+    fn r(&self) -> usize {
+        0
+    }
+    fn v(&self) -> usize {
+        self.np
+    }
+    fn z(&self) -> usize {
+        self.np + self.nd
+    }
+    fn u(&self) -> usize {
+        self.np + self.nd + 1
+    }
+    fn s(&self) -> usize {
+        self.np + 2 * self.nd + 1
+    }
+    /// Component `c` of a physical vector in the layout's frame.
+    fn comp(&self, a: &[f64; 3], c: usize) -> f64 {
+        let e = self.basis[c];
+        a[0] * e[0] + a[1] * e[1] + a[2] * e[2]
+    }
+    /// The physical vector of layout components `w` (length `nd`).
+    fn vector(&self, w: &[f64]) -> [f64; 3] {
+        let mut o = [0.0; 3];
+        for (c, wc) in w.iter().enumerate() {
+            for (oi, ei) in o.iter_mut().zip(self.basis[c]) {
+                *oi += wc * ei;
+            }
+        }
+        o
+    }
+    /// The velocity component a position component integrates.
+    fn vel_of_pos(&self, c: usize) -> usize {
+        if self.np == 1 {
+            self.nd - 1
+        } else {
+            c
+        }
+    }
+}
 
 /// Outcome of one fixed-t_f SOCP.
 pub(super) enum FixedTf {
@@ -32,6 +106,8 @@ pub(super) struct Solved {
     pub r_prim: f64,
     pub r_dual: f64,
     pub relaxation_gap: f64,
+    /// Derivative of the propellant with the final time at fixed drag, kg/s.
+    pub dprop_dtf_kg_s: f64,
 }
 
 /// Rows of one cone group: triplets and right-hand side (A x + s = b).
@@ -64,18 +140,39 @@ impl Rows {
     }
 }
 
-/// Solve the landing at final time `t_f_s` with the drag accelerations `drag` (m/s², one per
-/// node; zeros without drag).
-pub(super) fn solve_fixed_tf(
-    p: &LandingProblem,
-    n: usize,
-    t_f_s: f64,
-    drag: &[[f64; 3]],
-    max_iter: u32,
-) -> Result<FixedTf> {
+/// One assembled program: A x + s = b with s in the cones, minimise −z_N.
+struct Program {
+    rows: Rows,
+    cones: Vec<SupportedConeT<f64>>,
+    nx: usize,
+    /// Index of z_N (the objective).
+    z_final: usize,
+    /// The units the solution is read back in.
+    lu: f64,
+    vu: f64,
+    au: f64,
+    d: Vec<[f64; 3]>,
+}
+
+impl Program {
+    /// A x − b, row by row.
+    fn residual(&self, xs: &[f64]) -> Vec<f64> {
+        let mut r: Vec<f64> = self.rows.b.iter().map(|b| -b).collect();
+        for ((&i, &j), &v) in self.rows.i.iter().zip(&self.rows.j).zip(&self.rows.v) {
+            r[i] += v * xs[j];
+        }
+        r
+    }
+}
+
+/// The convexified landing at final time `t_f_s` (drag accelerations per node, m/s²).
+fn assemble(p: &LandingProblem, lay: &Layout, n: usize, t_f_s: f64, drag: &[[f64; 3]]) -> Program {
+    let (np, nd) = (lay.np, lay.nd);
+    let (iv, iz, iu, is) = (lay.v(), lay.z(), lay.u(), lay.s());
+    let nv = lay.nv();
     let nodes = n + 1;
-    let nx = NV * nodes;
-    let x = |k: usize, c: usize| NV * k + c;
+    let nx = nv * nodes;
+    let x = |k: usize, c: usize| nv * k + c;
     let v0 = p.velocity_m_s;
     let vu = (v0[0] * v0[0] + v0[1] * v0[1] + v0[2] * v0[2])
         .sqrt()
@@ -84,64 +181,77 @@ pub(super) fn solve_fixed_tf(
     let lu = vu * t_f_s;
     let au = vu / t_f_s;
     let dt = 1.0 / n as f64;
-    let g = [0.0, 0.0, -p.gravity_m_s2 / au];
+    // gravity acts on the vertical component only (last in every layout)
+    let g = |c: usize| {
+        if c == nd - 1 {
+            -p.gravity_m_s2 / au
+        } else {
+            0.0
+        }
+    };
     let alpha = 1.0 / (G0_M_S2 * p.isp_s);
     let alpha_s = alpha * vu;
     let d: Vec<[f64; 3]> = drag
         .iter()
-        .map(|a| [a[0] / au, a[1] / au, a[2] / au])
+        .map(|a| [0, 1, 2].map(|c| if c < nd { lay.comp(a, c) / au } else { 0.0 }))
         .collect();
+    let vert = np - 1;
 
     let mut eq = Rows::default();
-    // initial state
-    for c in 0..3 {
-        eq.row(&[(x(0, R + c), 1.0)], p.position_m[c] / lu);
-        eq.row(&[(x(0, V + c), 1.0)], v0[c] / vu);
+    // initial state (altitude, or the whole position with a target)
+    for c in 0..np {
+        eq.row(&[(x(0, lay.r() + c), 1.0)], p.position_m[c + 3 - np] / lu);
     }
-    eq.row(&[(x(0, Z), 1.0)], 0.0);
+    for c in 0..nd {
+        eq.row(&[(x(0, iv + c), 1.0)], lay.comp(&v0, c) / vu);
+    }
+    eq.row(&[(x(0, iz), 1.0)], 0.0);
     // dynamics, first-order hold on the acceleration
     for k in 0..n {
-        for c in 0..3 {
-            let gk = g[c] + 0.5 * (d[k][c] + d[k + 1][c]);
+        for c in 0..nd {
+            let gk = g(c) + 0.5 * (d[k][c] + d[k + 1][c]);
             eq.row(
                 &[
-                    (x(k + 1, V + c), 1.0),
-                    (x(k, V + c), -1.0),
-                    (x(k, U + c), -0.5 * dt),
-                    (x(k + 1, U + c), -0.5 * dt),
+                    (x(k + 1, iv + c), 1.0),
+                    (x(k, iv + c), -1.0),
+                    (x(k, iu + c), -0.5 * dt),
+                    (x(k + 1, iu + c), -0.5 * dt),
                 ],
                 dt * gk,
             );
-            let rk = 0.5 * dt * dt * g[c] + dt * dt / 6.0 * (2.0 * d[k][c] + d[k + 1][c]);
+        }
+        for c in 0..np {
+            let cv = lay.vel_of_pos(c);
+            let rk = 0.5 * dt * dt * g(cv) + dt * dt / 6.0 * (2.0 * d[k][cv] + d[k + 1][cv]);
             eq.row(
                 &[
-                    (x(k + 1, R + c), 1.0),
-                    (x(k, R + c), -1.0),
-                    (x(k, V + c), -dt),
-                    (x(k, U + c), -dt * dt / 3.0),
-                    (x(k + 1, U + c), -dt * dt / 6.0),
+                    (x(k + 1, c), 1.0),
+                    (x(k, c), -1.0),
+                    (x(k, iv + cv), -dt),
+                    (x(k, iu + cv), -dt * dt / 3.0),
+                    (x(k + 1, iu + cv), -dt * dt / 6.0),
                 ],
                 rk,
             );
         }
         eq.row(
             &[
-                (x(k + 1, Z), 1.0),
-                (x(k, Z), -1.0),
-                (x(k, S), 0.5 * alpha_s * dt),
-                (x(k + 1, S), 0.5 * alpha_s * dt),
+                (x(k + 1, iz), 1.0),
+                (x(k, iz), -1.0),
+                (x(k, is), 0.5 * alpha_s * dt),
+                (x(k + 1, is), 0.5 * alpha_s * dt),
             ],
             0.0,
         );
     }
     // touchdown: on the ground, at rest, optionally at the target
-    eq.row(&[(x(n, R + 2), 1.0)], 0.0);
-    for c in 0..3 {
-        eq.row(&[(x(n, V + c), 1.0)], 0.0);
+    eq.row(&[(x(n, vert), 1.0)], 0.0);
+    for c in 0..nd {
+        eq.row(&[(x(n, iv + c), 1.0)], 0.0);
     }
     if let Some(tg) = p.target_m {
-        eq.row(&[(x(n, R), 1.0)], tg[0] / lu);
-        eq.row(&[(x(n, R + 1), 1.0)], tg[1] / lu);
+        eq.row(&[(x(n, 0), 1.0)], tg[0] / lu);
+        eq.row(&[(x(n, 1), 1.0)], tg[1] / lu);
     }
 
     let mut ineq = Rows::default();
@@ -159,57 +269,100 @@ pub(super) fn solve_fixed_tf(
         let mu_max = p.thrust_max_n / m_ref / au;
         let mu_min = p.thrust_min_n / m_ref / au;
         // σ ≤ μ_max (1 − (z − z₀))
-        ineq.row(&[(x(k, S), 1.0), (x(k, Z), mu_max)], mu_max * (1.0 + z0));
+        ineq.row(&[(x(k, is), 1.0), (x(k, iz), mu_max)], mu_max * (1.0 + z0));
         // z₀ ≤ z ≤ z_hi
-        ineq.row(&[(x(k, Z), -1.0)], -z0);
-        ineq.row(&[(x(k, Z), 1.0)], z_hi.max(z0));
+        ineq.row(&[(x(k, iz), -1.0)], -z0);
+        ineq.row(&[(x(k, iz), 1.0)], z_hi.max(z0));
         // above the ground
-        ineq.row(&[(x(k, R + 2), -1.0)], 0.0);
+        ineq.row(&[(x(k, vert), -1.0)], 0.0);
         // pointing: u_z ≥ σ cos θ_max
-        ineq.row(&[(x(k, S), cos_point), (x(k, U + 2), -1.0)], 0.0);
+        ineq.row(&[(x(k, is), cos_point), (x(k, iu + nd - 1), -1.0)], 0.0);
         // ‖u‖ ≤ σ
-        soc.row(&[(x(k, S), -1.0)], 0.0);
-        for c in 0..3 {
-            soc.row(&[(x(k, U + c), -1.0)], 0.0);
+        soc.row(&[(x(k, is), -1.0)], 0.0);
+        for c in 0..nd {
+            soc.row(&[(x(k, iu + c), -1.0)], 0.0);
         }
-        cones_soc.push(SupportedConeT::SecondOrderConeT(4));
+        cones_soc.push(SupportedConeT::SecondOrderConeT(1 + nd));
         // σ ≥ μ_min (1 − δ + δ²/2) as the cone a² ≤ w: ‖(w − 1, 2a)‖ ≤ w + 1 with
         // w = σ − μ_min (1 − δ), a = sqrt(μ_min/2) δ, δ = z − z₀
         if mu_min > 0.0 {
             let c = (0.5 * mu_min).sqrt();
             let w_b = -mu_min * (1.0 + z0);
-            soc.row(&[(x(k, S), -1.0), (x(k, Z), -mu_min)], 1.0 + w_b);
-            soc.row(&[(x(k, S), -1.0), (x(k, Z), -mu_min)], -1.0 + w_b);
-            soc.row(&[(x(k, Z), -2.0 * c)], -2.0 * c * z0);
+            soc.row(&[(x(k, is), -1.0), (x(k, iz), -mu_min)], 1.0 + w_b);
+            soc.row(&[(x(k, is), -1.0), (x(k, iz), -mu_min)], -1.0 + w_b);
+            soc.row(&[(x(k, iz), -2.0 * c)], -2.0 * c * z0);
             cones_soc.push(SupportedConeT::SecondOrderConeT(3));
         }
     }
     // propellant available
-    ineq.row(&[(x(n, Z), -1.0)], -z_min);
+    ineq.row(&[(x(n, iz), -1.0)], -z_min);
 
     let (n_eq, n_in) = (eq.b.len(), ineq.b.len());
-    let mut all = eq;
-    all.append(ineq);
-    all.append(soc);
-    let m_rows = all.b.len();
-    let a = CscMatrix::new_from_triplets(m_rows, nx, all.i, all.j, all.v);
-    let pm = CscMatrix::zeros((nx, nx));
-    let mut q = vec![0.0; nx];
-    q[x(n, Z)] = -1.0;
+    let mut rows = eq;
+    rows.append(ineq);
+    rows.append(soc);
     let mut cones = vec![
         SupportedConeT::ZeroConeT(n_eq),
         SupportedConeT::NonnegativeConeT(n_in),
     ];
     cones.extend(cones_soc);
+    Program {
+        rows,
+        cones,
+        nx,
+        z_final: x(n, iz),
+        lu,
+        vu,
+        au,
+        d,
+    }
+}
+
+/// Relative step of the central difference of the program data in t_f.
+const TF_STEP: f64 = 1e-4;
+
+/// Solve the landing at final time `t_f_s` with the drag accelerations `drag` (m/s², one per
+/// node; zeros without drag). `tol` is the solver's relative gap and feasibility tolerance.
+pub(super) fn solve_fixed_tf(
+    p: &LandingProblem,
+    n: usize,
+    t_f_s: f64,
+    drag: &[[f64; 3]],
+    max_iter: u32,
+    tol: f64,
+) -> Result<FixedTf> {
+    let lay = Layout::new(p);
+    let (np, nd) = (lay.np, lay.nd);
+    let (iv, iz, iu, is) = (lay.v(), lay.z(), lay.u(), lay.s());
+    let nv = lay.nv();
+    let nodes = n + 1;
+    let x = |k: usize, c: usize| nv * k + c;
+    let dt = 1.0 / n as f64;
+    let prog = assemble(p, &lay, n, t_f_s, drag);
+    let (lu, vu, au) = (prog.lu, prog.vu, prog.au);
+    let d = &prog.d;
+    let m_rows = prog.rows.b.len();
+    let a = CscMatrix::new_from_triplets(
+        m_rows,
+        prog.nx,
+        prog.rows.i.clone(),
+        prog.rows.j.clone(),
+        prog.rows.v.clone(),
+    );
+    let pm = CscMatrix::zeros((prog.nx, prog.nx));
+    let mut q = vec![0.0; prog.nx];
+    q[prog.z_final] = -1.0;
     let settings = DefaultSettingsBuilder::default()
         .verbose(false)
         .max_iter(max_iter)
+        .tol_gap_rel(tol)
+        .tol_feas(tol)
         // the KKT system is small and well scaled (unit-scaled variables): refinement steps
         // cost more than they gain at the default tolerances
         .iterative_refinement_enable(false)
         .build()
         .map_err(|e| TrajError::Guidance(format!("solver settings: {e}")))?;
-    let mut solver = DefaultSolver::new(&pm, &q, &a, &all.b, &cones, settings)
+    let mut solver = DefaultSolver::new(&pm, &q, &a, &prog.rows.b, &prog.cones, settings)
         .map_err(|e| TrajError::Guidance(format!("SOCP set-up: {e:?}")))?;
     solver.solve();
     let sol = &solver.solution;
@@ -233,27 +386,63 @@ pub(super) fn solve_fixed_tf(
             "SOCP returned a non-finite solution".into(),
         ));
     }
+    // d(−z_N)/dt_f = zᵀ ∂(A x − b)/∂t_f at the optimum (envelope theorem on the
+    // Lagrangian −z_N + zᵀ(A x + s − b)), the program data differenced centrally
+    let r_up = assemble(p, &lay, n, t_f_s * (1.0 + TF_STEP), drag).residual(xs);
+    let r_dn = assemble(p, &lay, n, t_f_s * (1.0 - TF_STEP), drag).residual(xs);
+    let dj_dtf = sol
+        .z
+        .iter()
+        .zip(r_up.iter().zip(&r_dn))
+        .map(|(y, (u, l))| y * (u - l))
+        .sum::<f64>()
+        / (2.0 * TF_STEP * t_f_s);
+    // horizontal position of the planar layout, integrated with the same first-order hold
+    let mut r_h = vec![0.0; nodes];
+    if np == 1 {
+        for k in 0..n {
+            r_h[k + 1] = r_h[k]
+                + dt * xs[x(k, iv)]
+                + dt * dt / 3.0 * xs[x(k, iu)]
+                + dt * dt / 6.0 * xs[x(k + 1, iu)]
+                + dt * dt / 6.0 * (2.0 * d[k][0] + d[k + 1][0]);
+        }
+    }
     let mut gap: f64 = 0.0;
     let plan: Vec<PlanNode> = (0..nodes)
         .map(|k| {
-            let m = p.mass_kg * xs[x(k, Z)].exp();
-            let u = [xs[x(k, U)], xs[x(k, U + 1)], xs[x(k, U + 2)]];
-            let un = (u[0] * u[0] + u[1] * u[1] + u[2] * u[2]).sqrt();
-            let sg = xs[x(k, S)];
+            let m = p.mass_kg * xs[x(k, iz)].exp();
+            let u: Vec<f64> = (0..nd).map(|c| xs[x(k, iu + c)]).collect();
+            let vel: Vec<f64> = (0..nd).map(|c| xs[x(k, iv + c)] * vu).collect();
+            let un = u.iter().map(|c| c * c).sum::<f64>().sqrt();
+            let sg = xs[x(k, is)];
             if sg > 1e-9 {
                 gap = gap.max((sg - un) / sg);
             }
+            let position_m = if np == 3 {
+                [0, 1, 2].map(|c| xs[x(k, c)] * lu)
+            } else {
+                let e = lay.basis[0];
+                [
+                    p.position_m[0] + r_h[k] * lu * e[0],
+                    p.position_m[1] + r_h[k] * lu * e[1],
+                    xs[x(k, 0)] * lu,
+                ]
+            };
+            let a = lay.vector(&u);
             PlanNode {
                 t_s: t_f_s * k as f64 / n as f64,
-                position_m: [xs[x(k, R)] * lu, xs[x(k, R + 1)] * lu, xs[x(k, R + 2)] * lu],
-                velocity_m_s: [xs[x(k, V)] * vu, xs[x(k, V + 1)] * vu, xs[x(k, V + 2)] * vu],
+                position_m,
+                velocity_m_s: lay.vector(&vel),
                 mass_kg: m,
-                thrust_n: [u[0] * au * m, u[1] * au * m, u[2] * au * m],
+                thrust_n: [a[0] * au * m, a[1] * au * m, a[2] * au * m],
                 drag_m_s2: drag[k],
             }
         })
         .collect();
     let propellant = p.mass_kg - plan[n].mass_kg;
+    // propellant = m₀ (1 − e^{z_N})
+    let dprop_dtf = plan[n].mass_kg * dj_dtf;
     Ok(FixedTf::Solved(Box::new(Solved {
         status: sol.status,
         nodes: plan,
@@ -262,5 +451,6 @@ pub(super) fn solve_fixed_tf(
         r_prim: sol.r_prim,
         r_dual: sol.r_dual,
         relaxation_gap: gap,
+        dprop_dtf_kg_s: dprop_dtf,
     })))
 }
