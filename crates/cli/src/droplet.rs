@@ -142,9 +142,13 @@ pub struct DropletOptions {
 impl DropletConfig {
     fn validate(&self) -> Result<(), CliError> {
         let d = self.diameters;
-        if !(d.min_um > 0.0 && d.max_um >= d.min_um && d.max_um <= 10_000.0 && d.n >= 1) {
+        if !(d.min_um > 0.0
+            && d.max_um >= d.min_um
+            && d.max_um <= 10_000.0
+            && (1..=10_000).contains(&d.n))
+        {
             return Err(CliError::input(format!(
-                "invalid diameters = {{ min_um = {}, max_um = {}, n = {} }}: need 0 < min_um <= max_um <= 10000 and n >= 1",
+                "invalid diameters = {{ min_um = {}, max_um = {}, n = {} }}: need 0 < min_um <= max_um <= 10000 and n in 1..=10000",
                 d.min_um, d.max_um, d.n
             )));
         }
@@ -171,10 +175,7 @@ impl DropletConfig {
 
 /// Run the burn-time study, write `<name>.csv` and `<name>.png`, return the summary.
 pub fn run(o: DropletOptions) -> Result<String, CliError> {
-    let text = std::fs::read_to_string(&o.config)
-        .map_err(|e| CliError::input(format!("cannot read config {}: {e}", o.config.display())))?;
-    let cfg: DropletConfig = toml::from_str(&text)
-        .map_err(|e| CliError::input(format!("{}: {}", o.config.display(), e.message())))?;
+    let cfg: DropletConfig = crate::read_toml(&o.config)?;
     cfg.validate()?;
     let props = Properties::embedded();
     let d = cfg.diameters;
@@ -234,10 +235,11 @@ pub fn run(o: DropletOptions) -> Result<String, CliError> {
         })
         .collect();
     let csv_bytes = crate::csv_bytes(&rows)?;
+    crate::clean_stale_temps(&o.out_dir);
     std::fs::create_dir_all(&o.out_dir)
         .map_err(|e| CliError::input(format!("cannot create {}: {e}", o.out_dir.display())))?;
     let csv_path = o.out_dir.join(format!("{}.csv", sanitize(&cfg.name)));
-    absrp_propmap::format::write_atomic(&csv_path, &csv_bytes, true)?;
+    crate::write_file(&csv_path, &csv_bytes)?;
     let png_path = o.out_dir.join(format!("{}.png", sanitize(&cfg.name)));
     let res = cfg.residence;
     let t_res_ms = 1e3 * res.chamber_length_m / (res.mach * res.sound_speed_m_s);

@@ -15,9 +15,9 @@ use std::sync::Arc;
 impl From<TrajError> for CliError {
     fn from(e: TrajError) -> Self {
         match e {
-            TrajError::InvalidInput { .. } | TrajError::AtmosphereTable { .. } => {
-                CliError::input(e.to_string())
-            }
+            TrajError::InvalidInput { .. }
+            | TrajError::AtmosphereTable { .. }
+            | TrajError::Config(_) => CliError::input(e.to_string()),
             TrajError::Map(m) => m.into(),
             TrajError::Integrator(_) | TrajError::Guidance(_) | TrajError::LandingInfeasible(_) => {
                 CliError::failed(e.to_string())
@@ -61,7 +61,7 @@ pub fn run_fly(o: FlyOptions) -> Result<(String, bool), CliError> {
     let text = std::fs::read_to_string(&o.config)
         .map_err(|e| CliError::input(format!("cannot read config {}: {e}", o.config.display())))?;
     let cfg = MissionConfig::from_toml(&text)
-        .map_err(|e| CliError::input(format!("{}: {e}", o.config.display())))?;
+        .map_err(|e| CliError::from(e).context(o.config.display()))?;
     let map = match (&o.map, cfg.engine.as_ref()) {
         (Some(p), _) => Some(Arc::new(PropMap::open(p)?)),
         (None, Some(e)) if e.map_file.is_none() => {
@@ -72,6 +72,7 @@ pub fn run_fly(o: FlyOptions) -> Result<(String, bool), CliError> {
         _ => None,
     };
     let res = cfg.run(map)?;
+    crate::clean_stale_temps(&o.out_dir);
     std::fs::create_dir_all(&o.out_dir)
         .map_err(|e| CliError::input(format!("cannot create {}: {e}", o.out_dir.display())))?;
     let stem = sanitize(&cfg.name);
@@ -82,7 +83,7 @@ pub fn run_fly(o: FlyOptions) -> Result<(String, bool), CliError> {
     let mcap_path = o.out_dir.join(format!("{stem}.mcap"));
     write_mcap(&mcap_path, &text, &res)?;
     files.push(mcap_path.display().to_string());
-    for p in trajectory_plots(&o.out_dir, &stem, &res.trajectory.samples)? {
+    for p in trajectory_plots(&o.out_dir, &stem, &res.trajectory)? {
         files.push(p.display().to_string());
     }
     let tr = &res.trajectory;
@@ -121,7 +122,7 @@ pub fn run_fly(o: FlyOptions) -> Result<(String, bool), CliError> {
     };
     let json = serde_json::to_vec_pretty(&summary).map_err(|e| CliError::failed(e.to_string()))?;
     let jpath = o.out_dir.join(format!("{stem}_summary.json"));
-    absrp_propmap::format::write_atomic(&jpath, &json, true)?;
+    crate::write_file(&jpath, &json)?;
     let mut t = String::new();
     let _ = writeln!(
         t,
@@ -247,7 +248,7 @@ pub(crate) fn write_csv(path: &Path, samples: &[Sample]) -> Result<(), CliError>
     let bytes = w
         .into_inner()
         .map_err(|e| CliError::failed(format!("csv: {e}")))?;
-    absrp_propmap::format::write_atomic(path, &bytes, true)?;
+    crate::write_file(path, &bytes)?;
     Ok(())
 }
 
@@ -264,7 +265,7 @@ fn write_mcap(path: &Path, config_text: &str, res: &MissionResult) -> Result<(),
             .create(&mut buf)
             .map_err(err)?;
         let split = sample_parts;
-        let first = split(&res.trajectory.samples[0]);
+        let parts: Vec<_> = res.trajectory.samples.iter().map(split).collect();
         let mut chans = Vec::new();
         for (k, (name, topic)) in [
             ("absrp.State", "/trajectory/state"),
@@ -275,18 +276,28 @@ fn write_mcap(path: &Path, config_text: &str, res: &MissionResult) -> Result<(),
         .enumerate()
         {
             let sid = w
-                .add_schema(name, "jsonschema", json_schema_of(&first[k]).as_bytes())
+                .add_schema(
+                    name,
+                    "jsonschema",
+                    json_schema_of_all(parts.iter().map(|p| &p[k])).as_bytes(),
+                )
                 .map_err(err)?;
             chans.push(
                 w.add_channel(sid, topic, "json", &BTreeMap::new())
                     .map_err(err)?,
             );
         }
+        let event_values: Vec<serde_json::Value> = res
+            .trajectory
+            .events
+            .iter()
+            .map(|e| serde_json::to_value(e).unwrap_or_default())
+            .collect();
         let eid = w
             .add_schema(
                 "absrp.Event",
                 "jsonschema",
-                br#"{"type":"object","properties":{"phase":{"type":"integer"},"phase_name":{"type":"string"},"t_s":{"type":"number"},"what":{"type":"string"}}}"#,
+                json_schema_of_all(&event_values).as_bytes(),
             )
             .map_err(err)?;
         let events = w
@@ -305,9 +316,9 @@ fn write_mcap(path: &Path, config_text: &str, res: &MissionResult) -> Result<(),
             metadata: meta,
         })
         .map_err(err)?;
-        for (k, s) in res.trajectory.samples.iter().enumerate() {
+        for (k, (s, sp)) in res.trajectory.samples.iter().zip(&parts).enumerate() {
             let ns = (s.t_s * 1e9).max(0.0) as u64;
-            for (c, part) in chans.iter().zip(split(s)) {
+            for (c, part) in chans.iter().zip(sp) {
                 let data =
                     serde_json::to_vec(&part).map_err(|e| CliError::failed(e.to_string()))?;
                 w.write_to_known_channel(
@@ -322,9 +333,9 @@ fn write_mcap(path: &Path, config_text: &str, res: &MissionResult) -> Result<(),
                 .map_err(err)?;
             }
         }
-        for (k, e) in res.trajectory.events.iter().enumerate() {
+        for (k, (e, ev)) in res.trajectory.events.iter().zip(&event_values).enumerate() {
             let ns = (e.t_s * 1e9).max(0.0) as u64;
-            let data = serde_json::to_vec(e).map_err(|e| CliError::failed(e.to_string()))?;
+            let data = serde_json::to_vec(ev).map_err(|e| CliError::failed(e.to_string()))?;
             w.write_to_known_channel(
                 &mcap::records::MessageHeader {
                     channel_id: events,
@@ -338,7 +349,7 @@ fn write_mcap(path: &Path, config_text: &str, res: &MissionResult) -> Result<(),
         }
         w.finish().map_err(err)?;
     }
-    absrp_propmap::format::write_atomic(path, &buf.into_inner(), true)?;
+    crate::write_file(path, &buf.into_inner())?;
     Ok(())
 }
 
@@ -386,36 +397,154 @@ pub(crate) fn sample_parts(s: &Sample) -> [serde_json::Value; 3] {
     ]
 }
 
-pub(crate) fn json_schema_of(val: &serde_json::Value) -> String {
-    let mut props = serde_json::Map::new();
-    if let Some(o) = val.as_object() {
-        for (k, x) in o {
-            let ty = match x {
-                serde_json::Value::Bool(_) => "boolean",
-                serde_json::Value::Number(n) if n.is_u64() || n.is_i64() => "integer",
-                serde_json::Value::Number(_) => "number",
-                _ => "string",
-            };
-            props.insert(k.clone(), serde_json::json!({ "type": ty }));
+/// The JSON schema of a channel, inferred over every message it carries: objects with their
+/// properties, arrays with their items, numbers, booleans, strings and nulls, with a field's
+/// types united over the messages (a field that is sometimes null is `["number", "null"]`).
+/// Foxglove plots from these types, so they must describe the messages exactly; the tests
+/// validate every message of the written files against its channel's schema.
+pub(crate) fn json_schema_of_all<'a>(
+    msgs: impl IntoIterator<Item = &'a serde_json::Value>,
+) -> String {
+    let mut schema = serde_json::Value::Null;
+    for m in msgs {
+        let s = infer_schema(m);
+        schema = if schema.is_null() {
+            s
+        } else {
+            merge_schema(schema, s)
+        };
+    }
+    schema.to_string()
+}
+
+fn infer_schema(v: &serde_json::Value) -> serde_json::Value {
+    use serde_json::{json, Value};
+    match v {
+        Value::Null => json!({ "type": "null" }),
+        Value::Bool(_) => json!({ "type": "boolean" }),
+        Value::Number(_) => json!({ "type": "number" }),
+        Value::String(_) => json!({ "type": "string" }),
+        Value::Array(a) => {
+            let mut items = Value::Null;
+            for x in a {
+                let s = infer_schema(x);
+                items = if items.is_null() {
+                    s
+                } else {
+                    merge_schema(items, s)
+                };
+            }
+            if items.is_null() {
+                json!({ "type": "array" })
+            } else {
+                json!({ "type": "array", "items": items })
+            }
+        }
+        Value::Object(o) => {
+            let props: serde_json::Map<String, Value> = o
+                .iter()
+                .map(|(k, x)| (k.clone(), infer_schema(x)))
+                .collect();
+            json!({ "type": "object", "properties": props })
         }
     }
-    serde_json::json!({ "type": "object", "properties": props }).to_string()
+}
+
+fn schema_types(s: &serde_json::Value) -> Vec<String> {
+    match &s["type"] {
+        serde_json::Value::String(t) => vec![t.clone()],
+        serde_json::Value::Array(a) => a
+            .iter()
+            .filter_map(|t| t.as_str().map(String::from))
+            .collect(),
+        _ => Vec::new(),
+    }
+}
+
+fn merge_schema(a: serde_json::Value, b: serde_json::Value) -> serde_json::Value {
+    let mut types = schema_types(&a);
+    for t in schema_types(&b) {
+        if !types.contains(&t) {
+            types.push(t);
+        }
+    }
+    let mut out = serde_json::Map::new();
+    out.insert(
+        "type".into(),
+        if types.len() == 1 {
+            types[0].clone().into()
+        } else {
+            types.into_iter().map(serde_json::Value::from).collect()
+        },
+    );
+    let (pa, pb) = (a.get("properties").cloned(), b.get("properties").cloned());
+    if pa.is_some() || pb.is_some() {
+        let mut props = pa.and_then(|p| p.as_object().cloned()).unwrap_or_default();
+        for (k, v) in pb.and_then(|p| p.as_object().cloned()).unwrap_or_default() {
+            let merged = match props.remove(&k) {
+                Some(old) => merge_schema(old, v),
+                None => v,
+            };
+            props.insert(k, merged);
+        }
+        out.insert("properties".into(), props.into());
+    }
+    match (a.get("items").cloned(), b.get("items").cloned()) {
+        (Some(x), Some(y)) => {
+            out.insert("items".into(), merge_schema(x, y));
+        }
+        (Some(x), None) | (None, Some(x)) => {
+            out.insert("items".into(), x);
+        }
+        (None, None) => {}
+    }
+    out.into()
 }
 
 /// Altitude vs Mach and forces vs Mach (thesis Figs 49–54).
+/// The altitude–Mach curve has one colour per flight phase (named in the legend: the
+/// landing burn stands out from the descent before it).
 pub(crate) fn trajectory_plots(
     dir: &Path,
     stem: &str,
-    s: &[Sample],
+    tr: &absrp_traj::Trajectory,
 ) -> Result<Vec<PathBuf>, CliError> {
-    let alt: Vec<(f64, f64)> = s.iter().map(|x| (x.mach, x.altitude_m * 1e-3)).collect();
+    let s = &tr.samples[..];
+    let phase_name = |k: usize| {
+        tr.events
+            .iter()
+            .find(|e| e.phase == k)
+            .map_or_else(|| format!("phase {k}"), |e| e.phase_name.clone())
+    };
+    // consecutive samples of one phase form one series; a phase boundary sample starts the
+    // next series so the curve stays continuous
+    let mut by_phase: Vec<(String, Vec<(f64, f64)>)> = Vec::new();
+    let mut current: Option<usize> = None;
+    for x in s {
+        let pt = (x.mach, x.altitude_m * 1e-3);
+        if current != Some(x.phase) {
+            let mut v = Vec::new();
+            if let Some((_, prev)) = by_phase.last() {
+                if let Some(&last) = prev.last() {
+                    v.push(last);
+                }
+            }
+            by_phase.push((phase_name(x.phase), v));
+            current = Some(x.phase);
+        }
+        by_phase.last_mut().expect("pushed").1.push(pt);
+    }
+    let series: Vec<(&str, Vec<(f64, f64)>)> = by_phase
+        .iter()
+        .map(|(n, v)| (n.as_str(), v.clone()))
+        .collect();
     let p1 = dir.join(format!("{stem}_altitude_mach.png"));
     plots::line_plot(
         &p1,
-        "altitude vs Mach",
+        "altitude vs Mach, by phase",
         "Mach",
         "altitude (km)",
-        &[("trajectory", alt)],
+        &series,
     )?;
     let powered: Vec<&Sample> = s
         .iter()

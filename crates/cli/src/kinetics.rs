@@ -143,15 +143,7 @@ pub struct KineticsOptions {
 }
 
 fn read_config<T: for<'de> Deserialize<'de>>(path: &Path) -> Result<T, CliError> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| CliError::input(format!("cannot read config {}: {e}", path.display())))?;
-    toml::from_str(&text).map_err(|e| {
-        CliError::input(format!(
-            "{}: {}",
-            path.display(),
-            absrp_propmap::config::toml_error_message(&text, &e)
-        ))
-    })
+    crate::read_toml(path)
 }
 
 fn load_mechanism(path: &Option<PathBuf>, db: &ThermoDb) -> Result<Mechanism, CliError> {
@@ -255,10 +247,11 @@ fn mg_name(m: Magnesium) -> &'static str {
 
 /// Create the output directory and write `<name>.csv` there atomically; returns its path.
 fn write_rows<T: Serialize>(out_dir: &Path, name: &str, rows: &[T]) -> Result<PathBuf, CliError> {
+    crate::clean_stale_temps(out_dir);
     std::fs::create_dir_all(out_dir)
         .map_err(|e| CliError::input(format!("cannot create {}: {e}", out_dir.display())))?;
     let path = out_dir.join(format!("{name}.csv"));
-    absrp_propmap::format::write_atomic(&path, &csv_bytes(rows)?, true)?;
+    crate::write_file(&path, &csv_bytes(rows)?)?;
     Ok(path)
 }
 
@@ -674,11 +667,12 @@ pub fn run_profile(o: ProfileOptions) -> Result<String, CliError> {
     let bytes = w
         .into_inner()
         .map_err(|e| CliError::failed(format!("csv: {e}")))?;
+    crate::clean_stale_temps(&o.out_dir);
     std::fs::create_dir_all(&o.out_dir)
         .map_err(|e| CliError::input(format!("cannot create {}: {e}", o.out_dir.display())))?;
     let name = sanitize(&o.name);
     let csv_path = o.out_dir.join(format!("{name}.csv"));
-    absrp_propmap::format::write_atomic(&csv_path, &bytes, true)?;
+    crate::write_file(&csv_path, &bytes)?;
     let png_path = o.out_dir.join(format!("{name}.png"));
     let t_series: Vec<(f64, f64)> = (1..sol.len())
         .map(|k| (sol.t_s[k], sol.temperature(k)))

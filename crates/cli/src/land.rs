@@ -133,10 +133,7 @@ fn bad(field: &str, v: f64, exp: &str) -> CliError {
 
 /// Run one solve: (text or JSON, landed). The binary exits 1 when no landing exists.
 pub fn run_land(o: &LandOptions) -> Result<(String, bool), CliError> {
-    let text = std::fs::read_to_string(&o.config)
-        .map_err(|e| CliError::input(format!("cannot read config {}: {e}", o.config.display())))?;
-    let cfg: LandConfig = toml::from_str(&text)
-        .map_err(|e| CliError::input(absrp_propmap::config::toml_error_message(&text, &e)))?;
+    let cfg: LandConfig = crate::read_toml(&o.config)?;
     let atm = match cfg.environment.atmosphere {
         Some(AtmCfg::Exponential {
             rho0_kg_m3,

@@ -65,6 +65,74 @@ impl From<std::io::Error> for CliError {
     }
 }
 
+/// Read a TOML config file into `T`: unreadable file, malformed TOML, unknown keys, wrong
+/// types and non-finite numbers are one-line input errors naming the file and the field.
+pub fn read_toml<T: serde::de::DeserializeOwned>(path: &std::path::Path) -> Result<T, CliError> {
+    let text = read_text(path)?;
+    absrp_propmap::config::parse_toml(&text)
+        .map_err(|e| CliError::input(format!("{}: {e}", path.display())))
+}
+
+/// A config file's text (an unreadable file is an input error).
+pub fn read_text(path: &std::path::Path) -> Result<String, CliError> {
+    std::fs::read_to_string(path)
+        .map_err(|e| CliError::input(format!("cannot read config {}: {e}", path.display())))
+}
+
+/// The mark in the names of temporary output files: `.<name>.tmp-<pid>` (and `.png` after
+/// it for plots), renamed to `<name>` when whole.
+pub const TEMP_MARK: &str = ".tmp-";
+
+/// Write an output file atomically (temporary name, then rename); a failure (full disk,
+/// read-only directory) is a one-line error naming the file, exit 1.
+pub fn write_file(path: &std::path::Path, bytes: &[u8]) -> Result<(), CliError> {
+    absrp_propmap::format::write_atomic(path, bytes, true).map_err(|e| match e {
+        absrp_propmap::PropMapError::Io { source, .. } => {
+            CliError::failed(format!("cannot write {}: {source}", path.display()))
+        }
+        other => CliError::failed(other.to_string()),
+    })
+}
+
+/// Remove the temporary files that killed runs left in `dir` (those whose process is gone;
+/// without a process table, those older than a day). Errors are ignored: cleaning is a
+/// courtesy, never a reason to fail.
+pub fn clean_stale_temps(dir: &std::path::Path) {
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return;
+    };
+    let me = std::process::id();
+    for e in entries.flatten() {
+        let name = e.file_name().to_string_lossy().into_owned();
+        let Some(pid) = temp_pid(&name) else {
+            continue;
+        };
+        let proc_dir = std::path::Path::new("/proc");
+        let gone = if proc_dir.is_dir() {
+            pid != me && !proc_dir.join(pid.to_string()).exists()
+        } else {
+            e.metadata()
+                .and_then(|m| m.modified())
+                .ok()
+                .and_then(|t| t.elapsed().ok())
+                .is_some_and(|age| age.as_secs() > 86_400)
+        };
+        if gone {
+            let _ = std::fs::remove_file(e.path());
+        }
+    }
+}
+
+/// The process id in a temporary file's name `.<name>.tmp-<pid>[.png]`.
+fn temp_pid(name: &str) -> Option<u32> {
+    if !name.starts_with('.') {
+        return None;
+    }
+    let (_, tail) = name.rsplit_once(TEMP_MARK)?;
+    let digits = tail.strip_suffix(".png").unwrap_or(tail);
+    digits.parse().ok()
+}
+
 /// Serialize rows (serde structs) to CSV bytes with a header row.
 pub fn csv_bytes<T: serde::Serialize>(
     rows: impl IntoIterator<Item = T>,
@@ -108,9 +176,30 @@ pub fn parse_args<T: clap::Parser>() -> T {
     match T::try_parse() {
         Ok(v) => v,
         Err(e) => match e.kind() {
-            clap::error::ErrorKind::DisplayHelp
-            | clap::error::ErrorKind::DisplayVersion
-            | clap::error::ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand => e.exit(),
+            clap::error::ErrorKind::DisplayHelp | clap::error::ErrorKind::DisplayVersion => {
+                e.exit()
+            }
+            // a missing subcommand: one line naming the choices, not the whole help
+            clap::error::ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand => {
+                let help = e.render().to_string();
+                let usage = help
+                    .lines()
+                    .find(|l| l.trim_start().starts_with("Usage:"))
+                    .unwrap_or("")
+                    .trim();
+                let commands: Vec<&str> = help
+                    .lines()
+                    .skip_while(|l| !l.starts_with("Commands:"))
+                    .skip(1)
+                    .take_while(|l| !l.trim().is_empty())
+                    .filter_map(|l| l.split_whitespace().next())
+                    .filter(|c| *c != "help")
+                    .collect();
+                exit_with(CliError::input(format!(
+                    "a subcommand is required: {}; {usage}; more with --help",
+                    commands.join(", ")
+                )))
+            }
             _ => exit_with(CliError::input(one_line(&e.render().to_string()))),
         },
     }
@@ -130,5 +219,43 @@ pub fn one_line(text: &str) -> String {
         "invalid arguments".into()
     } else {
         joined.to_string()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn temporary_names_are_recognised() {
+        assert_eq!(temp_pid(".summary.csv.tmp-123"), Some(123));
+        assert_eq!(temp_pid(".plot.png.tmp-77.png"), Some(77));
+        assert_eq!(temp_pid("summary.csv"), None);
+        assert_eq!(temp_pid(".hidden"), None);
+        assert_eq!(temp_pid(".a.tmp-x"), None);
+    }
+
+    #[test]
+    fn stale_temporaries_are_removed_live_ones_kept() {
+        let d = std::env::temp_dir().join(format!("absrp-clean-{}", std::process::id()));
+        std::fs::create_dir_all(&d).unwrap();
+        // a pid far above any pid_max is never alive
+        let stale = d.join(".a.csv.tmp-4294967");
+        let mine = d.join(format!(".b.csv.tmp-{}", std::process::id()));
+        let keep = d.join("a.csv");
+        for f in [&stale, &mine, &keep] {
+            std::fs::write(f, b"x").unwrap();
+        }
+        clean_stale_temps(&d);
+        assert!(!stale.exists() && mine.exists() && keep.exists());
+        let _ = std::fs::remove_dir_all(&d);
+    }
+
+    #[test]
+    fn multi_line_messages_become_one() {
+        assert_eq!(
+            one_line("error: bad\n\n  tip: x\nUsage: y\n"),
+            "bad; tip: x; Usage: y"
+        );
     }
 }

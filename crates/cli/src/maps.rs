@@ -56,6 +56,10 @@ struct Summary {
     plots: Vec<String>,
 }
 
+/// The file `absrp-map generate` writes last into a map directory: the maps of the complete
+/// set with their sizes and checksums. A directory without it holds an interrupted set.
+pub const MANIFEST: &str = "manifest.json";
+
 /// Read and validate a map config file.
 pub fn load_config(path: &Path) -> Result<MapConfig, CliError> {
     let text = std::fs::read_to_string(path)
@@ -109,12 +113,33 @@ pub fn run_generate(opts: GenerateOptions) -> Result<String, CliError> {
     let maps = generate(&db, &cfg, &|done, _| bar.set_position(done as u64))?;
     bar.finish_and_clear();
     let t_gen = t0.elapsed().as_secs_f64();
+    crate::clean_stale_temps(&dir);
     std::fs::create_dir_all(&dir)
         .map_err(|e| CliError::input(format!("cannot create {}: {e}", dir.display())))?;
+    // the set is complete only once its manifest is written, last. An old manifest is removed
+    // as soon as this run has written its first map (not before: a run refused at its first
+    // map must not touch another run's set), so it never stands beside a mix of maps; the
+    // manifest's checksums tell a reader which maps are its own
+    let manifest_path = dir.join(MANIFEST);
     let mut summaries = Vec::new();
-    for m in &maps {
+    let mut manifest_maps = Vec::new();
+    for (k, m) in maps.iter().enumerate() {
         let name = map_file_name(m);
-        m.save_as(dir.join(&name), cfg.output.overwrite)?;
+        let bytes = m.to_bytes()?;
+        let crc = u32::from_le_bytes(bytes[bytes.len() - 4..].try_into().expect("4 bytes"));
+        absrp_propmap::format::write_atomic(&dir.join(&name), &bytes, cfg.output.overwrite)?;
+        if k == 0 && manifest_path.exists() {
+            std::fs::remove_file(&manifest_path).map_err(|e| {
+                CliError::failed(format!("cannot remove {}: {e}", manifest_path.display()))
+            })?;
+        }
+        manifest_maps.push(serde_json::json!({
+            "file": name,
+            "of": m.of_ratio(),
+            "model": m.model().name(),
+            "bytes": bytes.len(),
+            "crc32": format!("{crc:08x}"),
+        }));
         let s = &m.header.stats;
         summaries.push(MapSummary {
             file: name,
@@ -132,6 +157,7 @@ pub fn run_generate(opts: GenerateOptions) -> Result<String, CliError> {
     let mut plot_files = Vec::new();
     if cfg.output.plots {
         let pdir = dir.join("plots");
+        crate::clean_stale_temps(&pdir);
         std::fs::create_dir_all(&pdir)
             .map_err(|e| CliError::input(format!("cannot create {}: {e}", pdir.display())))?;
         for m in &maps {
@@ -153,9 +179,17 @@ pub fn run_generate(opts: GenerateOptions) -> Result<String, CliError> {
         plots: plot_files,
     };
     let json = serde_json::to_vec_pretty(&summary).map_err(|e| CliError::failed(e.to_string()))?;
-    absrp_propmap::format::write_atomic(&dir.join("summary.json"), &json, true)?;
+    crate::write_file(&dir.join("summary.json"), &json)?;
     let text = summary_text(&summary);
-    absrp_propmap::format::write_atomic(&dir.join("summary.txt"), text.as_bytes(), true)?;
+    crate::write_file(&dir.join("summary.txt"), text.as_bytes())?;
+    let manifest = serde_json::json!({
+        "tool_version": env!("CARGO_PKG_VERSION"),
+        "complete": true,
+        "maps": manifest_maps,
+    });
+    let manifest =
+        serde_json::to_vec_pretty(&manifest).map_err(|e| CliError::failed(e.to_string()))?;
+    crate::write_file(&manifest_path, &manifest)?;
     Ok(text)
 }
 

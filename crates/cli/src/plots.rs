@@ -22,6 +22,50 @@ fn perr(e: impl std::fmt::Display) -> CliError {
     CliError::failed(format!("plot: {e}"))
 }
 
+/// A PNG drawn under a temporary name in its directory and renamed into place by
+/// [`TempPng::commit`] (removed when dropped uncommitted): a plot is whole or absent.
+struct TempPng {
+    tmp: std::path::PathBuf,
+    dest: std::path::PathBuf,
+    done: bool,
+}
+
+impl TempPng {
+    fn new(dest: &Path) -> Self {
+        let name = dest
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        Self {
+            // ends in .png: plotters picks the encoder by extension
+            tmp: dest.with_file_name(format!(
+                ".{name}{}{}.png",
+                crate::TEMP_MARK,
+                std::process::id()
+            )),
+            dest: dest.to_path_buf(),
+            done: false,
+        }
+    }
+    fn path(&self) -> std::path::PathBuf {
+        self.tmp.clone()
+    }
+    fn commit(mut self) -> Result<(), CliError> {
+        std::fs::rename(&self.tmp, &self.dest)
+            .map_err(|e| CliError::failed(format!("cannot write {}: {e}", self.dest.display())))?;
+        self.done = true;
+        Ok(())
+    }
+}
+
+impl Drop for TempPng {
+    fn drop(&mut self) {
+        if !self.done {
+            let _ = std::fs::remove_file(&self.tmp);
+        }
+    }
+}
+
 /// A heat map of `values[i][j]` on cells bounded by `x_edges` (log axis) and per-row
 /// `y_edges(i)` (log axis), like thesis Figs 35–37.
 pub struct Heatmap<'a> {
@@ -61,7 +105,9 @@ fn edges(nodes: &[f64]) -> Vec<f64> {
 
 pub fn heatmap(path: &Path, h: &Heatmap) -> Result<(), CliError> {
     init_font();
-    let root = BitMapBackend::new(path, (960, 720)).into_drawing_area();
+    let png = TempPng::new(path);
+    let png_path = png.path();
+    let root = BitMapBackend::new(&png_path, (960, 720)).into_drawing_area();
     root.fill(&WHITE).map_err(perr)?;
     let (plot, bar) = root.split_horizontally(820);
     let xe = edges(&h.x_nodes);
@@ -111,7 +157,8 @@ pub fn heatmap(path: &Path, h: &Heatmap) -> Result<(), CliError> {
     chart.draw_series(cells).map_err(perr)?;
     colorbar(&bar, &h.colorbar_label, vmin, vmax)?;
     root.present().map_err(perr)?;
-    Ok(())
+    drop(root);
+    png.commit()
 }
 
 /// Vertical Viridis colour bar from `vmin` to `vmax` in `area`.
@@ -192,7 +239,9 @@ pub fn grid_heatmap(path: &Path, h: &GridHeatmap) -> Result<(), CliError> {
             path.display()
         )));
     }
-    let root = BitMapBackend::new(path, (960, 720)).into_drawing_area();
+    let png = TempPng::new(path);
+    let png_path = png.path();
+    let root = BitMapBackend::new(&png_path, (960, 720)).into_drawing_area();
     root.fill(&WHITE).map_err(perr)?;
     let (plot, bar) = root.split_horizontally(820);
     let xe = edges(&h.x_nodes);
@@ -236,7 +285,8 @@ pub fn grid_heatmap(path: &Path, h: &GridHeatmap) -> Result<(), CliError> {
     chart.draw_series(cells).map_err(perr)?;
     colorbar(&bar, &h.colorbar_label, vmin, vmax)?;
     root.present().map_err(perr)?;
-    Ok(())
+    drop(root);
+    png.commit()
 }
 
 /// Tick label of a log axis: plain numbers between 0.01 and 1e5, powers of ten elsewhere.
@@ -314,7 +364,9 @@ fn log_x_lines(
         (false, true) => (y0 - 0.05 * (y1 - y0), y1 + 0.05 * (y1 - y0)),
         (false, false) => (y0 - 1.0, y0 + 1.0),
     };
-    let root = BitMapBackend::new(path, (960, 640)).into_drawing_area();
+    let png = TempPng::new(path);
+    let png_path = png.path();
+    let root = BitMapBackend::new(&png_path, (960, 640)).into_drawing_area();
     root.fill(&WHITE).map_err(perr)?;
     let colors = [BLUE, RED, GREEN, MAGENTA, CYAN, BLACK];
     // the two y axes are different coordinate types: one body, instantiated twice
@@ -362,7 +414,8 @@ fn log_x_lines(
         draw!(y0..y1);
     }
     root.present().map_err(perr)?;
-    Ok(())
+    drop(root);
+    png.commit()
 }
 
 /// The three figures of one map: I_SP and ṁ/A over (P_comb, P_exp) on the supersonic branch
@@ -493,7 +546,9 @@ pub fn line_plot(
     if !(y0 < y1) {
         y1 = y0 + 1.0;
     }
-    let root = BitMapBackend::new(path, (960, 640)).into_drawing_area();
+    let png = TempPng::new(path);
+    let png_path = png.path();
+    let root = BitMapBackend::new(&png_path, (960, 640)).into_drawing_area();
     root.fill(&WHITE).map_err(perr)?;
     let colors = [BLUE, RED, GREEN, MAGENTA, CYAN, BLACK];
     let mut builder = ChartBuilder::on(&root);
@@ -526,7 +581,8 @@ pub fn line_plot(
         .draw()
         .map_err(perr)?;
     root.present().map_err(perr)?;
-    Ok(())
+    drop(root);
+    png.commit()
 }
 
 /// Stacked bars (one bar per design, one segment per named component) with a second series
@@ -545,7 +601,9 @@ pub fn stacked_bars(
         .chain(markers.iter().flat_map(|m| m.1.iter().copied()))
         .filter(|v| v.is_finite())
         .fold(1.0f64, f64::max);
-    let root = BitMapBackend::new(path, (1100, 640)).into_drawing_area();
+    let png = TempPng::new(path);
+    let png_path = png.path();
+    let root = BitMapBackend::new(&png_path, (1100, 640)).into_drawing_area();
     root.fill(&WHITE).map_err(perr)?;
     let mut builder = ChartBuilder::on(&root);
     builder
@@ -600,5 +658,6 @@ pub fn stacked_bars(
         .draw()
         .map_err(perr)?;
     root.present().map_err(perr)?;
-    Ok(())
+    drop(root);
+    png.commit()
 }

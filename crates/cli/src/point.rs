@@ -97,14 +97,22 @@ fn positive(field: &str, v: f64, what: &str) -> Result<(), CliError> {
         Ok(())
     } else {
         Err(CliError::input(format!(
-            "invalid {field} = {v}: {what} must be finite and > 0"
+            "invalid {field} = {}: {what} must be finite and > 0",
+            absrp_thermo::display_number(v)
         )))
     }
 }
 
 /// Run the point calculation; returns the text to print.
 pub fn run(a: &PointArgs) -> Result<String, CliError> {
-    positive("--of", a.of, "oxidizer-to-fuel mass ratio")?;
+    if !(absrp_thermo::OF_MIN..=absrp_thermo::OF_MAX).contains(&a.of) {
+        return Err(CliError::input(format!(
+            "invalid --of = {}: the oxidizer-to-fuel mass ratio must be in {}..={}",
+            absrp_thermo::display_number(a.of),
+            absrp_thermo::OF_MIN,
+            absrp_thermo::OF_MAX
+        )));
+    }
     positive("--p-comb", a.p_comb, "combustion pressure (Pa)")?;
     positive("--p-exp", a.p_exp, "expansion pressure (Pa)")?;
     positive("--t-fuel", a.t_fuel, "fuel temperature (K)")?;

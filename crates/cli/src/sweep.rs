@@ -4,7 +4,7 @@
 //! written atomically.
 
 use crate::csv_bytes;
-use crate::fly::{json_schema_of, sample_parts, trajectory_plots, write_csv};
+use crate::fly::{json_schema_of_all, sample_parts, trajectory_plots, write_csv};
 use crate::{plots, CliError};
 use absrp_sizing::design::Architecture;
 use absrp_sizing::sweep::{run_sweep, ConvergenceRow, DesignResult, SweepConfig, SweepResult};
@@ -22,9 +22,26 @@ pub const DEFAULT_SWEEP_TOML: &str = include_str!("../../../data/config/sweep_de
 impl From<SizingError> for CliError {
     fn from(e: SizingError) -> Self {
         match e {
-            SizingError::InvalidInput { .. } => CliError::input(e.to_string()),
+            SizingError::InvalidInput { .. } | SizingError::Config(_) => {
+                CliError::input(e.to_string())
+            }
             SizingError::Flight(_) => CliError::failed(e.to_string()),
         }
+    }
+}
+
+/// Most worker threads a run accepts.
+pub const MAX_THREADS: usize = 256;
+
+/// `--threads` must be in 1..=[`MAX_THREADS`].
+pub fn check_threads(n: usize) -> Result<(), CliError> {
+    if (1..=MAX_THREADS).contains(&n) {
+        Ok(())
+    } else {
+        Err(CliError::input(format!(
+            "invalid --threads = {n}: must be in 1..={MAX_THREADS} (this machine has {} cores)",
+            std::thread::available_parallelism().map_or(1, |n| n.get())
+        )))
     }
 }
 
@@ -187,12 +204,9 @@ pub fn run(o: SweepOptions) -> Result<String, CliError> {
             "bundled default (data/config/sweep_default.toml)".into(),
         ),
     };
-    let cfg =
-        SweepConfig::from_toml(&text).map_err(|e| CliError::input(format!("{source}: {e}")))?;
+    let cfg = SweepConfig::from_toml(&text).map_err(|e| CliError::from(e).context(&source))?;
     if let Some(n) = o.threads {
-        if n == 0 {
-            return Err(CliError::input("invalid --threads = 0: must be >= 1"));
-        }
+        check_threads(n)?;
     }
     let n_cases = cfg.cases().len();
     let bar = if o.quiet {
@@ -241,12 +255,13 @@ fn write_outputs(
     let summary = csv_bytes(res.results.iter().map(row))?;
     let conv = csv_bytes(res.convergence.iter())?;
     let mcap = mcap_bytes(config_text, res)?;
+    crate::clean_stale_temps(dir);
     std::fs::create_dir_all(dir)
         .map_err(|e| CliError::input(format!("cannot create {}: {e}", dir.display())))?;
     let mut files = Vec::new();
     let mut put = |name: &str, bytes: &[u8]| -> Result<(), CliError> {
         let p = dir.join(name);
-        absrp_propmap::format::write_atomic(&p, bytes, true)?;
+        crate::write_file(&p, bytes)?;
         files.push(p.display().to_string());
         Ok(())
     };
@@ -290,7 +305,7 @@ fn write_outputs(
             let csv_path = dir.join(format!("{stem}.csv"));
             write_csv(&csv_path, &tr.samples)?;
             files.push(csv_path.display().to_string());
-            for p in trajectory_plots(dir, &stem, &tr.samples)? {
+            for p in trajectory_plots(dir, &stem, tr)? {
                 files.push(p.display().to_string());
             }
         }
@@ -328,11 +343,15 @@ fn mcap_bytes(config_text: &str, res: &SweepResult) -> Result<Vec<u8>, CliError>
                              topic: &str,
                              msgs: &[(u64, serde_json::Value)]|
          -> Result<(), CliError> {
-            let Some((_, first)) = msgs.first() else {
+            if msgs.is_empty() {
                 return Ok(());
-            };
+            }
             let sid = w
-                .add_schema(schema, "jsonschema", json_schema_of(first).as_bytes())
+                .add_schema(
+                    schema,
+                    "jsonschema",
+                    json_schema_of_all(msgs.iter().map(|(_, v)| v)).as_bytes(),
+                )
                 .map_err(err)?;
             let ch = w
                 .add_channel(sid, topic, "json", &BTreeMap::new())

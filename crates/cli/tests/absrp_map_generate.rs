@@ -93,6 +93,17 @@ fn generate_small_config_and_refuse_overwrite() {
     assert!(
         d.join("maps/mg_mars_of4_cp.map").exists() && d.join("maps/mg_mars_of8_cp.map").exists()
     );
+    // the manifest, written last, lists both maps with their size and checksum
+    let man: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(d.join("maps/manifest.json")).unwrap()).unwrap();
+    assert_eq!(man["complete"], true);
+    for m in man["maps"].as_array().unwrap() {
+        let bytes = std::fs::read(d.join("maps").join(m["file"].as_str().unwrap())).unwrap();
+        assert_eq!(m["bytes"].as_u64().unwrap() as usize, bytes.len());
+        let crc = u32::from_le_bytes(bytes[bytes.len() - 4..].try_into().unwrap());
+        assert_eq!(m["crc32"].as_str().unwrap(), format!("{crc:08x}"));
+    }
+    assert_eq!(man["maps"].as_array().unwrap().len(), 2);
     // second run: refuses to overwrite, exit 2, one line naming the file
     let out = run();
     assert_eq!(out.status.code(), Some(2));
@@ -158,4 +169,43 @@ fn bad_config_and_corrupt_map() {
     assert_eq!(out.status.code(), Some(2));
     std::fs::remove_dir_all(&d).unwrap();
     std::fs::remove_dir_all(&good).unwrap();
+}
+
+/// `overwrite = false`: of concurrent runs into one empty directory exactly one writes the
+/// set; every other one is refused (exit 2) and nothing is half-written.
+#[test]
+fn concurrent_runs_without_overwrite_have_one_winner() {
+    for trial in 0..4 {
+        let d = tmpdir(&format!("race{trial}"));
+        write(
+            &d.join("maps.toml"),
+            "[grid]\nn_p_comb = 6\nn_p_exp = 6\nn_mdot = 6\n[propellant]\nof = [4.0, 8.0]\nmodels = [\"cp\"]\n[output]\ndir = \"maps\"\noverwrite = false\nplots = false\n",
+        );
+        let runs: Vec<_> = (0..3)
+            .map(|_| {
+                bin()
+                    .current_dir(&d)
+                    .args(["generate", "--quiet", "--config", "maps.toml"])
+                    .stdout(std::process::Stdio::null())
+                    .stderr(std::process::Stdio::piped())
+                    .spawn()
+                    .unwrap()
+            })
+            .collect();
+        let codes: Vec<i32> = runs
+            .into_iter()
+            .map(|c| c.wait_with_output().unwrap().status.code().unwrap())
+            .collect();
+        assert_eq!(codes.iter().filter(|&&c| c == 0).count(), 1, "{codes:?}");
+        assert!(codes.iter().all(|&c| c == 0 || c == 2), "{codes:?}");
+        // every map whole, and all from the one run that wrote the manifest
+        let man: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(d.join("maps/manifest.json")).unwrap()).unwrap();
+        for m in man["maps"].as_array().unwrap() {
+            let map = std::fs::read(d.join("maps").join(m["file"].as_str().unwrap())).unwrap();
+            let crc = u32::from_le_bytes(map[map.len() - 4..].try_into().unwrap());
+            assert_eq!(m["crc32"].as_str().unwrap(), format!("{crc:08x}"));
+        }
+        std::fs::remove_dir_all(&d).unwrap();
+    }
 }

@@ -1,5 +1,7 @@
 //! End-to-end: `absrp-sweep fly` on the bundled configs, and bad input.
 
+mod common;
+
 use std::process::Command;
 
 fn bin() -> Command {
@@ -44,6 +46,10 @@ fn fly_bundled_configs_write_csv_mcap_png() {
             &mcap[mcap.len() - 8..],
             b"\x89MCAP0\r\n",
             "MCAP footer magic (finished file)"
+        );
+        assert!(
+            common::assert_mcap_schemas_hold(&mcap) > 10,
+            "{cfg}: MCAP messages"
         );
         for png in ["altitude_mach", "forces_mach"] {
             let b = std::fs::read(d.join(format!("{stem}_{png}.png"))).unwrap();

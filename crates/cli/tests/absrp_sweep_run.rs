@@ -1,6 +1,8 @@
 //! End-to-end: `absrp-sweep run` on a small config — outputs, determinism with 1 and 2
 //! threads, the MCAP log's channels — and bad input.
 
+mod common;
+
 use std::path::Path;
 use std::process::Command;
 
@@ -118,6 +120,8 @@ fn sweep_writes_outputs_and_is_thread_count_independent() {
         .filter(|m| m.as_ref().unwrap().channel.topic == "/sweep/design")
         .count();
     assert_eq!(n_design, 2);
+    // every message is described by its channel's schema (Foxglove plots from the schemas)
+    assert!(common::assert_mcap_schemas_hold(&bytes) > 2);
     let _ = std::fs::remove_dir_all(&base);
 }
 

@@ -4,7 +4,7 @@ use thiserror::Error;
 
 #[derive(Debug, Error, Clone, PartialEq)]
 pub enum DropletError {
-    #[error("invalid {field} = {value}: {expected}")]
+    #[error("invalid {field} = {}: {expected}", readable(*value))]
     InvalidInput {
         field: &'static str,
         value: f64,
@@ -22,3 +22,12 @@ pub enum DropletError {
 }
 
 pub type Result<T> = std::result::Result<T, DropletError>;
+
+/// Plain for ordinary magnitudes, exponent form beyond (never hundreds of digits).
+fn readable(v: f64) -> String {
+    if v.is_finite() && v != 0.0 && !(1e-4..1e7).contains(&v.abs()) {
+        format!("{v:.6e}")
+    } else {
+        format!("{v}")
+    }
+}

@@ -24,6 +24,7 @@ pub enum Magnesium {
 
 /// Fuel and oxidizer entering the reactor, perfectly mixed (thesis §2.4.1).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Feed {
     /// O/F mass ratio (CO2 : Mg).
     pub of_ratio: f64,

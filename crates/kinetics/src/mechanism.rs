@@ -537,17 +537,23 @@ impl Mechanism {
                 .map(|s| if s.gas { default_eff } else { 0.0 })
                 .collect();
             for (name, e) in &rf.efficiencies {
-                // Cantera ignores efficiencies of species absent from the phase; so do we.
-                if let Some(i) = species.iter().position(|s| &s.name == name) {
-                    if !(e.is_finite() && *e >= 0.0) {
-                        return Err(bad(
-                            format!("reactions `{eq}` efficiencies.{name}"),
-                            "must be finite and >= 0",
-                        ));
-                    }
-                    if species[i].gas {
-                        efficiencies[i] = *e;
-                    }
+                // as Cantera does by default: a third-body efficiency of an undeclared
+                // species is an error (most likely a typo), not ignored
+                let Some(i) = species.iter().position(|s| &s.name == name) else {
+                    let known: Vec<&str> = species.iter().map(|s| s.name.as_str()).collect();
+                    return Err(bad(
+                        format!("reactions `{eq}` efficiencies.{name}"),
+                        format!("unknown species; declared: {}", known.join(", ")),
+                    ));
+                };
+                if !(e.is_finite() && *e >= 0.0) {
+                    return Err(bad(
+                        format!("reactions `{eq}` efficiencies.{name}"),
+                        "must be finite and >= 0",
+                    ));
+                }
+                if species[i].gas {
+                    efficiencies[i] = *e;
                 }
             }
             let _ = rf.duplicate;

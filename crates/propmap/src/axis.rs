@@ -4,6 +4,7 @@ use serde::{Deserialize, Serialize};
 
 /// n nodes x_k = start + k·step of a log-uniform axis (x = ln of the quantity).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct LogAxis {
     /// ln of the first node.
     pub start: f64,
@@ -61,6 +62,7 @@ pub fn flux_coordinate(phi: f64) -> f64 {
 /// to its own supersonic range (u = 0 at the throat, u = 1 at the row's deepest expansion), so
 /// every row covers the whole axis.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct FluxAxis {
     pub n: usize,
 }

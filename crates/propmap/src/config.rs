@@ -35,7 +35,7 @@ impl MapModel {
 /// Reactant temperature as a function of the combustion pressure (thesis §2.6.2: fuel and
 /// oxidizer both at T_comb).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "relation", rename_all = "snake_case")]
+#[serde(deny_unknown_fields, tag = "relation", rename_all = "snake_case")]
 pub enum TemperatureRelation {
     /// T = a · P^b (K, Pa). Thesis Eq 27: a = 29.3995, b = 0.3189.
     PowerLaw { a: f64, b: f64 },
@@ -152,6 +152,15 @@ pub struct MapConfig {
     pub output: OutputConfig,
 }
 
+/// Most nodes on one map axis.
+pub const MAX_AXIS_NODES: usize = 1024;
+/// Most cells of one map's tables (n_p_comb × n_p_exp × n_mdot; 8 bytes each per table).
+pub const MAX_MAP_CELLS: usize = 4_000_000;
+/// Most equilibrium solves of one map (n_p_comb × n_p_exp).
+pub const MAX_EQUILIBRIUM_POINTS: usize = 250_000;
+/// Most maps of one set (O/F values × models).
+pub const MAX_MAPS: usize = 1000;
+
 fn bad(field: &str, value: impl std::fmt::Display, expected: &str) -> PropMapError {
     PropMapError::Config(format!("{field} = {value}: {expected}"))
 }
@@ -159,8 +168,7 @@ fn bad(field: &str, value: impl std::fmt::Display, expected: &str) -> PropMapErr
 impl MapConfig {
     /// Parse and validate a TOML config.
     pub fn from_toml(text: &str) -> Result<Self> {
-        let c: MapConfig =
-            toml::from_str(text).map_err(|e| PropMapError::Config(toml_error_message(text, &e)))?;
+        let c: MapConfig = parse_toml(text).map_err(PropMapError::Config)?;
         c.validate()?;
         Ok(c)
     }
@@ -197,20 +205,63 @@ impl MapConfig {
             ("grid.n_p_exp", g.n_p_exp),
             ("grid.n_mdot", g.n_mdot),
         ] {
-            if !(2..=4096).contains(&n) {
-                return Err(bad(name, n, "must be in 2..=4096"));
+            if !(2..=MAX_AXIS_NODES).contains(&n) {
+                return Err(bad(name, n, &format!("must be in 2..={MAX_AXIS_NODES}")));
             }
+        }
+        let cells = g.n_p_comb * g.n_p_exp * g.n_mdot;
+        if cells > MAX_MAP_CELLS {
+            return Err(bad(
+                "grid",
+                format!(
+                    "{} x {} x {} = {cells} cells",
+                    g.n_p_comb, g.n_p_exp, g.n_mdot
+                ),
+                &format!("at most {MAX_MAP_CELLS} cells per map (n_p_comb x n_p_exp x n_mdot)"),
+            ));
+        }
+        if g.n_p_comb * g.n_p_exp > MAX_EQUILIBRIUM_POINTS {
+            return Err(bad(
+                "grid",
+                format!("{} x {} equilibrium points", g.n_p_comb, g.n_p_exp),
+                &format!("at most {MAX_EQUILIBRIUM_POINTS} (n_p_comb x n_p_exp) per map"),
+            ));
         }
         let p = &self.propellant;
         if p.of.is_empty() {
             return Err(bad("propellant.of", "[]", "needs at least one O/F"));
         }
+        if p.of.len() * p.models.len().max(1) > MAX_MAPS {
+            return Err(bad(
+                "propellant",
+                format!("{} O/F x {} models", p.of.len(), p.models.len()),
+                &format!("at most {MAX_MAPS} maps per set"),
+            ));
+        }
         for &of in &p.of {
-            if !(of.is_finite() && (0.5..=100.0).contains(&of)) {
+            if !(of.is_finite() && (absrp_thermo::OF_MIN..=absrp_thermo::OF_MAX).contains(&of)) {
                 return Err(bad(
                     "propellant.of",
                     of,
-                    "each O/F must be in 0.5..=100 (thesis design range 2-20)",
+                    &format!(
+                        "each O/F must be in {}..={} (thesis design range 2-20)",
+                        absrp_thermo::OF_MIN,
+                        absrp_thermo::OF_MAX
+                    ),
+                ));
+            }
+        }
+        for (i, a) in p.of.iter().enumerate() {
+            if p.of[..i].iter().any(|b| (a - b).abs() <= 1e-12 * a.abs()) {
+                return Err(bad("propellant.of", a, "each O/F may appear once"));
+            }
+        }
+        for (i, m) in p.models.iter().enumerate() {
+            if p.models[..i].contains(m) {
+                return Err(bad(
+                    "propellant.models",
+                    format!("{m:?}"),
+                    "each model may appear once",
                 ));
             }
         }
@@ -254,7 +305,8 @@ impl MapConfig {
 }
 
 /// One-line description of a TOML parse error with the offending line:
-/// "malformed TOML (line N: `text`): message".
+/// "malformed TOML (line N: `text`): message", or "invalid config (...)" for a schema error
+/// (unknown key, wrong type, missing key) in well-formed TOML.
 pub fn toml_error_message(text: &str, e: &toml::de::Error) -> String {
     let line = e
         .span()
@@ -266,5 +318,53 @@ pub fn toml_error_message(text: &str, e: &toml::de::Error) -> String {
             )
         })
         .unwrap_or_default();
-    format!("malformed TOML{line}: {}", e.message())
+    let m = e.message();
+    // a schema error (typo, wrong type, missing key) in well-formed TOML is not "malformed"
+    let schema = [
+        "unknown field",
+        "invalid type",
+        "missing field",
+        "unknown variant",
+        "invalid value",
+    ]
+    .iter()
+    .any(|p| m.starts_with(p));
+    let what = if schema {
+        "invalid config"
+    } else {
+        "malformed TOML"
+    };
+    format!("{what}{line}: {m}")
+}
+
+/// Parse a TOML config: a syntax or schema error (unknown key, wrong type) as one line with
+/// its line ([`toml_error_message`]); then a NaN or infinite number anywhere is refused by its
+/// key path (no config field accepts one).
+pub fn parse_toml<T: serde::de::DeserializeOwned>(text: &str) -> std::result::Result<T, String> {
+    let v: T = toml::from_str(text).map_err(|e| toml_error_message(text, &e))?;
+    let table: toml::Table = toml::from_str(text).map_err(|e| toml_error_message(text, &e))?;
+    if let Some((path, x)) = first_non_finite(&toml::Value::Table(table), String::new()) {
+        return Err(format!("invalid {path} = {x}: must be a finite number"));
+    }
+    Ok(v)
+}
+
+/// The key path and value of the first NaN or infinite float in a TOML tree.
+fn first_non_finite(v: &toml::Value, path: String) -> Option<(String, f64)> {
+    let join = |k: &str| {
+        if path.is_empty() {
+            k.to_string()
+        } else {
+            format!("{path}.{k}")
+        }
+    };
+    match v {
+        toml::Value::Float(x) if !x.is_finite() => Some((path, *x)),
+        toml::Value::Table(t) => t.iter().find_map(|(k, v)| first_non_finite(v, join(k))),
+        toml::Value::Array(a) => a
+            .iter()
+            .enumerate()
+            .find_map(|(i, v)| first_non_finite(v, format!("{path}[{i}]"))),
+        _ => None,
+    }
 }

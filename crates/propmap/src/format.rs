@@ -180,10 +180,28 @@ pub fn write_atomic(path: &Path, bytes: &[u8], overwrite: bool) -> Result<()> {
         let mut f = std::fs::File::create(&tmp)?;
         f.write_all(bytes)?;
         f.sync_all()?;
-        std::fs::rename(&tmp, path)
+        if overwrite {
+            std::fs::rename(&tmp, path)
+        } else {
+            // a hard link fails if the name exists: of two concurrent writers exactly one
+            // wins, the other is refused (the exists() check above is only the early answer)
+            match std::fs::hard_link(&tmp, path) {
+                Err(e) if e.kind() == std::io::ErrorKind::Unsupported => {
+                    // no hard links on this file system: the early check must do
+                    std::fs::rename(&tmp, path)
+                }
+                linked => {
+                    let _ = std::fs::remove_file(&tmp);
+                    linked
+                }
+            }
+        }
     })();
     if let Err(e) = res {
         let _ = std::fs::remove_file(&tmp);
+        if e.kind() == std::io::ErrorKind::AlreadyExists {
+            return Err(PropMapError::Exists(label));
+        }
         return Err(io(e));
     }
     Ok(())

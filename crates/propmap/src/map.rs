@@ -34,6 +34,7 @@ pub struct Lookup {
 
 /// Generation statistics kept in the header.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct MapStats {
     /// Rocket points solved (chamber + throat per row, plus one expansion per table entry).
     pub points_solved: usize,
@@ -53,6 +54,7 @@ pub struct MapStats {
 
 /// Self-describing header of a map file (stored as JSON).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct MapHeader {
     /// Always "absrp.propmap".
     pub format: String,
@@ -80,8 +82,107 @@ pub struct MapHeader {
     pub stats: MapStats,
 }
 
+/// The table kind this crate writes and reads.
+pub const MAP_KIND: &str = "mg_performance";
+
+impl MapHeader {
+    /// A header whose checksum is right can still describe an impossible map: check what it
+    /// says (kind, version, O/F, axes, the generating config and its agreement with the
+    /// header) before any table is read.
+    pub fn check_meaning(&self) -> std::result::Result<(), String> {
+        use crate::format::FORMAT_VERSION;
+        if self.kind != MAP_KIND {
+            return Err(format!("kind \"{}\", expected \"{MAP_KIND}\"", self.kind));
+        }
+        if self.format_version != FORMAT_VERSION {
+            return Err(format!(
+                "header format_version {}, expected {FORMAT_VERSION}",
+                self.format_version
+            ));
+        }
+        let of_ok = (absrp_thermo::OF_MIN..=absrp_thermo::OF_MAX).contains(&self.of_ratio);
+        if !of_ok {
+            return Err(format!(
+                "O/F {} outside {}..={}",
+                self.of_ratio,
+                absrp_thermo::OF_MIN,
+                absrp_thermo::OF_MAX
+            ));
+        }
+        for (name, a) in [
+            ("p_comb_axis", self.p_comb_axis),
+            ("p_exp_ratio_axis", self.p_exp_ratio_axis),
+        ] {
+            if !(a.start.is_finite() && a.step.is_finite() && a.step > 0.0) {
+                return Err(format!(
+                    "{name}: start {} and step {} must be finite with step > 0",
+                    a.start, a.step
+                ));
+            }
+            if !(2..=crate::config::MAX_AXIS_NODES).contains(&a.n) {
+                return Err(format!(
+                    "{name}: {} nodes, expected 2..={}",
+                    a.n,
+                    crate::config::MAX_AXIS_NODES
+                ));
+            }
+        }
+        if !(2..=crate::config::MAX_AXIS_NODES).contains(&self.mdot_ratio_axis.n) {
+            return Err(format!("mdot_ratio_axis: {} nodes", self.mdot_ratio_axis.n));
+        }
+        // the ratio axis runs from ln(ratio_min) < 0 up to ln 1 = 0
+        if self.p_exp_ratio_axis.ln_end().abs() > 1e-9 {
+            return Err("p_exp_ratio_axis must end at ln 1 = 0 (P_exp = P_ref)".into());
+        }
+        self.config
+            .validate()
+            .map_err(|e| format!("generating config: {e}"))?;
+        let g = &self.config.grid;
+        if g.n_p_comb != self.p_comb_axis.n
+            || g.n_p_exp != self.p_exp_ratio_axis.n
+            || g.n_mdot != self.mdot_ratio_axis.n
+        {
+            return Err("axes disagree with the generating config's grid".into());
+        }
+        let pc = (
+            self.p_comb_axis.value_at(0),
+            self.p_comb_axis.value_at(self.p_comb_axis.n - 1),
+        );
+        if ((pc.0 - g.p_comb_min_pa) / g.p_comb_min_pa).abs() > 1e-6
+            || ((pc.1 - g.p_comb_max_pa) / g.p_comb_max_pa).abs() > 1e-6
+        {
+            return Err("p_comb_axis disagrees with the generating config's grid".into());
+        }
+        if !self
+            .config
+            .propellant
+            .of
+            .iter()
+            .any(|&o| (o - self.of_ratio).abs() <= 1e-12 * o)
+        {
+            return Err(format!(
+                "O/F {} is not among the generating config's",
+                self.of_ratio
+            ));
+        }
+        if !self.config.propellant.models.contains(&self.model) {
+            return Err(format!(
+                "model {:?} is not among the generating config's",
+                self.model
+            ));
+        }
+        if self.temperature != self.config.temperature {
+            return Err(
+                "reactant temperature relation disagrees with the generating config".into(),
+            );
+        }
+        Ok(())
+    }
+}
+
 /// Units and meaning of the map axes (stored in the header for readers).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct AxisUnits {
     pub p_comb: String,
     pub p_exp_ratio: String,
@@ -101,6 +202,7 @@ impl Default for AxisUnits {
 
 /// One payload array: name, units, shape (row-major), offset in f64 elements.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct ArrayDesc {
     pub name: String,
     pub units: String,
@@ -145,6 +247,12 @@ pub const ARRAYS: [(&str, &str); 9] = [
 impl PropMap {
     /// Assemble a map from its tables (lengths checked).
     pub fn from_tables(header: MapHeader, tables: [Vec<f64>; 9]) -> Result<Self> {
+        header
+            .check_meaning()
+            .map_err(|message| PropMapError::Format {
+                path: String::new(),
+                message,
+            })?;
         let (n1, n2, n3) = (
             header.p_comb_axis.n,
             header.p_exp_ratio_axis.n,
@@ -162,6 +270,20 @@ impl PropMap {
                 return Err(PropMapError::Format {
                     path: String::new(),
                     message: format!("array {} has {} values, expected {w}", ARRAYS[k].0, t.len()),
+                });
+            }
+        }
+        // missing points are NaN; every present value is a positive physical quantity
+        // (w_max, a flux coordinate, may be 0)
+        for (k, t) in tables.iter().enumerate() {
+            let name = ARRAYS[k].0;
+            let bad = t.iter().find(|v| {
+                v.is_infinite() || (v.is_finite() && (**v < 0.0 || (**v == 0.0 && name != "w_max")))
+            });
+            if let Some(v) = bad {
+                return Err(PropMapError::Format {
+                    path: String::new(),
+                    message: format!("array {name} holds {v}: values must be positive (NaN marks a missing point)"),
                 });
             }
         }

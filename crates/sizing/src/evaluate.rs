@@ -237,7 +237,7 @@ pub(crate) fn descent_flight<'a>(setup: &Setup<'a>, shell: Aeroshell) -> Flight<
 
 pub(crate) fn shell_of(kind: AeroshellKind) -> (Aeroshell, Shape) {
     match kind {
-        AeroshellKind::Blunt => (Aeroshell::blunt_10m(), Shape::Blunt),
+        AeroshellKind::Blunt => (Aeroshell::blunt_10m(), Shape::Blunt {}),
         AeroshellKind::Slender => (Aeroshell::slender_10m(), Shape::slender_thesis()),
     }
 }

@@ -34,6 +34,73 @@ pub struct GaSettings {
     pub mass_iterations: usize,
 }
 
+/// Largest GA population and generation count.
+pub const MAX_GA_POPULATION: usize = 10_000;
+pub const MAX_GA_GENERATIONS: usize = 10_000;
+
+impl GaSettings {
+    /// Check every setting against its range.
+    pub fn validate(&self) -> Result<()> {
+        let bad = |field: &'static str, value: f64, expected: String| {
+            Err(SizingError::InvalidInput {
+                field,
+                value,
+                expected,
+            })
+        };
+        if !(4..=MAX_GA_POPULATION).contains(&self.population) {
+            return bad(
+                "ga.population",
+                self.population as f64,
+                format!("must be in 4..={MAX_GA_POPULATION}"),
+            );
+        }
+        if !(1..=MAX_GA_GENERATIONS).contains(&self.generations) {
+            return bad(
+                "ga.generations",
+                self.generations as f64,
+                format!("must be in 1..={MAX_GA_GENERATIONS}"),
+            );
+        }
+        if self.elite >= self.population {
+            return bad(
+                "ga.elite",
+                self.elite as f64,
+                format!("must be below ga.population = {}", self.population),
+            );
+        }
+        if !(1..=self.population).contains(&self.tournament) {
+            return bad(
+                "ga.tournament",
+                self.tournament as f64,
+                format!("must be in 1..=ga.population = {}", self.population),
+            );
+        }
+        if !(self.mutation_deg >= 0.0 && self.mutation_deg <= 180.0) {
+            return bad(
+                "ga.mutation_deg",
+                self.mutation_deg,
+                "must be in 0..=180".into(),
+            );
+        }
+        if !(0.0..=1.0).contains(&self.mutation_rate) {
+            return bad(
+                "ga.mutation_rate",
+                self.mutation_rate,
+                "must be in 0..=1".into(),
+            );
+        }
+        if !(1..=100).contains(&self.mass_iterations) {
+            return bad(
+                "ga.mass_iterations",
+                self.mass_iterations as f64,
+                "must be in 1..=100".into(),
+            );
+        }
+        Ok(())
+    }
+}
+
 impl Default for GaSettings {
     fn default() -> Self {
         Self {
@@ -51,6 +118,7 @@ impl Default for GaSettings {
 
 /// Entry interface state (thesis §4.2: 125 km, 4 km/s, −14.5°).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct EntryState {
     pub altitude_m: f64,
     pub speed_m_s: f64,
@@ -299,13 +367,7 @@ pub fn optimise(
     rocket_thrusts_n: &[f64],
     ga: &GaSettings,
 ) -> Result<GaResult> {
-    if ga.population < 4 || ga.elite >= ga.population || ga.tournament < 1 {
-        return Err(SizingError::InvalidInput {
-            field: "ga.population",
-            value: ga.population as f64,
-            expected: "population >= 4, elite < population, tournament >= 1".into(),
-        });
-    }
+    ga.validate()?;
     let n = DEFAULT_MACH_NODES.len();
     let mut rng = Rng(ChaCha8Rng::seed_from_u64(ga.seed));
     let mut pop: Vec<Vec<f64>> = (0..ga.population)

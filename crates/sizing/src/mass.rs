@@ -55,10 +55,10 @@ pub fn absrp_engine_mass_kg(max_thrust_n: f64, thrust_to_weight: f64) -> f64 {
 
 /// Entry-vehicle shape for the structure and backshell relations.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "shape", rename_all = "snake_case")]
+#[serde(tag = "shape", rename_all = "snake_case", deny_unknown_fields)]
 pub enum Shape {
     /// 70° sphere-cone: Eqs 74 and 76 as regressed.
-    Blunt,
+    Blunt {},
     /// Mid-L/D body: Eq 75 scales structure by sqrt(s_wet,slender / s_wet,blunt); Eq 77 scales
     /// the backshell by sqrt((s_total,slender − s_wet,slender) / s_backshell,blunt).
     Slender {
@@ -110,6 +110,7 @@ impl Default for MassParams {
 
 /// What the trajectory tells the mass model.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct FlownVehicle {
     /// Dry mass the trajectory was flown with (thesis: 70 t), kg.
     pub dry_mass_kg: f64,
@@ -126,6 +127,7 @@ pub struct FlownVehicle {
 
 /// Component masses (unmargined) and the payload after margins.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct MassBreakdown {
     /// Entry mass m0 = dry mass + propellant, kg.
     pub entry_mass_kg: f64,
@@ -170,7 +172,7 @@ pub fn size(v: &FlownVehicle, p: &MassParams) -> Result<MassBreakdown> {
     }
     let m0 = v.dry_mass_kg + v.propellant_kg;
     let (s_scale, b_scale) = match v.shape {
-        Shape::Blunt => (1.0, 1.0),
+        Shape::Blunt {} => (1.0, 1.0),
         Shape::Slender {
             wetted_area_ratio,
             backshell_area_ratio,

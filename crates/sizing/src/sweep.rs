@@ -43,16 +43,19 @@ use std::sync::Arc;
 /// Staging points flown at most when verifying a design (the best points of the best GA
 /// members of the last generation, [`crate::sweep::VERIFY_PER_MEMBER`] each).
 pub const VERIFY_ATTEMPTS: usize = 24;
+/// Most nodes on one staging-map axis.
+pub const MAX_STAGING_AXIS: usize = 200;
+/// Most staging states of a sweep's grid (each is one flown trajectory per design).
+pub const MAX_STAGING_STATES: usize = 20_000;
 /// Staging points tried per GA member: its best and the next-best along its entry.
 pub const VERIFY_PER_MEMBER: usize = 8;
 
 /// Which designs a sweep runs.
-#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
-#[serde(tag = "kind", rename_all = "snake_case")]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum Study {
-    /// The favourable designs of thesis Table 10.
-    #[default]
-    Table10,
+    /// The favourable designs of thesis Table 10 (the default).
+    Table10 {},
     /// Latin hypercube over Table 10's ranges (§4.4.1).
     Lhs {
         #[serde(default = "ten")]
@@ -66,7 +69,13 @@ pub enum Study {
         expanded: bool,
     },
     /// The designs listed in the config.
-    Designs,
+    Designs {},
+}
+
+impl Default for Study {
+    fn default() -> Self {
+        Study::Table10 {}
+    }
 }
 
 fn ten() -> usize {
@@ -131,13 +140,23 @@ impl StagingAxes {
             ("staging.speed_m_s", self.speed_m_s),
             ("staging.gamma_deg", self.gamma_deg),
         ] {
-            if a.n < 2 || !(a.max > a.min) {
+            if !(2..=MAX_STAGING_AXIS).contains(&a.n) || !(a.max > a.min) {
                 return Err(SizingError::InvalidInput {
                     field: name,
                     value: a.n as f64,
-                    expected: "needs n >= 2 and max > min".into(),
+                    expected: format!("needs n in 2..={MAX_STAGING_AXIS} and max > min"),
                 });
             }
+        }
+        let states = self.altitude_km.n * self.speed_m_s.n * self.gamma_deg.n;
+        if states > MAX_STAGING_STATES {
+            return Err(SizingError::InvalidInput {
+                field: "staging",
+                value: states as f64,
+                expected: format!(
+                    "at most {MAX_STAGING_STATES} staging states (altitude n x speed n x gamma n)"
+                ),
+            });
         }
         if !(self.altitude_km.min >= 0.0) || !(self.speed_m_s.min > 0.0) {
             return Err(SizingError::InvalidInput {
@@ -240,7 +259,7 @@ pub struct SweepConfig {
 }
 
 fn mars_gram() -> AtmosphereConfig {
-    AtmosphereConfig::MarsGram
+    AtmosphereConfig::MarsGram {}
 }
 fn default_name() -> String {
     "sweep".into()
@@ -260,19 +279,11 @@ fn one() -> usize {
 }
 
 impl SweepConfig {
-    /// Parse TOML; errors name the field.
-    pub fn from_toml(text: &str) -> std::result::Result<Self, String> {
-        let c: SweepConfig = toml::from_str(text).map_err(|e| {
-            let m = e.message().to_string();
-            match e.span() {
-                Some(sp) => {
-                    let line = text[..sp.start.min(text.len())].lines().count().max(1);
-                    format!("line {line}: {m}")
-                }
-                None => m,
-            }
-        })?;
-        c.validate().map_err(|e| e.to_string())?;
+    /// Parse and validate TOML; errors name the line and field.
+    pub fn from_toml(text: &str) -> Result<Self> {
+        let c: SweepConfig =
+            absrp_propmap::config::parse_toml(text).map_err(SizingError::Config)?;
+        c.validate()?;
         Ok(c)
     }
 
@@ -301,7 +312,7 @@ impl SweepConfig {
         self.vehicle
             .landing_options
             .validate()
-            .map_err(|e| SizingError::Flight(e.to_string()))?;
+            .map_err(|e| SizingError::Config(format!("vehicle.landing_options: {e}")))?;
         if let Some(m) = self.vehicle.entry_mass_kg {
             if !(m > 0.0) {
                 return bad("vehicle.entry_mass_kg", m, "must be > 0");
@@ -328,7 +339,7 @@ impl SweepConfig {
                 );
             }
         }
-        if self.study == Study::Designs && self.designs.is_empty() {
+        if matches!(self.study, Study::Designs {}) && self.designs.is_empty() {
             return bad(
                 "designs",
                 0.0,
@@ -375,6 +386,7 @@ impl SweepConfig {
             }
         }
         self.staging.grid()?;
+        self.ga.validate()?;
         Ok(())
     }
 
@@ -387,7 +399,7 @@ impl SweepConfig {
                 .flat_map(|&a| self.aeroshells.iter().map(move |&k| (a, k)))
         };
         match &self.study {
-            Study::Table10 => {
+            Study::Table10 {} => {
                 for (a, k) in configs() {
                     out.push(Case {
                         architecture: a,
@@ -428,7 +440,7 @@ impl SweepConfig {
                     }
                 }
             }
-            Study::Designs => {
+            Study::Designs {} => {
                 for (i, d) in self.designs.iter().enumerate() {
                     out.push(Case {
                         architecture: d.architecture,

@@ -125,6 +125,7 @@ fn lhs_ranges_override_and_bad_ranges() {
         ),
     ] {
         let e = SweepConfig::from_toml(bad).unwrap_err();
+        let e = e.to_string();
         assert!(e.contains(needle), "{needle} in {e}");
     }
 }

@@ -92,7 +92,7 @@ fn size_as_you_fly_and_infeasible_payload() {
         propellant_kg: 1600.0,
         heat_load_j_cm2: 2100.0,
         q_max_pa: 3.0e4,
-        shape: Shape::Blunt,
+        shape: Shape::Blunt {},
         rocket_thrusts_n: vec![],
         absrp_max_thrust_n: 1.3e6,
     };

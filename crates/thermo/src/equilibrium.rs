@@ -75,6 +75,39 @@ pub enum Constraint {
     Uv { u_j_kg: f64, v_m3_kg: f64 },
 }
 
+impl std::fmt::Display for Constraint {
+    /// The state in words, for messages.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        use crate::error::display_number as n;
+        match *self {
+            Constraint::Tp { t_k, p_pa } => {
+                write!(f, "the state at {} K and {} Pa", n(t_k), n(p_pa))
+            }
+            Constraint::Hp { h_j_kg, p_pa } => write!(
+                f,
+                "the adiabatic state at {} Pa (h = {} J/kg)",
+                n(p_pa),
+                n(h_j_kg)
+            ),
+            Constraint::Sp { s_j_kg_k, p_pa } => write!(
+                f,
+                "the isentropic expansion to {} Pa (s = {} J/(kg K))",
+                n(p_pa),
+                n(s_j_kg_k)
+            ),
+            Constraint::Tv { t_k, v_m3_kg } => {
+                write!(f, "the state at {} K and {} m^3/kg", n(t_k), n(v_m3_kg))
+            }
+            Constraint::Uv { u_j_kg, v_m3_kg } => write!(
+                f,
+                "the constant-volume state at {} m^3/kg (u = {} J/kg)",
+                n(v_m3_kg),
+                n(u_j_kg)
+            ),
+        }
+    }
+}
+
 impl Constraint {
     fn fixed_pressure(&self) -> bool {
         matches!(
@@ -721,7 +754,8 @@ impl ChemicalSystem {
             }
             if tb == t_min || tb == t_max {
                 return Err(ThermoError::Infeasible(format!(
-                    "{c:?}: no temperature in {t_min:.2}-{t_max:.2} K (the product data span) meets the constraint"
+                    "{c}: no temperature in {t_min:.2}-{t_max:.2} K (where the product data, {}, are defined) reaches it",
+                    if tb == t_min { format!("lower end set by {}", self.t_span_limit) } else { "upper end".into() }
                 )));
             }
             ta = tb;
@@ -770,7 +804,7 @@ impl ChemicalSystem {
             }
         }
         let start = slo.as_ref().or(shi.as_ref()).ok_or_else(|| {
-            ThermoError::Infeasible(format!("{c:?}: the bracketed state has no gas phase"))
+            ThermoError::Infeasible(format!("{c}: the bracketed state has no gas phase"))
         })?;
         match self.attempt(b0, c, Start::Guess(start), start.convergence.iterations) {
             Ok(st) => Ok(st),
@@ -1706,7 +1740,7 @@ impl<'a> Work<'a> {
             solver: "equilibrium",
             iterations: self.iterations,
             residual: self.element_residual(),
-            reason: format!("{reason} ({:?}, T {:.1} K)", self.c, self.t),
+            reason: format!("{reason} ({}, T {:.1} K)", self.c, self.t),
         }
     }
 
@@ -2407,24 +2441,21 @@ impl ChemicalSystem {
         };
         for (j, sp) in self.gas.iter().enumerate() {
             if from.n_gas[j] > FROZEN_TRACE_FRACTION * n && !sp.in_range(t) {
-                return Err(ThermoError::TemperatureOutOfRange {
-                    species: sp.name.clone(),
-                    t_k: t,
-                    t_min_k: sp.t_min_k,
-                    t_max_k: sp.t_max_k,
-                    hint: " (frozen expansion carries the chamber's gas composition)".into(),
-                });
+                return Err(ThermoError::Infeasible(format!(
+                    "frozen expansion to {t:.2} K: `{}` (carried from the chamber) has data only \
+                     in {:.2}-{:.2} K; use shifting equilibrium or a milder expansion",
+                    sp.name, sp.t_min_k, sp.t_max_k
+                )));
             }
         }
         for (c, sp) in self.cond.iter().enumerate() {
             if from.n_cond[c] > 0.0 && !sp.in_range(t) {
-                return Err(ThermoError::TemperatureOutOfRange {
-                    species: sp.name.clone(),
-                    t_k: t,
-                    t_min_k: sp.t_min_k,
-                    t_max_k: sp.t_max_k,
-                    hint: " (frozen expansion keeps the chamber's condensed phases)".into(),
-                });
+                return Err(ThermoError::Infeasible(format!(
+                    "frozen expansion to {t:.2} K: the chamber's condensed `{}` has data only \
+                     in {:.2}-{:.2} K and a frozen nozzle keeps its phase; use shifting \
+                     equilibrium or a milder expansion",
+                    sp.name, sp.t_min_k, sp.t_max_k
+                )));
             }
         }
         let mut st = from.clone();

@@ -39,7 +39,9 @@ pub use db::{ThermoDb, DEFAULT_THERMO_DATA};
 pub use equilibrium::{
     ChemicalSystem, Constraint, Convergence, EquilibriumState, MixtureProperties, Plateau,
 };
-pub use error::{Result, ThermoError};
+pub use error::{display_number, Result, ThermoError};
 pub use mixture::{Component, FuelPhase, Oxidizer, Propellant, Reactants, MARS_AIR_MOLE_FRACTIONS};
-pub use rocket::{CombustionModel, Expansion, Rocket, RocketPerformance, Station, Throat, G0_M_S2};
+pub use rocket::{
+    CombustionModel, Expansion, Rocket, RocketPerformance, Station, Throat, G0_M_S2, OF_MAX, OF_MIN,
+};
 pub use species::{Phase, Species, P_STANDARD_PA, R_J_MOL_K};

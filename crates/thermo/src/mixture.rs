@@ -18,6 +18,7 @@ pub const MARS_AIR_MOLE_FRACTIONS: [(&str, f64); 4] = [
 /// One reactant species: name, mole fraction within its group (fuel or oxidizer; normalised),
 /// and temperature.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Component {
     pub species: String,
     pub mole_fraction: f64,
@@ -36,6 +37,7 @@ impl Component {
 
 /// A bipropellant: fuel and oxidizer groups and the O/F mass ratio.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Propellant {
     pub fuel: Vec<Component>,
     pub oxidizer: Vec<Component>,

@@ -9,6 +9,14 @@ use crate::mixture::Reactants;
 use serde::{Deserialize, Serialize};
 
 /// Standard gravity, m/s² (the g_e of thesis Eq 6).
+/// Oxidizer-to-fuel mass ratios the tools accept. The equilibrium is validated against NASA
+/// CEA for O/F 0.5–20 (tests/val_cea.rs); up to 30 states converge and agree with CEA where
+/// the products stay within their data (deep expansions of lean mixtures end below MgO(cr)'s
+/// 300 K data and are refused as unsolvable, exit 1). Outside the range the mixture is no
+/// longer a Mg/CO2 engine the models describe.
+pub const OF_MIN: f64 = 0.5;
+pub const OF_MAX: f64 = 30.0;
+
 pub const G0_M_S2: f64 = 9.80665;
 
 /// Chamber model (thesis §2.6.3).

@@ -256,9 +256,15 @@ fn num(line: &str, a: usize, b: usize, lineno: usize, what: &str) -> Result<f64>
     }
     s.replace(['D', 'd'], "E")
         .parse::<f64>()
-        .map_err(|_| ThermoError::Parse {
+        .ok()
+        .filter(|v| v.is_finite())
+        .ok_or_else(|| ThermoError::Parse {
             line: lineno,
-            message: format!("cannot read {what} from `{s}` (columns {}-{})", a + 1, b),
+            message: format!(
+                "cannot read {what} from `{s}` (columns {}-{}; a finite number is needed)",
+                a + 1,
+                b
+            ),
         })
 }
 

@@ -158,14 +158,21 @@ pub struct TableAtmosphere {
 impl TableAtmosphere {
     pub fn from_csv(text: &str) -> Result<Self> {
         let (mut h, mut t, mut ln_p, mut ln_rho) = (vec![], vec![], vec![], vec![]);
+        let mut first = true;
         for (k, line) in text.lines().enumerate() {
             let l = line.trim();
             if l.is_empty() || l.starts_with('#') {
                 continue;
             }
+            // the first line is a header when none of its fields is a number; a first row
+            // with numbers and garbage is a corrupt row, not a header
+            let header = first && l.split(',').all(|s| s.trim().parse::<f64>().is_err());
+            first = false;
+            if header {
+                continue;
+            }
             let f: Vec<f64> = match l.split(',').map(|s| s.trim().parse::<f64>()).collect() {
                 Ok(v) => v,
-                Err(_) if h.is_empty() => continue, // header row
                 Err(_) => {
                     return Err(TrajError::AtmosphereTable {
                         line: k + 1,
@@ -173,11 +180,14 @@ impl TableAtmosphere {
                     })
                 }
             };
-            if !(f.len() == 4 || f.len() == 5) || !(f[1] > 0.0 && f[2] > 0.0 && f[3] > 0.0) {
+            if !(f.len() == 4 || f.len() == 5)
+                || !f.iter().all(|v| v.is_finite())
+                || !(f[1] > 0.0 && f[2] > 0.0 && f[3] > 0.0)
+            {
                 return Err(TrajError::AtmosphereTable {
                     line: k + 1,
                     message: "expected altitude_m, T_K, p_Pa, rho_kg_m3 (and optionally the \
-                              sound speed) with positive T, p, rho"
+                              sound speed), finite, with positive T, p, rho"
                         .into(),
                 });
             }

@@ -4,12 +4,15 @@ use thiserror::Error;
 
 #[derive(Debug, Error)]
 pub enum TrajError {
-    #[error("invalid {field} = {value}: {expected}")]
+    #[error("invalid {field} = {}: {expected}", absrp_thermo::display_number(*value))]
     InvalidInput {
         field: &'static str,
         value: f64,
         expected: String,
     },
+    /// A config that cannot be parsed (syntax, unknown key, wrong type, non-finite number).
+    #[error("{0}")]
+    Config(String),
     #[error("atmosphere table line {line}: {message}")]
     AtmosphereTable { line: usize, message: String },
     #[error("propulsion map: {0}")]

@@ -34,3 +34,14 @@ pub mod sim;
 pub mod vehicle;
 
 pub use error::{Result, TrajError};
+
+// The types one trajectory needs, at the crate root (`use absrp_traj::{Flight, Phase, ...}`).
+pub use atmosphere::{AtmState, Atmosphere, Exponential, LayeredExponential, TableAtmosphere};
+pub use engine::{AbsrpEngine, G0_M_S2};
+pub use guidance::{GuidanceSettings, GuidanceSolution, LandingProblem};
+pub use integrator::Settings;
+pub use landing::{fly_landing, LandingEngine, LandingOptions};
+pub use mission::{MissionConfig, MissionResult};
+pub use planet::Planet;
+pub use sim::{Flight, Initial, Phase, Propulsion, Sample, Steering, Stop, Trajectory};
+pub use vehicle::{Aeroshell, BankProfile};

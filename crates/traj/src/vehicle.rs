@@ -9,6 +9,7 @@ pub const SUTTON_GRAVES_CO2: f64 = 1.9027e-4;
 
 /// Aerodynamic shape: drag coefficient, hypersonic L/D, reference area, nose radius.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Aeroshell {
     pub cd: f64,
     pub l_over_d: f64,
@@ -45,6 +46,7 @@ impl Aeroshell {
 /// Bank angle (rad) at Mach nodes, linearly interpolated, held beyond the end nodes
 /// (thesis §3.3.1: 12 nodes, denser at high Mach).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct BankProfile {
     /// Mach nodes, strictly decreasing (entry first).
     pub mach: Vec<f64>,

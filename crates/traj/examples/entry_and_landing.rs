@@ -1,0 +1,74 @@
+//! Embed a trajectory in Rust: a 70 t blunt lander enters at 125 km and 4 km/s, glides with
+//! full lift up to Mach 5, brakes on a 1 MN rocket to Mach 1.5, and lands on the same rocket
+//! with the closed-loop fuel-optimal guidance:
+//! `cargo run --release -p absrp-traj --example entry_and_landing`.
+use absrp_traj::{
+    fly_landing, Aeroshell, BankProfile, Flight, Initial, LandingEngine, LandingOptions, Phase,
+    Planet, Propulsion, Settings, Stop, TableAtmosphere,
+};
+
+fn main() -> Result<(), absrp_traj::TrajError> {
+    let atmosphere = TableAtmosphere::mars_gram_mean();
+    let flight = Flight {
+        planet: Planet::mars(),
+        atmosphere: &atmosphere,
+        aeroshell: Aeroshell::blunt_10m(),
+        settings: Settings::default(),
+    };
+    let entry = Initial {
+        altitude_m: 125e3,
+        latitude_rad: 0.0,
+        longitude_rad: 0.0,
+        speed_m_s: 4000.0,
+        gamma_rad: (-14.5f64).to_radians(),
+        heading_rad: 90f64.to_radians(),
+        mass_kg: 70e3,
+    };
+    // full lift up on the sizing GA's 12 Mach nodes
+    let lift_up = BankProfile::new(
+        absrp_traj::vehicle::DEFAULT_MACH_NODES.to_vec(),
+        vec![0.0; absrp_traj::vehicle::DEFAULT_MACH_NODES.len()],
+    )?;
+    let phases = [
+        Phase {
+            name: "hypersonic".into(),
+            propulsion: Propulsion::None,
+            bank: Some(lift_up),
+            stops: vec![Stop::MachBelow(5.0)],
+        },
+        Phase {
+            name: "rocket descent".into(),
+            propulsion: Propulsion::Rocket {
+                thrust_n: 1e6,
+                isp_s: 370.0,
+            },
+            bank: None,
+            stops: vec![Stop::MachBelow(1.5), Stop::AltitudeBelow(3000.0)],
+        },
+    ];
+    let descent = flight.fly(&entry, &phases, 3000.0)?;
+    for e in &descent.events {
+        println!("{:>7.1} s  {} ended: {}", e.t_s, e.phase_name, e.what);
+    }
+    let engine = LandingEngine::rocket(1e6, 370.0, 0.4)?;
+    let landing = fly_landing(
+        &flight,
+        &descent.final_state,
+        descent.final_time_s,
+        &engine,
+        20e3,
+        &LandingOptions::default(),
+        600.0,
+    )?;
+    println!(
+        "landing from {:.0} m at Mach {:.2}: {} after {:.1} s, {:.0} kg of propellant, touchdown {:.2} m/s down, {:.2} m/s across",
+        landing.start_altitude_m,
+        landing.start_mach,
+        if landing.landed { "landed" } else { "did not land" },
+        landing.duration_s,
+        landing.propellant_kg,
+        landing.touchdown_vertical_m_s,
+        landing.touchdown_horizontal_m_s
+    );
+    Ok(())
+}
