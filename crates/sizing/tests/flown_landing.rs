@@ -70,15 +70,23 @@ fn table10_designs_land_when_flown() {
             assert!((ev.propellant_kg - l.total_propellant_kg).abs() < 1e-6);
         }
     }
-    // the rocket baselines must close: they are what ABSRP is compared with
-    for a in [Architecture::RocketImpulsive, Architecture::RocketOnly] {
+    // every Table 10 configuration closes with a flown landing (they all close with the
+    // instantaneous one): a guidance that loses a landing it had found is a regression
+    for r in &flown.results {
         assert!(
-            flown
-                .results
-                .iter()
-                .filter(|r| r.architecture == a)
-                .any(|r| r.feasible),
-            "{a:?} closes for some aeroshell"
+            r.feasible,
+            "{:?} {:?} does not close when flown: {}",
+            r.architecture, r.aeroshell, r.reason
         );
     }
+    assert!(
+        [
+            Architecture::AbsrpOnly,
+            Architecture::RocketImpulsive,
+            Architecture::RocketOnly
+        ]
+        .iter()
+        .all(|a| flown.results.iter().any(|r| r.architecture == *a)),
+        "all three architectures are flown"
+    );
 }

@@ -308,3 +308,42 @@ fn search_finds_the_least_propellant() {
         assert!(s.propellant_kg <= scan * (1.0 + 1e-3));
     }
 }
+
+/// A closed-loop re-solve whose hint lies just below a narrow feasible window (ABSRP on
+/// stored oxidizer short of propellant, from a sized slender design's landing): the scan
+/// finds the window instead of stepping over it.
+#[test]
+fn hinted_resolve_finds_a_narrow_window() {
+    let atm = absrp_traj::TableAtmosphere::mars_gram_mean();
+    let p = LandingProblem {
+        mass_kg: 90_084.7,
+        min_mass_kg: 69_811.4,
+        position_m: [0.0, 0.0, 3828.3],
+        velocity_m_s: [344.25, 265.82, -165.24],
+        gravity_m_s2: 3.7195,
+        thrust_min_n: 447_504.9,
+        thrust_max_n: 1_076_869.3,
+        isp_s: 232.16,
+        pointing_max_rad: std::f64::consts::FRAC_PI_2,
+        drag: Some(GuidanceDrag {
+            cd_area_m2: 134.54,
+            atmosphere: &atm,
+        }),
+        target_m: None,
+        t_f_hint_s: Some(39.9),
+    };
+    let set = GuidanceSettings::default();
+    // the window: no landing at the hint, one a little later, none much later
+    assert!(solve_fixed_final_time(&p, &set, 39.9).unwrap().is_none());
+    assert!(solve_fixed_final_time(&p, &set, 42.0).unwrap().is_some());
+    assert!(solve_fixed_final_time(&p, &set, 39.9 * 1.5)
+        .unwrap()
+        .is_none());
+    let s = solve(&p, &set).unwrap();
+    assert_tight(&s);
+    println!(
+        "t_f {:.2} s, {:.0} kg, {} SOCPs",
+        s.t_f_s, s.propellant_kg, s.socp_solves
+    );
+    assert!(s.t_f_s > 39.9 && s.t_f_s < 45.0);
+}

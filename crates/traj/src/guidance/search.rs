@@ -30,6 +30,31 @@ fn resample(v: &[[f64; 3]], n: usize) -> Vec<[f64; 3]> {
         .collect()
 }
 
+/// Factors on the guessed final time tried, in order, until one lands.
+const FEASIBILITY_SCAN: [f64; 21] = [
+    1.0,
+    1.05,
+    1.0 / 1.05,
+    1.1,
+    1.0 / 1.1,
+    1.2,
+    1.0 / 1.2,
+    1.4,
+    1.0 / 1.4,
+    1.8,
+    1.0 / 1.8,
+    2.5,
+    1.0 / 2.5,
+    4.0,
+    1.0 / 4.0,
+    7.0,
+    1.0 / 7.0,
+    12.0,
+    20.0,
+    35.0,
+    60.0,
+];
+
 /// The same around a hinted final time.
 const HINTED_BRACKET_STEP: f64 = 1.05;
 /// Largest relative gap σ − ‖u‖ of a plan that can be flown. Where the thrust would rather
@@ -346,42 +371,45 @@ fn tangent_meet(l: Point, r: Point) -> Option<(f64, f64)> {
 /// lower bound or the bracket is narrower than `tf_rel_tol`. Before that it steps by `step`
 /// towards the minimum and bisects towards the edge of the feasible interval.
 fn minimise(se: &mut Search, settings: &GuidanceSettings, t_guess: f64, step: f64) -> Result<f64> {
-    // a feasible final time: up from the guess, then down
+    // a feasible final time: outwards from the guess, alternately longer and shorter, the
+    // steps growing (the feasible interval can be narrow: a closed-loop re-solve near the
+    // shortest feasible time, or a landing short of propellant)
     let mut first: Option<Point> = None;
-    let mut t = t_guess;
-    let (mut inf_below, mut inf_above) = (None::<f64>, None::<f64>);
-    for _ in 0..10 {
+    let mut infeasible = Vec::new();
+    for f in FEASIBILITY_SCAN {
+        let t = t_guess * f;
         let pt = se.fuel(t)?;
         if pt.f.is_finite() {
             first = Some(pt);
             break;
         }
-        inf_below = Some(t);
-        t *= 1.5;
-    }
-    if first.is_none() {
-        inf_below = None;
-        t = t_guess;
-        for _ in 0..6 {
-            inf_above = Some(t);
-            t /= 1.5;
-            let pt = se.fuel(t)?;
-            if pt.f.is_finite() {
-                first = Some(pt);
-                break;
-            }
-        }
+        infeasible.push(t);
     }
     let Some(first) = first else {
         return Err(TrajError::LandingInfeasible(format!(
             "no landing exists from here: every final time from {:.1} s to {:.1} s is infeasible \
              ({} SOCPs, last status {})",
-            t_guess / 1.5f64.powi(6),
-            t_guess * 1.5f64.powi(9),
+            t_guess
+                * FEASIBILITY_SCAN
+                    .iter()
+                    .copied()
+                    .fold(f64::INFINITY, f64::min),
+            t_guess * FEASIBILITY_SCAN.iter().copied().fold(0.0, f64::max),
             se.socp_solves,
             se.last_status
         )));
     };
+    // the tried final times nearest the feasible one bound its interval
+    let mut inf_below = infeasible
+        .iter()
+        .copied()
+        .filter(|&t| t < first.t)
+        .fold(None, |a: Option<f64>, t| Some(a.map_or(t, |a| a.max(t))));
+    let mut inf_above = infeasible
+        .iter()
+        .copied()
+        .filter(|&t| t > first.t)
+        .fold(None, |a: Option<f64>, t| Some(a.map_or(t, |a| a.min(t))));
     // feasible trials on the falling (g ≤ 0) and rising (g > 0) side of the minimum
     let mut best = first;
     let (mut left, mut right) = (None::<Point>, None::<Point>);
