@@ -19,7 +19,7 @@ pub enum KineticsError {
     Io { path: String, message: String },
 
     /// An input value outside its physical or supported range.
-    #[error("invalid {field} = {}: {expected}", absrp_thermo::display_number(*value))]
+    #[error("invalid {}: {expected}", absrp_thermo::field_value(field, *value))]
     InvalidInput {
         field: &'static str,
         value: f64,

@@ -31,7 +31,7 @@ pub enum ThermoError {
     },
 
     /// An input value outside its physical or supported range.
-    #[error("invalid {field} = {}: {expected}", display_number(*value))]
+    #[error("invalid {}: {expected}", field_value(field, *value))]
     InvalidInput {
         field: &'static str,
         value: f64,
@@ -67,6 +67,16 @@ pub enum ThermoError {
 
 /// Result alias of the thermo crate.
 pub type Result<T> = std::result::Result<T, ThermoError>;
+
+/// `field = value` for a message, or only the field when the value is NaN (the field is not
+/// a number, or has none: "invalid impulsive: choose [landing] or [impulsive]").
+pub fn field_value(field: &str, value: f64) -> String {
+    if value.is_nan() {
+        field.to_string()
+    } else {
+        format!("{field} = {}", display_number(value))
+    }
+}
 
 /// A number as a person reads it in a one-line message: plain for ordinary magnitudes,
 /// in exponent form for very large or small ones (never 300 digits), `NaN`/`inf` as such.

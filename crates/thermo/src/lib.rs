@@ -39,7 +39,7 @@ pub use db::{ThermoDb, DEFAULT_THERMO_DATA};
 pub use equilibrium::{
     ChemicalSystem, Constraint, Convergence, EquilibriumState, MixtureProperties, Plateau,
 };
-pub use error::{display_number, Result, ThermoError};
+pub use error::{display_number, field_value, Result, ThermoError};
 pub use mixture::{Component, FuelPhase, Oxidizer, Propellant, Reactants, MARS_AIR_MOLE_FRACTIONS};
 pub use rocket::{
     CombustionModel, Expansion, Rocket, RocketPerformance, Station, Throat, G0_M_S2, OF_MAX, OF_MIN,

@@ -605,6 +605,17 @@ impl MissionConfig {
                         &format!("the map is for O/F {}", map.of_ratio()),
                     ));
                 }
+                if map.model() != e.model {
+                    return Err(bad(
+                        "engine.model",
+                        f64::NAN,
+                        &format!(
+                            "the engine asks for the {} combustion model but the map is for {}",
+                            e.model.name(),
+                            map.model().name()
+                        ),
+                    ));
+                }
                 Some(AbsrpEngine::new(
                     map,
                     e.inlet_area_m2,
