@@ -1,7 +1,9 @@
 //! Embed a trajectory in Rust: a 70 t blunt lander enters at 125 km and 4 km/s, glides with
-//! full lift up to Mach 5, brakes on a 1 MN rocket to Mach 1.5, and lands on the same rocket
-//! with the closed-loop fuel-optimal guidance:
+//! full lift up to Mach 5, brakes on a 1 MN rocket to Mach 1.5, coasts, and lands on the
+//! same rocket with the closed-loop fuel-optimal guidance, ignited at the latest state of the
+//! coast from which a full-thrust burn stops it (what `absrp-sweep fly` does with `[landing]`):
 //! `cargo run --release -p absrp-traj --example entry_and_landing`.
+use absrp_traj::landing::{latest_ignition, state_of_sample};
 use absrp_traj::{
     fly_landing, Aeroshell, BankProfile, Flight, Initial, LandingEngine, LandingOptions, Phase,
     Planet, Propulsion, Settings, Stop, TableAtmosphere,
@@ -45,16 +47,32 @@ fn main() -> Result<(), absrp_traj::TrajError> {
             bank: None,
             stops: vec![Stop::MachBelow(1.5), Stop::AltitudeBelow(3000.0)],
         },
+        Phase {
+            name: "coast".into(),
+            propulsion: Propulsion::None,
+            bank: None,
+            stops: vec![Stop::SpeedBelow(1.0)],
+        },
     ];
     let descent = flight.fly(&entry, &phases, 3000.0)?;
     for e in &descent.events {
         println!("{:>7.1} s  {} ended: {}", e.t_s, e.phase_name, e.what);
     }
     let engine = LandingEngine::rocket(1e6, 370.0, 0.4)?;
+    // ignition: the latest coast sample from which a full-thrust gravity turn stops the vehicle
+    let coast: Vec<usize> = (0..descent.samples.len())
+        .filter(|&k| descent.samples[k].phase == 2)
+        .collect();
+    let Some((k, _)) = latest_ignition(&flight, &descent, &coast, &engine, false, 0.0, 600.0)?
+    else {
+        println!("no state of the coast lets the rocket stop the vehicle");
+        return Ok(());
+    };
+    let ignition = &descent.samples[k];
     let landing = fly_landing(
         &flight,
-        &descent.final_state,
-        descent.final_time_s,
+        &state_of_sample(&flight, ignition),
+        ignition.t_s,
         &engine,
         20e3,
         &LandingOptions::default(),
