@@ -11,7 +11,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 const MAP: &str = env!("CARGO_BIN_EXE_absrp-map");
 const SWEEP: &str = env!("CARGO_BIN_EXE_absrp-sweep");
@@ -676,17 +676,20 @@ fn run_case(root: &Path, k: usize, c: &Case) -> Result<(), String> {
         .stderr(Stdio::piped())
         .spawn()
         .unwrap();
-    let start = Instant::now();
-    let status = loop {
+    // poll until it exits; a case still running after TIMEOUT was accepted, not refused
+    let polls = TIMEOUT.as_millis() / 5;
+    let mut status = None;
+    for _ in 0..polls {
         if let Some(st) = child.try_wait().unwrap() {
-            break st;
-        }
-        if start.elapsed() > TIMEOUT {
-            let _ = child.kill();
-            let _ = child.wait();
-            return Err(format!("ran {} s instead of refusing", TIMEOUT.as_secs()));
+            status = Some(st);
+            break;
         }
         std::thread::sleep(Duration::from_millis(5));
+    }
+    let Some(status) = status else {
+        let _ = child.kill();
+        let _ = child.wait();
+        return Err(format!("ran {} s instead of refusing", TIMEOUT.as_secs()));
     };
     let mut err = String::new();
     std::io::Read::read_to_string(child.stderr.as_mut().unwrap(), &mut err).unwrap();
