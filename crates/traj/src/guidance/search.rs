@@ -457,7 +457,8 @@ fn minimise(se: &mut Search, settings: &GuidanceSettings, t_guess: f64, step: f6
                 Some(ta) => 0.5 * (l.t + ta),
                 None => l.t * step,
             },
-            (None, None) => unreachable!("the first feasible trial is placed"),
+            // both sides dropped (an infeasible trial at a known point): keep the best
+            (None, None) => break,
         };
         let pt = se.fuel(next)?;
         if pt.f.is_finite() {

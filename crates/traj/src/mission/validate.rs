@@ -1,6 +1,6 @@
 //! Field-by-field validation of a mission config.
 
-use super::{bad, ImpulsiveConfig, MissionConfig, PropulsionKind};
+use super::{bad, ImpulsiveConfig, MissionConfig};
 use crate::error::Result;
 use crate::sim::Stop;
 
@@ -187,9 +187,7 @@ impl MissionConfig {
                     return Err(bad("phases.of", of, "must be > 0"));
                 }
             }
-            if p.stop.is_empty() && p.propulsion != PropulsionKind::None {
-                // a powered phase with no stop runs to max_time_s: allowed, the time limit holds
-            }
+            // a phase with no stop runs to the ground or to max_time_s: allowed
             for st in &p.stop {
                 let v = match *st {
                     Stop::MachBelow(x)
