@@ -1,8 +1,9 @@
 #!/bin/bash
-# A real single-node Slurm on this machine, and the sharded pipeline of submit_mc.sh on it:
-# a map-generation array and its merge, a Monte Carlo array flying on those maps and its
-# merge, chained by --dependency=afterok. The merged Monte Carlo files must equal, byte for
-# byte, one unsharded run on the same maps. Needs root (apt, munged, slurmctld, slurmd run as
+# A real single-node Slurm on this machine, and the two sharded pipelines on it, chained by
+# --dependency=afterok: submit_mc.sh (a map-generation array and its merge, a Monte Carlo
+# array flying on those maps and its merge) and submit_sweep.sh (the maps of a small design
+# sweep as an array, the sweep array flying on them, its merge). The merged files must equal,
+# byte for byte, one unsharded run of each on the same maps. Needs root (apt, munged, slurmctld, slurmd run as
 # root); installs slurm-wlm and munge when sbatch is missing. Fails, saying why, where Slurm
 # cannot be started; never skips. Run from the repository root after `cargo build --release`:
 #   bash scripts/slurm/local_cluster_test.sh
@@ -85,15 +86,45 @@ RUNS=24 SHARDS=4
 MC=$ROOT/data/config/mc_rocket_impulsive.toml
 out=$(bash "$ROOT/scripts/slurm/submit_mc.sh" "$MC" "$RUNS" "$SHARDS" "$DEST") || fail "sbatch failed: $out"
 say "$out"
-for _ in $(seq 240); do
+# a 14-design Latin hypercube of the rocket architectures (10 maps), 3 sweep and 2 map tasks
+SWEEP=$T/sweep.toml
+cat > "$SWEEP" <<TOML
+name = "slurm test lhs"
+architectures = ["rocket_impulsive", "rocket_only"]
+aeroshells = ["blunt"]
+[study]
+kind = "lhs"
+samples_per_variable = 2
+seed = 5
+[ga]
+population = 12
+generations = 4
+seed = 3
+[staging]
+altitude_km = { min = 2.0, max = 14.0, n = 4 }
+speed_m_s = { min = 400.0, max = 1400.0, n = 4 }
+gamma_deg = { min = -30.0, max = 10.0, n = 3 }
+TOML
+SDEST=$T/sweep-run
+out=$(bash "$ROOT/scripts/slurm/submit_sweep.sh" "$SWEEP" 3 "$SDEST" 2) || fail "sbatch failed: $out"
+say "$out"
+for _ in $(seq 300); do
     [ -z "$(squeue -h 2>/dev/null)" ] && break
     sleep 1
 done
-[ -z "$(squeue -h)" ] || fail "jobs still queued after 4 minutes: $(squeue)"
-[ -f "$DEST/mc/mc_summary.json" ] || fail "no merged output; job logs: $(tail -n 3 "$DEST"/*.out 2>/dev/null)"
-say "merged: $(ls "$DEST/mc" | wc -l) files; unsharded reference run on the same maps"
+[ -z "$(squeue -h)" ] || fail "jobs still queued after 5 minutes: $(squeue)"
+[ -f "$DEST/mc/mc_summary.json" ] || fail "no merged Monte Carlo output; job logs: $(tail -n 3 "$DEST"/*.out 2>/dev/null)"
+[ -f "$SDEST/sweep/summary.csv" ] || fail "no merged sweep output; job logs: $(tail -n 3 "$SDEST"/*.out 2>/dev/null)"
+[ "$(ls "$SDEST"/work | wc -l)" = 3 ] || fail "expected 3 sweep shards, found: $(ls "$SDEST"/work)"
+say "merged: $(ls "$DEST/mc" | wc -l) Monte Carlo files, $(ls "$SDEST/sweep" | wc -l) sweep files; unsharded reference runs on the same maps"
 "$BIN/absrp-sweep" mc --config "$MC" --runs "$RUNS" --maps "$DEST/maps" --quiet --out "$T/whole" >/dev/null
-for f in $(cd "$T/whole" && ls); do
-    cmp -s "$T/whole/$f" "$DEST/mc/$f" || fail "$f differs between the Slurm pipeline and one run"
-done
-say "passed: $(ls "$T/whole" | wc -l) files identical ($SHARDS Monte Carlo shards, 3 map shards)"
+"$BIN/absrp-sweep" run --config "$SWEEP" --maps "$SDEST/maps" --quiet --out "$T/whole-sweep" >/dev/null
+same() {
+    [ "$(cd "$1" && ls)" = "$(cd "$2" && ls)" ] || fail "$3: the merged file names differ from one run's"
+    for f in $(cd "$1" && ls); do
+        cmp -s "$1/$f" "$2/$f" || fail "$3: $f differs between the Slurm pipeline and one run"
+    done
+}
+same "$T/whole" "$DEST/mc" "Monte Carlo"
+same "$T/whole-sweep" "$SDEST/sweep" "sweep"
+say "passed: $(ls "$T/whole" | wc -l) Monte Carlo files ($SHARDS shards, 3 map shards) and $(ls "$T/whole-sweep" | wc -l) sweep files (3 shards, 2 map shards) identical"

@@ -14,5 +14,5 @@ maps=$(sbatch $common --array=1-3 --export=ALL,MAPS_CONFIG="$MAPS_CONFIG",WORK="
 maps_merge=$(sbatch $common --dependency=afterok:"$maps" --export=ALL,WORK="$WORK",MAPS_OUT="$DEST/maps" "$HERE/maps_merge.sbatch")
 mc=$(sbatch $common --dependency=afterok:"$maps_merge" --array=1-"$SHARDS" \
     --export=ALL,CONFIG="$(realpath "$CONFIG")",RUNS="$RUNS",WORK="$WORK",MC_MAPS="$DEST/maps" "$HERE/mc_array.sbatch")
-merge=$(sbatch $common --dependency=afterok:"$mc" --export=ALL,WORK="$WORK",OUT="$DEST/mc" "$HERE/mc_merge.sbatch")
+merge=$(sbatch $common --dependency=afterok:"$mc" --export=ALL,WORK="$WORK",OUT="$DEST/mc" "$HERE/merge.sbatch")
 echo "submitted: maps $maps, maps merge $maps_merge, mc $mc, mc merge $merge -> $DEST/mc"

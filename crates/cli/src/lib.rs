@@ -14,6 +14,7 @@ pub mod plots;
 pub mod point;
 pub mod shard;
 pub mod sweep;
+pub mod sweep_shard;
 
 use absrp_thermo::ThermoError;
 

@@ -8,7 +8,7 @@ use crate::fly::{sample_parts, trajectory_plots, write_csv};
 use crate::{plots, CliError};
 use absrp_propmap::MapSource;
 use absrp_sizing::design::Architecture;
-use absrp_sizing::sweep::{run_sweep_with, ConvergenceRow, DesignResult, SweepConfig, SweepResult};
+use absrp_sizing::sweep::{run_cases, ConvergenceRow, DesignResult, SweepConfig, SweepResult};
 use absrp_sizing::SizingError;
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::Serialize;
@@ -54,6 +54,8 @@ pub struct SweepOptions {
     pub quiet: bool,
     /// A directory of maps from `absrp-map generate` (overrides the config's `[maps] dir`).
     pub maps: Option<PathBuf>,
+    /// `--shard I/N` (else the Slurm array task, if any).
+    pub shard: Option<String>,
 }
 
 /// The map source of a run: `--maps DIR`, else the config's `dir` (relative to the config
@@ -221,7 +223,7 @@ fn config_key(r: &DesignResult) -> String {
     format!("{a}_{k}")
 }
 
-/// Run the sweep, write the files, return the summary text.
+/// Run the sweep (or one shard of it), write the files, return the summary text.
 pub fn run(o: SweepOptions) -> Result<String, CliError> {
     let (text, source) = match &o.config {
         Some(p) => (
@@ -238,16 +240,20 @@ pub fn run(o: SweepOptions) -> Result<String, CliError> {
     if let Some(n) = o.threads {
         check_threads(n)?;
     }
+    let shard = crate::shard::Shard::from_flag_or_env(o.shard.as_deref())?;
     let maps = map_source(
         o.maps.as_deref(),
         cfg.maps.dir.as_deref(),
         o.config.as_deref(),
     )?;
     let n_cases = cfg.cases().len();
+    let owned = (0..n_cases)
+        .filter(|&k| shard.is_none_or(|s| s.owns(k)))
+        .count();
     let bar = if o.quiet {
         ProgressBar::hidden()
     } else {
-        ProgressBar::new(n_cases as u64)
+        ProgressBar::new(owned as u64)
     };
     bar.set_style(
         ProgressStyle::with_template(
@@ -262,20 +268,41 @@ pub fn run(o: SweepOptions) -> Result<String, CliError> {
         .map_err(|e| CliError::input(format!("{source}: atmosphere: {e}")))?;
     let db = absrp_thermo::ThermoDb::embedded();
     let t0 = std::time::Instant::now();
+    let owns = |k: usize| shard.is_none_or(|s| s.owns(k));
     let work = || {
-        run_sweep_with(&cfg, atm.as_ref(), &db, &maps, &|done, _| {
+        run_cases(&cfg, atm.as_ref(), &db, &maps, &owns, &|done, _| {
             bar.set_position(done as u64)
         })
         .map_err(CliError::from)
     };
-    let res = crate::in_pool(o.threads, work)?;
+    let results = crate::in_pool(o.threads, work)?;
     bar.finish_and_clear();
     let seconds = t0.elapsed().as_secs_f64();
+    if let Some(s) = shard {
+        return crate::sweep_shard::write_shard(&o.out_dir, &cfg, &text, s, n_cases, &results).map(
+            |dir| {
+                format!(
+                    "absrp-sweep: {} — shard {}/{}: {} of {n_cases} designs in {seconds:.1} s into \
+                     {dir}; join the shards with absrp-sweep merge DIRS... --out DIR\n",
+                    cfg.name,
+                    s.index,
+                    s.count,
+                    results.len(),
+                )
+            },
+        );
+    }
+    let res = SweepResult::assemble(&cfg, results);
     let files = write_outputs(&o.out_dir, &text, &res)?;
-    Ok(summary_text(&cfg, &res, seconds, &files))
+    Ok(summary_text(
+        &cfg,
+        &res,
+        &format!("in {seconds:.1} s"),
+        &files,
+    ))
 }
 
-fn write_outputs(
+pub(crate) fn write_outputs(
     dir: &Path,
     config_text: &str,
     res: &SweepResult,
@@ -400,14 +427,18 @@ fn mcap_bytes(config_text: &str, res: &SweepResult) -> Result<Vec<u8>, CliError>
     m.finish()
 }
 
-fn summary_text(cfg: &SweepConfig, res: &SweepResult, seconds: f64, files: &[String]) -> String {
+pub(crate) fn summary_text(
+    cfg: &SweepConfig,
+    res: &SweepResult,
+    how: &str,
+    files: &[String],
+) -> String {
     let mut t = String::new();
     let _ = writeln!(
         t,
-        "absrp-sweep: {} — {} designs in {:.1} s",
+        "absrp-sweep: {} — {} designs {how}",
         cfg.name,
         res.results.len(),
-        seconds
     );
     let mut groups: BTreeMap<String, Vec<&DesignResult>> = BTreeMap::new();
     for r in &res.results {

@@ -30,4 +30,4 @@ pub use config::{MapConfig, MapModel, TemperatureRelation};
 pub use error::{PropMapError, Result};
 pub use generate::{generate, generate_one, map_file_name};
 pub use map::{Lookup, MapHeader, MapSet, MapStats, OutOfRange, PropMap};
-pub use store::{cache_key, MapSource, CACHE_ENV};
+pub use store::{cache_key, store_in, MapSource, CACHE_ENV};

@@ -112,6 +112,14 @@ fn mismatch(m: &PropMap, db: &ThermoDb, of: f64, model: MapModel) -> Option<Stri
 }
 
 fn from_dir(dir: &Path, db: &ThermoDb, of: f64, model: MapModel) -> Result<PropMap> {
+    // a map stored under its cache key ([`store_in`]) is found without opening the others
+    let keyed = dir.join(format!("{}.map", cache_key(db, of, model)));
+    if keyed.is_file() {
+        let m = PropMap::open(&keyed)?;
+        if mismatch(&m, db, of, model).is_none() {
+            return Ok(m);
+        }
+    }
     let rd = std::fs::read_dir(dir).map_err(|e| PropMapError::Io {
         path: dir.display().to_string(),
         source: e,
@@ -146,6 +154,27 @@ fn from_dir(dir: &Path, db: &ThermoDb, of: f64, model: MapModel) -> Result<PropM
             format!("; refused: {}", near.join("; "))
         }
     )))
+}
+
+/// Make sure `dir` holds the default-grid map at `of` and `model` under its cache key
+/// (`<dir>/<key>.map`, written atomically, so array tasks may share the directory). Returns the
+/// path and whether the map was generated (false: a valid one was already there).
+pub fn store_in(dir: &Path, db: &ThermoDb, of: f64, model: MapModel) -> Result<(PathBuf, bool)> {
+    let path = dir.join(format!("{}.map", cache_key(db, of, model)));
+    if let Ok(m) = PropMap::open(&path) {
+        if mismatch(&m, db, of, model).is_none()
+            && m.header.config.grid == MapConfig::default().grid
+        {
+            return Ok((path, false));
+        }
+    }
+    let m = generate_one(db, of, model)?;
+    std::fs::create_dir_all(dir).map_err(|e| PropMapError::Io {
+        path: dir.display().to_string(),
+        source: e,
+    })?;
+    write_atomic(&path, &m.to_bytes()?, true)?;
+    Ok((path, true))
 }
 
 fn from_cache(dir: &Path, db: &ThermoDb, of: f64, model: MapModel) -> Result<PropMap> {

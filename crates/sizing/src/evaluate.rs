@@ -43,7 +43,7 @@ pub const ROCKET_ISP_S: f64 = 370.0;
 pub const IMPULSIVE_MARGIN_M: f64 = 0.0;
 
 /// State at propulsive initiation, with the entry's heating and loads so far.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Staging {
     pub altitude_m: f64,
     pub speed_m_s: f64,
@@ -72,7 +72,7 @@ impl Staging {
 }
 
 /// Outcome of one design at one staging state.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Evaluation {
     pub feasible: bool,
     pub reason: String,

@@ -27,7 +27,7 @@ use absrp_traj::landing::{
     fly_landing, latest_ignition, plan_from, state_of_sample, LandingEngine, StoredOxidizerEngine,
 };
 use absrp_traj::sim::{Flight, Trajectory};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use std::sync::Arc;
 
 /// Place the landing on a flown descent by the gravity-turn screen (see the module docs) and
@@ -121,7 +121,7 @@ pub(crate) fn place_flown(
 pub const IGNITION_ADVANCES_S: [f64; 6] = [0.0, 1.0, 2.0, 4.0, 8.0, 16.0];
 
 /// The verified, flown landing of a design.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct LandingVerification {
     pub landed: bool,
     pub reason: String,

@@ -13,12 +13,12 @@ use crate::staging::{StagingGrid, StagingMap};
 use crate::sweep::{Case, VERIFY_ATTEMPTS, VERIFY_PER_MEMBER};
 use absrp_propmap::PropMap;
 use absrp_traj::sim::{Sample, Trajectory};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::sync::Arc;
 
 /// Result of one design run.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct DesignResult {
     pub index: usize,
     pub architecture: Architecture,

@@ -703,13 +703,9 @@ pub fn convergence(results: &[DesignResult]) -> Vec<ConvergenceRow> {
     out
 }
 
-/// The propulsion maps the cases need, by O/F (mean CP/CV model, default grid), from `source`
-/// (generated in parallel when they are generated).
-pub fn maps_for(
-    db: &absrp_thermo::ThermoDb,
-    cases: &[Case],
-    source: &MapSource,
-) -> Result<BTreeMap<u64, Arc<PropMap>>> {
+/// The O/F values whose propulsion maps (mean CP/CV model, default grid) the cases need,
+/// ascending, each once.
+pub fn map_ofs(cases: &[Case]) -> Vec<f64> {
     let mut ofs: Vec<f64> = cases
         .iter()
         .filter(|c| c.architecture != Architecture::RocketOnly)
@@ -717,11 +713,24 @@ pub fn maps_for(
         .collect();
     ofs.sort_by(f64::total_cmp);
     ofs.dedup();
-    let maps = ofs
+    ofs
+}
+
+/// The combustion model of every sweep map.
+pub const SWEEP_MAP_MODEL: absrp_propmap::MapModel = absrp_propmap::MapModel::Mean;
+
+/// The propulsion maps the cases need ([`map_ofs`]) from `source`, by O/F bits (generated in
+/// parallel when they are generated).
+pub fn maps_for(
+    db: &absrp_thermo::ThermoDb,
+    cases: &[Case],
+    source: &MapSource,
+) -> Result<BTreeMap<u64, Arc<PropMap>>> {
+    let maps = map_ofs(cases)
         .par_iter()
         .map(|&of| {
             source
-                .map(db, of, absrp_propmap::MapModel::Mean)
+                .map(db, of, SWEEP_MAP_MODEL)
                 .map(|m| (of.to_bits(), Arc::new(m)))
                 .map_err(|e| match source {
                     // a directory the user named that lacks a map is bad input
@@ -775,9 +784,32 @@ pub fn run_sweep_with(
     source: &MapSource,
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Result<SweepResult> {
+    let results = run_cases(cfg, atmosphere, db, source, &|_| true, progress)?;
+    Ok(SweepResult::assemble(cfg, results))
+}
+
+/// The designs of the sweep whose case index `owns` accepts (a shard of the sweep), in case
+/// order with their global indices; `progress(done, total)` counts the owned designs. Each
+/// design's result depends only on the design and the config, so the union of the shards'
+/// results is the unsharded sweep's. Only the best `trajectories_per_configuration` designs
+/// of each configuration among them keep their trajectories, which keeps the overall best.
+pub fn run_cases(
+    cfg: &SweepConfig,
+    atmosphere: &dyn absrp_traj::atmosphere::Atmosphere,
+    db: &absrp_thermo::ThermoDb,
+    source: &MapSource,
+    owns: &(dyn Fn(usize) -> bool + Sync),
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<Vec<DesignResult>> {
     cfg.validate()?;
-    let cases = cfg.cases();
-    let maps = maps_for(db, &cases, source)?;
+    let cases: Vec<(usize, Case)> = cfg
+        .cases()
+        .into_iter()
+        .enumerate()
+        .filter(|(i, _)| owns(*i))
+        .collect();
+    let owned: Vec<Case> = cases.iter().map(|(_, c)| c.clone()).collect();
+    let maps = maps_for(db, &owned, source)?;
     let ctx = RunContext {
         setup: Setup {
             dry_mass_kg: cfg.vehicle.dry_mass_kg,
@@ -799,38 +831,53 @@ pub fn run_sweep_with(
     progress(0, total);
     let mut results = cases
         .par_iter()
-        .enumerate()
         .map(|(i, c)| {
             let map = maps.get(&c.design.of.to_bits()).cloned();
             let map = (c.architecture != Architecture::RocketOnly)
                 .then_some(map)
                 .flatten();
-            let r = run_design(&ctx, i, c, map);
+            let r = run_design(&ctx, *i, c, map);
             progress(done.fetch_add(1, Ordering::SeqCst) + 1, total);
             r
         })
         .collect::<Result<Vec<_>>>()?;
-    // keep trajectories only for the best designs of each configuration
+    keep_best_trajectories(&mut results, cfg.trajectories_per_configuration);
+    Ok(results)
+}
+
+/// Drop the trajectories of all but the best `per_configuration` feasible designs of each
+/// (architecture, aeroshell); ties go to the lower index.
+fn keep_best_trajectories(results: &mut [DesignResult], per_configuration: usize) {
     let mut order: Vec<usize> = (0..results.len()).collect();
     order.sort_by(|&a, &b| {
         results[b]
             .payload_fraction
             .total_cmp(&results[a].payload_fraction)
-            .then(a.cmp(&b))
+            .then(results[a].index.cmp(&results[b].index))
     });
     let mut kept: BTreeMap<(u8, u8), usize> = BTreeMap::new();
     for i in order {
         let key = (results[i].architecture as u8, results[i].aeroshell as u8);
         let n = kept.entry(key).or_default();
-        if *n < cfg.trajectories_per_configuration && results[i].feasible {
+        if *n < per_configuration && results[i].feasible {
             *n += 1;
         } else {
             results[i].trajectory = None;
         }
     }
-    let convergence = convergence(&results);
-    Ok(SweepResult {
-        results,
-        convergence,
-    })
+}
+
+impl SweepResult {
+    /// The sweep's result from the results of all its designs (e.g. the shards of
+    /// [`run_cases`] joined): put in case order, keep the best trajectories, and compute the
+    /// convergence statistics.
+    pub fn assemble(cfg: &SweepConfig, mut results: Vec<DesignResult>) -> Self {
+        results.sort_by_key(|r| r.index);
+        keep_best_trajectories(&mut results, cfg.trajectories_per_configuration);
+        let convergence = convergence(&results);
+        SweepResult {
+            results,
+            convergence,
+        }
+    }
 }

@@ -161,7 +161,7 @@ pub struct Initial {
 }
 
 /// A logged point (at each accepted step end).
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Sample {
     pub phase: usize,
     pub t_s: f64,
@@ -195,7 +195,7 @@ pub struct Sample {
 }
 
 /// A phase end.
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct EventRecord {
     pub phase: usize,
     pub phase_name: String,

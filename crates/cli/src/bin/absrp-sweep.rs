@@ -42,6 +42,10 @@ enum Command {
         /// instead of the map cache.
         #[arg(long)]
         maps: Option<PathBuf>,
+        /// Run only shard I of N (1-based; e.g. 2/8) into --out, for `merge` (default: the
+        /// Slurm array task from SLURM_ARRAY_TASK_ID, when set).
+        #[arg(long)]
+        shard: Option<String>,
     },
     /// Fly one trajectory from a TOML vehicle/trajectory description
     /// (bundled: data/config/fly_absrp_only.toml, fly_rocket_only.toml, fly_first_order.toml).
@@ -84,8 +88,25 @@ enum Command {
         #[arg(long)]
         shard: Option<String>,
     },
-    /// Join the shard directories of one sharded job (`mc --shard`) into the files a single
-    /// unsharded run writes.
+    /// Write the propulsion maps a sweep config's designs need into one directory, for
+    /// `run --maps DIR` (the map step of a cluster pipeline; sharded over the O/F values).
+    Maps {
+        #[arg(long)]
+        config: Option<PathBuf>,
+        #[arg(long)]
+        out: PathBuf,
+        /// Worker threads (default: all cores).
+        #[arg(long)]
+        threads: Option<usize>,
+        /// No progress bar.
+        #[arg(long)]
+        quiet: bool,
+        /// Make only every N-th map, from the I-th (1-based; default: the Slurm array task).
+        #[arg(long)]
+        shard: Option<String>,
+    },
+    /// Join the shard directories of one sharded job (`run --shard` or `mc --shard`) into
+    /// the files a single unsharded run writes.
     Merge {
         /// The shard directories (each with its shard.json).
         #[arg(required = true)]
@@ -126,6 +147,7 @@ fn main() {
             threads: None,
             quiet: false,
             maps: None,
+            shard: None,
         }),
         Some(Command::Run {
             config,
@@ -133,12 +155,14 @@ fn main() {
             threads,
             quiet,
             maps,
+            shard,
         }) => run(SweepOptions {
             config,
             out_dir: out,
             threads,
             quiet,
             maps,
+            shard,
         }),
         Some(Command::Fly { config, out, map }) => match run_fly(FlyOptions {
             config,
@@ -171,7 +195,20 @@ fn main() {
             maps,
             shard,
         }),
-        Some(Command::Merge { dirs, out }) => absrp_cli::mc::merge_mc(&dirs, &out),
+        Some(Command::Maps {
+            config,
+            out,
+            threads,
+            quiet,
+            shard,
+        }) => absrp_cli::sweep_shard::run_sweep_maps(absrp_cli::sweep_shard::SweepMapsOptions {
+            config,
+            out_dir: out,
+            threads,
+            quiet,
+            shard,
+        }),
+        Some(Command::Merge { dirs, out }) => absrp_cli::sweep_shard::merge_any(&dirs, &out),
         Some(Command::Land { .. }) => unreachable!("handled above"),
     };
     match out {
