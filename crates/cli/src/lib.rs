@@ -4,6 +4,7 @@
 //! 0 success, 1 a computation that failed (no convergence), 2 bad input.
 
 pub mod droplet;
+pub mod explore;
 pub mod fly;
 pub mod kinetics;
 pub mod land;

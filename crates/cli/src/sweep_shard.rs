@@ -168,11 +168,13 @@ pub fn merge_any(dirs: &[PathBuf], out: &Path) -> Result<String, CliError> {
     match kind.as_str() {
         SWEEP_SHARD => merge_sweep(dirs, out),
         crate::mc::MC_SHARD => crate::mc::merge_mc(dirs, out),
+        crate::explore::EXPLORE_SHARD => crate::explore::merge_explore(dirs, out),
         k => Err(CliError::input(format!(
-            "{}: a {k} shard; absrp-sweep merge joins {SWEEP_SHARD} and {} shards \
+            "{}: a {k} shard; absrp-sweep merge joins {SWEEP_SHARD}, {} and {} shards \
              (map shards: absrp-map merge)",
             p.display(),
-            crate::mc::MC_SHARD
+            crate::mc::MC_SHARD,
+            crate::explore::EXPLORE_SHARD
         ))),
     }
 }

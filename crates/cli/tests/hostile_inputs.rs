@@ -794,6 +794,12 @@ fn every_hostile_input_is_one_line_and_a_clean_exit() {
         &mut cases,
     );
     config_cases(
+        SWEEP,
+        &with_out(&["explore", "--quiet", "--config", "{config}"]),
+        "explore_43.toml",
+        &mut cases,
+    );
+    config_cases(
         MAP,
         &with_out(&["generate", "--quiet", "--config", "{config}"]),
         "maps.toml",

@@ -13,6 +13,8 @@ pub mod design;
 pub mod error;
 /// One design flown from a staging state and sized.
 pub mod evaluate;
+/// The propulsion-system exploration study (§4.3): factorial, ANOVA, response surfaces.
+pub mod explore;
 /// Hypersonic bank-profile genetic algorithm with the propellant-mass loop.
 pub mod hypersonic;
 /// The flown landing: gravity-turn ignition screen, fuel-optimal verification.

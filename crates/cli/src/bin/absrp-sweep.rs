@@ -88,6 +88,30 @@ enum Command {
         #[arg(long)]
         shard: Option<String>,
     },
+    /// The propulsion-system exploration study of thesis §4.3 (bundled:
+    /// data/config/explore_43.toml, the default): engine metrics over a full factorial,
+    /// variance shares per design variable, response surfaces, Fig 41 plots.
+    Explore {
+        #[arg(long)]
+        config: Option<PathBuf>,
+        /// Output directory for points.csv, anova.csv, fits.csv, explore_summary.json,
+        /// explore.mcap and the PNGs.
+        #[arg(long, default_value = "out/explore")]
+        out: PathBuf,
+        /// Worker threads (default: all cores).
+        #[arg(long)]
+        threads: Option<usize>,
+        /// No progress bar.
+        #[arg(long)]
+        quiet: bool,
+        /// Read the propulsion maps from this directory instead of the map cache.
+        #[arg(long)]
+        maps: Option<PathBuf>,
+        /// Run only shard I of N of the engine designs (1-based; default: the Slurm array
+        /// task, when set).
+        #[arg(long)]
+        shard: Option<String>,
+    },
     /// Write the propulsion maps a sweep config's designs need into one directory, for
     /// `run --maps DIR` (the map step of a cluster pipeline; sharded over the O/F values).
     Maps {
@@ -189,6 +213,21 @@ fn main() {
             config,
             runs,
             seed,
+            out_dir: out,
+            threads,
+            quiet,
+            maps,
+            shard,
+        }),
+        Some(Command::Explore {
+            config,
+            out,
+            threads,
+            quiet,
+            maps,
+            shard,
+        }) => absrp_cli::explore::run_explore(absrp_cli::explore::ExploreOptions {
+            config,
             out_dir: out,
             threads,
             quiet,

@@ -1,0 +1,468 @@
+//! `absrp-sweep explore`: the propulsion-system exploration study of thesis §4.3 — the
+//! factorial's points (CSV, MCAP), the exact variance shares per factor and metric beside
+//! thesis Table 9, the response surfaces' R², and Fig 41-style plots; sharded over the engine
+//! designs like the other studies.
+
+use crate::shard::{read_shards, Shard, ShardInfo, SHARD_FILE};
+use crate::{plots, CliError};
+use absrp_sizing::explore::{
+    analyze_variance, fit_surfaces, run_points, ExploreConfig, FitRow, MetricAnova, Point,
+    DESIGN_VARIABLES, FACTORS, METRICS,
+};
+use indicatif::{ProgressBar, ProgressStyle};
+use serde::Serialize;
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+/// The bundled study (`data/config/explore_43.toml`).
+pub const DEFAULT_EXPLORE_TOML: &str = include_str!("../../../data/config/explore_43.toml");
+/// Kind of an explore shard directory's `shard.json`.
+pub const EXPLORE_SHARD: &str = "absrp.explore.shard";
+
+pub struct ExploreOptions {
+    /// None: the bundled study.
+    pub config: Option<PathBuf>,
+    pub out_dir: PathBuf,
+    pub threads: Option<usize>,
+    pub quiet: bool,
+    pub maps: Option<PathBuf>,
+    pub shard: Option<String>,
+}
+
+pub fn run_explore(o: ExploreOptions) -> Result<String, CliError> {
+    let (text, source) = match &o.config {
+        Some(p) => (crate::read_text(p)?, p.display().to_string()),
+        None => (
+            DEFAULT_EXPLORE_TOML.to_string(),
+            "bundled explore_43.toml".to_string(),
+        ),
+    };
+    let cfg = ExploreConfig::from_toml(&text).map_err(|e| CliError::from(e).context(&source))?;
+    if let Some(n) = o.threads {
+        crate::sweep::check_threads(n)?;
+    }
+    let shard = Shard::from_flag_or_env(o.shard.as_deref())?;
+    let maps = crate::sweep::map_source(
+        o.maps.as_deref(),
+        cfg.maps.dir.as_deref(),
+        o.config.as_deref(),
+    )?;
+    let atm = cfg
+        .atmosphere
+        .build()
+        .map_err(|e| CliError::input(format!("{source}: atmosphere: {e}")))?;
+    let owns = |d: usize| shard.is_none_or(|s| s.owns(d));
+    let mine = (0..cfg.designs()).filter(|&d| owns(d)).count();
+    let bar = if o.quiet {
+        ProgressBar::hidden()
+    } else {
+        ProgressBar::new(mine as u64)
+    };
+    bar.set_style(
+        ProgressStyle::with_template("{msg:>8} [{bar:40}] {pos}/{len} engine designs ({eta} left)")
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    bar.set_message("explore");
+    let db = absrp_thermo::ThermoDb::embedded();
+    let t0 = std::time::Instant::now();
+    let work = || {
+        run_points(&cfg, atm.as_ref(), &db, &maps, &owns, &|d, _| {
+            bar.set_position(d as u64)
+        })
+        .map_err(CliError::from)
+    };
+    let points = crate::in_pool(o.threads, work)?;
+    bar.finish_and_clear();
+    if let Some(s) = shard {
+        return write_shard(&o.out_dir, &cfg, &text, s, &points);
+    }
+    let t_points = t0.elapsed().as_secs_f64();
+    let (text_out, files) = crate::in_pool(o.threads, || {
+        write_outputs(&o.out_dir, &cfg, &text, &points)
+    })?;
+    Ok(format!(
+        "absrp-sweep explore: {} — {} points in {t_points:.1} s\n{text_out}  files: {}\n",
+        cfg.name,
+        points.len(),
+        files.join(", ")
+    ))
+}
+
+/// The study's reduction, as `explore_summary.json` holds it.
+#[derive(Serialize)]
+struct Summary<'a> {
+    name: &'a str,
+    points: usize,
+    factors: [&'a str; 6],
+    dims: [usize; 6],
+    choke_limited_points: usize,
+    clamped_points: usize,
+    variance: &'a [MetricAnova],
+    fits: &'a [FitRow],
+}
+
+#[derive(Serialize)]
+struct AnovaRow<'a> {
+    metric: &'a str,
+    factor: &'a str,
+    main_share: f64,
+    total_share: f64,
+    /// Rank among the design variables by total share (1 = most), 0 for flight factors.
+    level: usize,
+    /// Thesis Table 9's level, 0 where it gives none.
+    thesis_level: usize,
+}
+
+#[derive(Serialize)]
+struct FitCsvRow<'a> {
+    metric: &'a str,
+    basis: &'a str,
+    terms: usize,
+    dependent_terms: usize,
+    r2: f64,
+    r2_target: f64,
+    cv_r2: f64,
+    folds: usize,
+    median_rel_error: f64,
+    max_rel_error: f64,
+    error: &'a str,
+}
+
+fn write_outputs(
+    dir: &Path,
+    cfg: &ExploreConfig,
+    config_text: &str,
+    points: &[Point],
+) -> Result<(String, Vec<String>), CliError> {
+    if points.len() != cfg.points() {
+        return Err(CliError::failed(format!(
+            "explore: {} of {} points",
+            points.len(),
+            cfg.points()
+        )));
+    }
+    let variance = analyze_variance(cfg, points);
+    let fits = fit_surfaces(cfg, points);
+    let mut anova_rows = Vec::new();
+    for m in &variance {
+        let Some(a) = &m.anova else { continue };
+        for (i, f) in FACTORS.iter().enumerate() {
+            let rank = |r: &[String]| r.iter().position(|x| x == f).map_or(0, |k| k + 1);
+            anova_rows.push(AnovaRow {
+                metric: &m.metric,
+                factor: f,
+                main_share: a.main[i],
+                total_share: a.total[i],
+                level: if i < DESIGN_VARIABLES {
+                    rank(&m.ranking)
+                } else {
+                    0
+                },
+                thesis_level: rank(&m.thesis_ranking),
+            });
+        }
+        anova_rows.push(AnovaRow {
+            metric: &m.metric,
+            factor: "interactions",
+            main_share: a.interactions,
+            total_share: f64::NAN,
+            level: 0,
+            thesis_level: 0,
+        });
+    }
+    let fit_rows: Vec<FitCsvRow> = fits
+        .iter()
+        .map(|f| {
+            let q = f.quality.as_ref();
+            let g = |h: fn(&absrp_sizing::explore::fit::FitQuality) -> f64| q.map_or(f64::NAN, h);
+            FitCsvRow {
+                metric: &f.metric,
+                basis: &f.basis,
+                terms: q.map_or(0, |q| q.terms),
+                dependent_terms: q.map_or(0, |q| q.dependent_terms),
+                r2: g(|q| q.r2),
+                r2_target: g(|q| q.r2_target),
+                cv_r2: g(|q| q.cv_r2),
+                folds: q.map_or(0, |q| q.folds),
+                median_rel_error: g(|q| q.median_rel_error),
+                max_rel_error: g(|q| q.max_rel_error),
+                error: &f.error,
+            }
+        })
+        .collect();
+    let summary = Summary {
+        name: &cfg.name,
+        points: points.len(),
+        factors: FACTORS,
+        dims: cfg.dims(),
+        choke_limited_points: points.iter().filter(|p| p.choke_limited).count(),
+        clamped_points: points.iter().filter(|p| p.clamped).count(),
+        variance: &variance,
+        fits: &fits,
+    };
+    let points_csv = crate::csv_bytes(points.iter())?;
+    let anova_csv = crate::csv_bytes(anova_rows.iter())?;
+    let fits_csv = crate::csv_bytes(fit_rows.iter())?;
+    let json = serde_json::to_vec_pretty(&summary).map_err(|e| CliError::failed(e.to_string()))?;
+    let mcap = mcap_bytes(config_text, points, &variance, &fits)?;
+    crate::clean_stale_temps(dir);
+    std::fs::create_dir_all(dir)
+        .map_err(|e| CliError::input(format!("cannot create {}: {e}", dir.display())))?;
+    let mut files = Vec::new();
+    for (name, bytes) in [
+        ("points.csv", &points_csv),
+        ("anova.csv", &anova_csv),
+        ("fits.csv", &fits_csv),
+        ("explore_summary.json", &json),
+        ("explore.mcap", &mcap),
+    ] {
+        let p = dir.join(name);
+        crate::write_file(&p, bytes)?;
+        files.push(p.display().to_string());
+    }
+    files.extend(fig41_plots(dir, cfg, points)?);
+    Ok((summary_text(&summary), files))
+}
+
+/// Fig 41 (thesis §4.3): each of ṁ, I_SP and P_exp against a random abscissa in [0, 1),
+/// coloured by the level of one design variable; one plot per metric and design variable.
+fn fig41_plots(dir: &Path, cfg: &ExploreConfig, points: &[Point]) -> Result<Vec<String>, CliError> {
+    let labels = [
+        ("mdot_kg_s", "propellant flow (kg/s)"),
+        ("isp_s", "I_SP (s)"),
+        ("p_exp_pa", "expansion pressure P_exp (Pa)"),
+    ];
+    let level_lists = [
+        &cfg.levels.of,
+        &cfg.levels.expansion_ratio,
+        &cfg.levels.exit_area_m2,
+        &cfg.levels.pressure_ratio,
+    ];
+    let mut out = Vec::new();
+    for (metric, y_label) in labels {
+        let k = METRICS.iter().position(|m| *m == metric).unwrap_or(0);
+        for (i, levels) in level_lists.iter().enumerate() {
+            let names: Vec<String> = levels
+                .iter()
+                .map(|l| format!("{} = {l}", FACTORS[i]))
+                .collect();
+            let mut groups: Vec<(&str, Vec<(f64, f64)>)> =
+                names.iter().map(|n| (n.as_str(), Vec::new())).collect();
+            for p in points {
+                let g = levels.iter().position(|l| *l == p.factor(i)).unwrap_or(0);
+                groups[g].1.push((abscissa(cfg.seed, p.index), p.metric(k)));
+            }
+            let path = dir.join(format!("fig41_{metric}_by_{}.png", FACTORS[i]));
+            plots::scatter(
+                &path,
+                &format!("{metric} over the factorial, coloured by {}", FACTORS[i]),
+                "random abscissa (separates the points)",
+                y_label,
+                &groups,
+            )?;
+            out.push(path.display().to_string());
+        }
+    }
+    Ok(out)
+}
+
+/// The random abscissa of point `index`: a SplitMix64 hash of the seed and the index, so it
+/// does not depend on sharding or threads.
+fn abscissa(seed: u64, index: usize) -> f64 {
+    let mut z = seed ^ (index as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15);
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^= z >> 31;
+    (z >> 11) as f64 / (1u64 << 53) as f64
+}
+
+fn mcap_bytes(
+    config_text: &str,
+    points: &[Point],
+    variance: &[MetricAnova],
+    fits: &[FitRow],
+) -> Result<Vec<u8>, CliError> {
+    let mut meta = BTreeMap::new();
+    meta.insert("config_toml".to_string(), config_text.to_string());
+    let mut m = crate::mcap_out::JsonMcap::new("explore", meta)?;
+    let msgs = |v: Vec<serde_json::Value>| -> Vec<(u64, serde_json::Value)> {
+        v.into_iter()
+            .enumerate()
+            .map(|(i, x)| (1000 * i as u64, x))
+            .collect()
+    };
+    let j = |x: serde_json::Result<serde_json::Value>| x.unwrap_or_default();
+    m.channel(
+        "absrp.ExplorePoint",
+        "/explore/point",
+        &msgs(points.iter().map(|p| j(serde_json::to_value(p))).collect()),
+    )?;
+    m.channel(
+        "absrp.ExploreVariance",
+        "/explore/variance",
+        &msgs(
+            variance
+                .iter()
+                .map(|v| j(serde_json::to_value(v)))
+                .collect(),
+        ),
+    )?;
+    m.channel(
+        "absrp.ExploreFit",
+        "/explore/fit",
+        &msgs(fits.iter().map(|f| j(serde_json::to_value(f))).collect()),
+    )?;
+    m.finish()
+}
+
+fn summary_text(s: &Summary) -> String {
+    let mut t = String::new();
+    let _ = writeln!(
+        t,
+        "  {} choke-limited, {} with a clamped map lookup",
+        s.choke_limited_points, s.clamped_points
+    );
+    let _ = writeln!(
+        t,
+        "  design variables by total variance share (Level 1 first; thesis Table 9 after |):"
+    );
+    for m in s.variance {
+        let Some(a) = &m.anova else {
+            let _ = writeln!(
+                t,
+                "    {:<20} no decomposition (a non-finite value)",
+                m.metric
+            );
+            continue;
+        };
+        let ranked: Vec<String> = m
+            .ranking
+            .iter()
+            .map(|f| {
+                let i = FACTORS.iter().position(|x| x == f).unwrap_or(0);
+                format!("{f} {:.0} %", 100.0 * a.total[i])
+            })
+            .collect();
+        let _ = writeln!(
+            t,
+            "    {:<20} {}{}",
+            m.metric,
+            ranked.join(", "),
+            if m.thesis_ranking.is_empty() {
+                String::new()
+            } else {
+                format!(" | {}", m.thesis_ranking.join(", "))
+            }
+        );
+    }
+    let _ = writeln!(t, "  response surfaces, R² (5-fold cross-validated R²):");
+    for metric in METRICS {
+        let cells: Vec<String> = s
+            .fits
+            .iter()
+            .filter(|f| f.metric == metric)
+            .map(|f| match &f.quality {
+                Some(q) => format!("{} {:.3} ({:.3})", f.basis, q.r2, q.cv_r2),
+                None => format!("{} -", f.basis),
+            })
+            .collect();
+        let _ = writeln!(t, "    {metric:<20} {}", cells.join(", "));
+    }
+    t
+}
+
+/// A shard's directory: its points in `points.csv` (shortest round-trip numbers) and
+/// `shard.json`, written last.
+fn write_shard(
+    dir: &Path,
+    cfg: &ExploreConfig,
+    text: &str,
+    shard: Shard,
+    points: &[Point],
+) -> Result<String, CliError> {
+    let mut covers: Vec<usize> = points.iter().map(|p| p.index / cfg.states()).collect();
+    covers.dedup();
+    let mut inputs = BTreeMap::new();
+    inputs.insert("config".to_string(), text.to_string());
+    let info = ShardInfo {
+        kind: EXPLORE_SHARD.into(),
+        tool_version: env!("CARGO_PKG_VERSION").into(),
+        config_hash: crate::shard::inputs_hash(&[text]),
+        seed: cfg.seed,
+        shard,
+        total: cfg.designs(),
+        covers,
+        inputs,
+        extra: BTreeMap::new(),
+    };
+    let csv = crate::csv_bytes(points.iter())?;
+    let json = serde_json::to_vec_pretty(&info).map_err(|e| CliError::failed(e.to_string()))?;
+    crate::clean_stale_temps(dir);
+    std::fs::create_dir_all(dir)
+        .map_err(|e| CliError::input(format!("cannot create {}: {e}", dir.display())))?;
+    crate::write_file(&dir.join("points.csv"), &csv)?;
+    crate::write_file(&dir.join(SHARD_FILE), &json)?;
+    Ok(format!(
+        "absrp-sweep explore: {} — shard {}/{}: {} of {} engine designs ({} points) into {}; \
+         join the shards with absrp-sweep merge DIRS... --out DIR\n",
+        cfg.name,
+        shard.index,
+        shard.count,
+        info.covers.len(),
+        cfg.designs(),
+        points.len(),
+        dir.display()
+    ))
+}
+
+/// `absrp-sweep merge` of explore shards: the files one unsharded study writes.
+pub fn merge_explore(dirs: &[PathBuf], out: &Path) -> Result<String, CliError> {
+    let shards = read_shards(dirs, EXPLORE_SHARD)?;
+    let text = shards[0]
+        .1
+        .inputs
+        .get("config")
+        .cloned()
+        .unwrap_or_default();
+    let cfg =
+        ExploreConfig::from_toml(&text).map_err(|e| CliError::from(e).context("shard config"))?;
+    let mut points: Vec<Point> = Vec::with_capacity(cfg.points());
+    for (d, s) in &shards {
+        let p = d.join("points.csv");
+        let body = crate::read_text(&p)?;
+        let mut rd = csv::Reader::from_reader(body.as_bytes());
+        let before = points.len();
+        for rec in rd.deserialize::<Point>() {
+            points.push(rec.map_err(|e| CliError::input(format!("{}: {e}", p.display())))?);
+        }
+        let designs: Vec<usize> = {
+            let mut v: Vec<usize> = points[before..]
+                .iter()
+                .map(|q| q.index / cfg.states())
+                .collect();
+            v.dedup();
+            v
+        };
+        if designs != s.covers || points.len() - before != s.covers.len() * cfg.states() {
+            return Err(CliError::input(format!(
+                "{}: its points do not cover the designs its shard.json lists",
+                p.display()
+            )));
+        }
+    }
+    points.sort_by_key(|p| p.index);
+    if points.iter().enumerate().any(|(i, p)| p.index != i) {
+        return Err(CliError::input(
+            "merged explore shards: a point is missing or duplicated",
+        ));
+    }
+    let (text_out, files) = write_outputs(out, &cfg, &text, &points)?;
+    Ok(format!(
+        "absrp-sweep explore: {} — {} points merged from {} shards\n{text_out}  files: {}\n",
+        cfg.name,
+        points.len(),
+        shards.len(),
+        files.join(", ")
+    ))
+}
