@@ -2,6 +2,8 @@
 //! to one, response surfaces, shards merged into the unsharded files byte for byte — and bad
 //! input.
 
+mod common;
+
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
@@ -35,20 +37,6 @@ fn explore(cfg: &Path, out: &Path, extra: &[&str]) -> std::process::Output {
         .unwrap()
 }
 
-fn ok(o: &std::process::Output) {
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-}
-
-fn names(dir: &Path) -> Vec<String> {
-    let mut n: Vec<String> = std::fs::read_dir(dir)
-        .unwrap()
-        .flatten()
-        .map(|e| e.file_name().to_string_lossy().into_owned())
-        .collect();
-    n.sort();
-    n
-}
-
 #[test]
 fn explore_writes_the_study_and_shards_merge_exactly() {
     let d = std::env::temp_dir().join(format!("absrp-explore-{}", std::process::id()));
@@ -58,10 +46,10 @@ fn explore_writes_the_study_and_shards_merge_exactly() {
     std::fs::write(&cfg, SMALL).unwrap();
     let whole = d.join("whole");
     let o = explore(&cfg, &whole, &["--threads", "2"]);
-    ok(&o);
+    common::assert_success(&o);
     let text = String::from_utf8_lossy(&o.stdout);
     assert!(text.contains("384 points"), "{text}");
-    let n = names(&whole);
+    let n = common::file_names(&whole);
     for f in [
         "points.csv",
         "anova.csv",
@@ -116,17 +104,15 @@ fn explore_writes_the_study_and_shards_merge_exactly() {
     );
     // the same with 1 thread, and sharded over the 24 designs
     let one = d.join("one");
-    ok(&explore(&cfg, &one, &["--threads", "1"]));
-    for f in &n {
-        assert!(
-            std::fs::read(whole.join(f)).unwrap() == std::fs::read(one.join(f)).unwrap(),
-            "{f} differs between 1 and 2 threads"
-        );
-    }
+    common::assert_success(&explore(&cfg, &one, &["--threads", "1"]));
+    common::assert_same_files(&whole, &one, "1 and 2 threads");
+    // the MCAP's messages follow their channels' schemas (Foxglove plots from them)
+    let mcap = std::fs::read(whole.join("explore.mcap")).unwrap();
+    assert!(common::assert_mcap_schemas_hold(&mcap) >= 384 + 5 + 20);
     let dirs: Vec<PathBuf> = (1..=5)
         .map(|i| {
             let dir = d.join(format!("s{i}"));
-            ok(&explore(&cfg, &dir, &["--shard", &format!("{i}/5")]));
+            common::assert_success(&explore(&cfg, &dir, &["--shard", &format!("{i}/5")]));
             dir
         })
         .collect();
@@ -138,14 +124,8 @@ fn explore_writes_the_study_and_shards_merge_exactly() {
         .arg(&merged)
         .output()
         .unwrap();
-    ok(&o);
-    assert_eq!(names(&merged), n);
-    for f in &n {
-        assert!(
-            std::fs::read(whole.join(f)).unwrap() == std::fs::read(merged.join(f)).unwrap(),
-            "{f} differs between the merged shards and the unsharded study"
-        );
-    }
+    common::assert_success(&o);
+    common::assert_same_files(&whole, &merged, "merged shards and the unsharded study");
     // bad input: one line naming the field, exit 2, nothing written
     for (edit, needle) in [
         (

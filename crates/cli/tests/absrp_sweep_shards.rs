@@ -3,6 +3,8 @@
 //! is lost and run again merges the same; mixed, incomplete or corrupt shard sets are refused
 //! with one line and nothing merged.
 
+mod common;
+
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
@@ -51,32 +53,6 @@ fn merge(dirs: &[&Path], out: &Path) -> std::process::Output {
         .unwrap()
 }
 
-fn ok(o: &std::process::Output) {
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-}
-
-fn names(dir: &Path) -> Vec<String> {
-    let mut n: Vec<String> = std::fs::read_dir(dir)
-        .unwrap()
-        .flatten()
-        .map(|e| e.file_name().to_string_lossy().into_owned())
-        .collect();
-    n.sort();
-    n
-}
-
-/// Every file of `whole` is in `merged` with the same bytes, and nothing else is.
-fn same_files(whole: &Path, merged: &Path, what: &str) {
-    let n = names(whole);
-    assert_eq!(n, names(merged), "{what}: file names");
-    for f in &n {
-        assert!(
-            std::fs::read(whole.join(f)).unwrap() == std::fs::read(merged.join(f)).unwrap(),
-            "{what}: {f} differs between the merged shards and the unsharded run"
-        );
-    }
-}
-
 #[test]
 fn sweep_shards_merge_into_the_unsharded_files() {
     let d = std::env::temp_dir().join(format!("absrp-sweep-shards-{}", std::process::id()));
@@ -85,9 +61,9 @@ fn sweep_shards_merge_into_the_unsharded_files() {
     let cfg = d.join("lhs.toml");
     std::fs::write(&cfg, LHS).unwrap();
     let whole = d.join("whole");
-    ok(&sweep(&cfg, &whole, &[]));
+    common::assert_success(&sweep(&cfg, &whole, &[]));
     // the files the test compares: every file of the run (it has no wall-clock field)
-    let n = names(&whole);
+    let n = common::file_names(&whole);
     for f in [
         "summary.csv",
         "convergence.csv",
@@ -105,7 +81,7 @@ fn sweep_shards_merge_into_the_unsharded_files() {
         (1..=count)
             .map(|i| {
                 let dir = d.join(format!("n{count}/s{i}"));
-                ok(&sweep(&cfg, &dir, &["--shard", &format!("{i}/{count}")]));
+                common::assert_success(&sweep(&cfg, &dir, &["--shard", &format!("{i}/{count}")]));
                 dir
             })
             .collect()
@@ -115,8 +91,8 @@ fn sweep_shards_merge_into_the_unsharded_files() {
         let mut order: Vec<&Path> = dirs.iter().map(|p| p.as_path()).collect();
         order.reverse(); // the order of the directories does not matter
         let out = d.join(format!("merged{count}"));
-        ok(&merge(&order, &out));
-        same_files(&whole, &out, &format!("{count} shards"));
+        common::assert_success(&merge(&order, &out));
+        common::assert_same_files(&whole, &out, &format!("{count} shards"));
     }
     // the maps step of a cluster pipeline: two tasks write one directory, the sweep reads it
     let maps = d.join("maps");
@@ -129,7 +105,7 @@ fn sweep_shards_merge_into_the_unsharded_files() {
             .args(["--shard", &format!("{i}/2")])
             .output()
             .unwrap();
-        ok(&o);
+        common::assert_success(&o);
         assert!(String::from_utf8_lossy(&o.stdout).contains(" generated"));
     }
     // 10 rocket-impulsive designs, each with its own O/F; rocket-only needs no map
@@ -141,16 +117,16 @@ fn sweep_shards_merge_into_the_unsharded_files() {
         .arg(&maps)
         .output()
         .unwrap();
-    ok(&o);
+    common::assert_success(&o);
     let text = String::from_utf8_lossy(&o.stdout);
     assert!(text.contains("(0 generated, 10 already there)"), "{text}");
     let from_maps = d.join("from-maps");
-    ok(&sweep(
+    common::assert_success(&sweep(
         &cfg,
         &from_maps,
         &["--maps", maps.to_str().unwrap()],
     ));
-    same_files(&whole, &from_maps, "--maps");
+    common::assert_same_files(&whole, &from_maps, "--maps");
     // shard 2 of 3 lost and run again, this time as Slurm array task 1 of --array=0-2
     let dirs: Vec<PathBuf> = (1..=3).map(|i| d.join(format!("n3/s{i}"))).collect();
     let before = std::fs::read(dirs[1].join("designs.cbor")).unwrap();
@@ -165,23 +141,23 @@ fn sweep_shards_merge_into_the_unsharded_files() {
         .env("SLURM_ARRAY_TASK_MAX", "2")
         .output()
         .unwrap();
-    ok(&o);
+    common::assert_success(&o);
     assert_eq!(before, std::fs::read(dirs[1].join("designs.cbor")).unwrap());
     let again = d.join("again");
     let ds: Vec<&Path> = dirs.iter().map(|p| p.as_path()).collect();
-    ok(&merge(&ds, &again));
-    same_files(&whole, &again, "re-run shard");
+    common::assert_success(&merge(&ds, &again));
+    common::assert_same_files(&whole, &again, "re-run shard");
 
     // refused: another config, another GA seed, a missing or duplicated shard, an mc shard,
     // corrupt results, an unsharded output directory
     let other_cfg = d.join("other.toml");
     std::fs::write(&other_cfg, LHS.replace("seed = 5", "seed = 6")).unwrap();
     let other = d.join("other3");
-    ok(&sweep(&other_cfg, &other, &["--shard", "3/3"]));
+    common::assert_success(&sweep(&other_cfg, &other, &["--shard", "3/3"]));
     let seed_cfg = d.join("seed.toml");
     std::fs::write(&seed_cfg, LHS.replace("seed = 3", "seed = 4")).unwrap();
     let reseeded = d.join("seed3");
-    ok(&sweep(&seed_cfg, &reseeded, &["--shard", "3/3"]));
+    common::assert_success(&sweep(&seed_cfg, &reseeded, &["--shard", "3/3"]));
     let mc_kind = d.join("mckind");
     std::fs::create_dir_all(&mc_kind).unwrap();
     let info = std::fs::read_to_string(dirs[2].join("shard.json")).unwrap();

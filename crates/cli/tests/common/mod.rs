@@ -1,4 +1,36 @@
 //! Helpers shared by the end-to-end tests.
+// each test binary uses some of them
+#![allow(dead_code)]
+
+use std::path::Path;
+
+/// Panic with the process's stderr unless it succeeded.
+pub fn assert_success(o: &std::process::Output) {
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+}
+
+/// The file names in `dir`, sorted.
+pub fn file_names(dir: &Path) -> Vec<String> {
+    let mut n: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .flatten()
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .collect();
+    n.sort();
+    n
+}
+
+/// `a` and `b` hold the same file names with the same bytes.
+pub fn assert_same_files(a: &Path, b: &Path, what: &str) {
+    let n = file_names(a);
+    assert_eq!(n, file_names(b), "{what}: file names");
+    for f in &n {
+        assert!(
+            std::fs::read(a.join(f)).unwrap() == std::fs::read(b.join(f)).unwrap(),
+            "{what}: {f} differs"
+        );
+    }
+}
 
 /// Check every message of an MCAP file against its channel's JSON schema: each value has a
 /// type the schema allows, every object key is a declared property, array items match the
