@@ -137,6 +137,10 @@ struct Row<'a> {
     ga_evaluations: usize,
     ga_payload_fraction: f64,
     verification_attempts: usize,
+    /// Worst compressor power required (isentropic, or the constraint's model) over
+    /// available along the flown design, and the required power there (§4.8).
+    compressor_required_over_available: f64,
+    compressor_required_mw: f64,
     mass_iterations: usize,
     targeting_iterations: usize,
     reason: &'a str,
@@ -204,6 +208,8 @@ fn row(r: &DesignResult) -> Row<'_> {
         ga_evaluations: r.ga_evaluations,
         ga_payload_fraction: r.ga_payload_fraction,
         verification_attempts: r.verification_attempts,
+        compressor_required_over_available: r.compressor.map_or(f64::NAN, |c| c.ratio),
+        compressor_required_mw: r.compressor.map_or(f64::NAN, |c| 1e-6 * c.required_w),
         mass_iterations: ev.map_or(0, |e| e.mass_iterations),
         targeting_iterations: ev.map_or(0, |e| e.targeting_iterations),
         reason: &r.reason,

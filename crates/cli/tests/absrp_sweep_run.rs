@@ -125,6 +125,48 @@ fn sweep_writes_outputs_and_is_thread_count_independent() {
     let _ = std::fs::remove_dir_all(&base);
 }
 
+/// The compressor-power constraint (thesis §4.8): reported for every design, and with
+/// `rule = "required_le_available"` the designs whose ABSRP engine needs more power than its
+/// excess oxidizer gives fail, naming the power and the state; rocket-only designs pass.
+#[test]
+fn the_compressor_constraint_fails_the_designs_that_need_more_power_than_they_have() {
+    let base = std::env::temp_dir().join(format!("absrp-sweep-compressor-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&base);
+    let cfg = format!("{SMALL}\n[vehicle.compressor]\nrule = \"required_le_available\"\n");
+    let o = run(&base, &cfg, &[]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let csv = std::fs::read_to_string(base.join("out/summary.csv")).unwrap();
+    let mut rows = csv::Reader::from_reader(csv.as_bytes());
+    let h = rows.headers().unwrap().clone();
+    let col = |name: &str| h.iter().position(|c| c == name).unwrap();
+    let recs: Vec<csv::StringRecord> = rows.records().map(|r| r.unwrap()).collect();
+    for r in &recs {
+        let ratio: f64 = r[col("compressor_required_over_available")]
+            .parse()
+            .unwrap();
+        match &r[col("architecture")] {
+            // the Table 10 Rocket-Impulsive engine is oxidizer-limited: it burns all it
+            // ingests and leaves nothing to drive a compressor
+            "rocket_impulsive" => {
+                assert!(ratio > 1.0, "{ratio}");
+                assert_eq!(&r[col("feasible")], "false");
+                assert!(r[col("reason")].starts_with("compressor power: isentropic power required"));
+            }
+            _ => {
+                assert!(ratio.is_nan(), "no ABSRP engine: {ratio}");
+                assert_eq!(&r[col("feasible")], "true", "{}", &r[col("reason")]);
+            }
+        }
+    }
+    let bad =
+        format!("{SMALL}\n[vehicle.compressor]\nrule = \"required_le_available\"\nmargin = -0.1\n");
+    let o = run(&base.join("bad"), &bad, &[]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("vehicle.compressor.margin"), "{err}");
+    let _ = std::fs::remove_dir_all(&base);
+}
+
 #[test]
 fn sweep_bad_input_is_one_line_and_writes_nothing() {
     let base = std::env::temp_dir().join(format!("absrp-sweep-bad-{}", std::process::id()));

@@ -63,6 +63,7 @@ fn bench(c: &mut Criterion) {
         grid: StagingGrid::default_grid(),
         entry: EntryState::thesis(),
         ga: GaSettings::default(),
+        compressor: Default::default(),
     };
     let case = absrp_sizing::sweep::Case {
         architecture: Architecture::AbsrpOnly,

@@ -46,6 +46,8 @@ pub struct DesignResult {
     pub refinement_flights: usize,
     /// The verifying flown landing (flown landing model).
     pub landing: Option<LandingVerification>,
+    /// The worst compressor state of the flown design (§4.8; None without an ABSRP engine).
+    pub compressor: Option<crate::compressor::CompressorWorst>,
     /// Entry + powered descent of the verified design (kept only for the best designs).
     #[serde(skip)]
     pub trajectory: Option<Trajectory>,
@@ -57,6 +59,8 @@ pub struct RunContext<'a> {
     pub grid: StagingGrid,
     pub entry: EntryState,
     pub ga: GaSettings,
+    /// The compressor-power constraint of the flown design.
+    pub compressor: crate::compressor::CompressorConstraint,
 }
 
 /// Run one design (staging map + GA + verification), see the module docs.
@@ -104,6 +108,7 @@ pub fn run_design(
         verification_attempts: 0,
         refinement_flights: 0,
         landing: None,
+        compressor: None,
         trajectory: None,
     };
     if sm.feasible_states == 0 {
@@ -257,14 +262,20 @@ pub fn run_design(
                 return Ok(res);
             }
         }
+        let trajectory = join(entry, t_s, powered);
+        res.compressor = crate::compressor::worst(&trajectory, ctx.compressor.model);
         res.feasible = true;
+        if let Some(why) = ctx.compressor.violation(res.compressor.as_ref()) {
+            res.feasible = false;
+            res.reason = why;
+        }
         res.payload_fraction = ev.mass.payload_fraction;
         res.mass = Some(ev.mass);
         res.staging = Some(st);
         res.staging_mach = mach;
         res.impulsive_mach = ev.landing_start_mach;
         res.bank_deg = bank.to_vec();
-        res.trajectory = Some(join(entry, t_s, powered));
+        res.trajectory = Some(trajectory);
         res.evaluation = Some(ev);
         return Ok(res);
     }

@@ -198,6 +198,9 @@ pub struct VehicleSettings {
     pub tank_pressure: TankPressure,
     pub mass: MassParams,
     pub t_max_s: f64,
+    /// Compressor power required against available (§4.8; reported always, required only
+    /// with `rule = "required_le_available"`).
+    pub compressor: crate::compressor::CompressorConstraint,
 }
 
 impl Default for VehicleSettings {
@@ -211,6 +214,7 @@ impl Default for VehicleSettings {
             tank_pressure: TankPressure::default(),
             mass: MassParams::default(),
             t_max_s: 3000.0,
+            compressor: Default::default(),
         }
     }
 }
@@ -326,6 +330,7 @@ impl SweepConfig {
             .landing_options
             .validate()
             .map_err(|e| SizingError::Config(format!("vehicle.landing_options: {e}")))?;
+        self.vehicle.compressor.validate()?;
         if let Some(m) = self.vehicle.entry_mass_kg {
             if !(m > 0.0) {
                 return bad("vehicle.entry_mass_kg", m, "must be > 0");
@@ -825,6 +830,7 @@ pub fn run_cases(
         grid: cfg.staging.grid()?,
         entry: EntryState::thesis(),
         ga: cfg.ga,
+        compressor: cfg.vehicle.compressor,
     };
     let done = AtomicUsize::new(0);
     let total = cases.len();
