@@ -141,6 +141,13 @@ struct Row<'a> {
     /// available along the flown design, and the required power there (§4.8).
     compressor_required_over_available: f64,
     compressor_required_mw: f64,
+    /// With `[margins]`: the runs, their landing probability, the propellant and payload
+    /// fraction of the nominal sizing (payload_fraction and propellant_t are then margined).
+    margin_runs: usize,
+    margin_landing_probability: f64,
+    margin_undispersed_propellant_t: f64,
+    nominal_propellant_t: f64,
+    nominal_payload_fraction: f64,
     mass_iterations: usize,
     targeting_iterations: usize,
     reason: &'a str,
@@ -210,6 +217,23 @@ fn row(r: &DesignResult) -> Row<'_> {
         verification_attempts: r.verification_attempts,
         compressor_required_over_available: r.compressor.map_or(f64::NAN, |c| c.ratio),
         compressor_required_mw: r.compressor.map_or(f64::NAN, |c| 1e-6 * c.required_w),
+        margin_runs: r.margin.as_ref().map_or(0, |m| m.runs),
+        margin_landing_probability: r
+            .margin
+            .as_ref()
+            .map_or(f64::NAN, |m| m.landing_probability),
+        margin_undispersed_propellant_t: r
+            .margin
+            .as_ref()
+            .map_or(f64::NAN, |m| 1e-3 * m.undispersed.propellant_kg),
+        nominal_propellant_t: r
+            .margin
+            .as_ref()
+            .map_or(f64::NAN, |m| 1e-3 * m.nominal_propellant_kg),
+        nominal_payload_fraction: r
+            .margin
+            .as_ref()
+            .map_or(f64::NAN, |m| m.nominal_payload_fraction),
         mass_iterations: ev.map_or(0, |e| e.mass_iterations),
         targeting_iterations: ev.map_or(0, |e| e.targeting_iterations),
         reason: &r.reason,
@@ -479,6 +503,19 @@ pub(crate) fn summary_text(
                         None => String::new(),
                     }
                 );
+                if let Some(m) = &b.margin {
+                    let _ = writeln!(
+                        t,
+                        "  {:<26} sized for {:.1} % landing: {}/{} runs land ({:.1} %); nominal sizing {:.1} % payload, {:.2} t propellant",
+                        "",
+                        100.0 * m.target_probability,
+                        m.landed,
+                        m.runs,
+                        100.0 * m.landing_probability,
+                        100.0 * m.nominal_payload_fraction,
+                        1e-3 * m.nominal_propellant_kg
+                    );
+                }
             }
             None => {
                 let why = rs.first().map_or("", |r| r.reason.as_str());

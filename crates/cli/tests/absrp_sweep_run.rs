@@ -167,6 +167,108 @@ fn the_compressor_constraint_fails_the_designs_that_need_more_power_than_they_ha
     let _ = std::fs::remove_dir_all(&base);
 }
 
+/// `[margins]`: with every dispersion at zero each run is the nominal flight, so the propellant
+/// sized for 99 % landing is the nominal propellant to the bit and the payload fraction is
+/// unchanged; with dispersions the margined propellant is a quantile of what the runs burned,
+/// the same on 1 and 2 threads.
+#[test]
+fn margins_size_the_propellant_for_a_landing_probability() {
+    let base = std::env::temp_dir().join(format!("absrp-sweep-margins-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&base);
+    let small = SMALL.replace("\"rocket_only\"]", "]").replace(", ]", "]");
+    let rows = |dir: &Path| -> Vec<std::collections::HashMap<String, String>> {
+        let csv = std::fs::read_to_string(dir.join("out/summary.csv")).unwrap();
+        let mut rd = csv::Reader::from_reader(csv.as_bytes());
+        let h = rd.headers().unwrap().clone();
+        rd.records()
+            .map(|r| {
+                let r = r.unwrap();
+                h.iter()
+                    .zip(r.iter())
+                    .map(|(a, b)| (a.to_string(), b.to_string()))
+                    .collect()
+            })
+            .collect()
+    };
+    let o = run(&base.join("nominal"), &small, &[]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let nominal = rows(&base.join("nominal"));
+    assert_eq!(nominal.len(), 1);
+    assert_eq!(nominal[0]["feasible"], "true", "{}", nominal[0]["reason"]);
+    let zero = format!(
+        "{small}\n[margins]\nlanding_probability = 0.99\nruns = 10\n[margins.dispersions]\n\
+         entry_gamma_deg = {{ dist = \"normal\", sigma = 0.0 }}\n"
+    );
+    let o = run(&base.join("zero"), &zero, &[]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let z = &rows(&base.join("zero"))[0];
+    assert_eq!(z["margin_runs"], "10");
+    assert_eq!(z["margin_landing_probability"], "1.0");
+    for (a, b) in [
+        ("margin_undispersed_propellant_t", "nominal_propellant_t"),
+        ("propellant_t", "nominal_propellant_t"),
+        ("payload_fraction", "nominal_payload_fraction"),
+    ] {
+        assert_eq!(z[a], z[b], "{a} = {b}");
+    }
+    assert_eq!(
+        z["nominal_payload_fraction"],
+        nominal[0]["payload_fraction"]
+    );
+    // dispersed: more propellant than the nominal flight, identical with 1 and 2 threads
+    let dispersed = format!(
+        "{small}\n[margins]\nlanding_probability = 0.9\nruns = 10\nseed = 4\n[margins.dispersions]\n\
+         entry_gamma_deg = {{ dist = \"normal\", sigma = 0.067 }}\n\
+         [margins.dispersions.atmosphere]\ndensity_scale = {{ dist = \"normal\", sigma = 0.05 }}\n"
+    );
+    let o1 = run(&base.join("d1"), &dispersed, &["--threads", "1"]);
+    assert!(
+        o1.status.success(),
+        "{}",
+        String::from_utf8_lossy(&o1.stderr)
+    );
+    let o2 = run(&base.join("d2"), &dispersed, &["--threads", "2"]);
+    assert!(o2.status.success());
+    assert_eq!(
+        std::fs::read(base.join("d1/out/summary.csv")).unwrap(),
+        std::fs::read(base.join("d2/out/summary.csv")).unwrap()
+    );
+    let d = &rows(&base.join("d1"))[0];
+    let p: f64 = d["margin_landing_probability"].parse().unwrap();
+    assert!((0.0..=1.0).contains(&p));
+    if d["feasible"] == "true" {
+        let m: f64 = d["propellant_t"].parse().unwrap();
+        let n: f64 = d["nominal_propellant_t"].parse().unwrap();
+        assert!(
+            m > 0.9 * n && m < 2.0 * n,
+            "margined {m} t vs nominal {n} t"
+        );
+    } else {
+        assert!(
+            d["reason"].contains("dispersed runs land"),
+            "{}",
+            d["reason"]
+        );
+    }
+    // refused: a dispersion the sizing flight cannot apply, a probability of 1
+    for (edit, needle) in [
+        (
+            zero.replace("entry_gamma_deg", "cd_scale"),
+            "margins.dispersions.cd_scale",
+        ),
+        (
+            zero.replace("= 0.99", "= 1.0"),
+            "margins.landing_probability",
+        ),
+    ] {
+        let o = run(&base.join("bad"), &edit, &[]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{err}");
+        assert!(err.contains(needle), "{needle}: {err}");
+    }
+    let _ = std::fs::remove_dir_all(&base);
+}
+
 #[test]
 fn sweep_bad_input_is_one_line_and_writes_nothing() {
     let base = std::env::temp_dir().join(format!("absrp-sweep-bad-{}", std::process::id()));

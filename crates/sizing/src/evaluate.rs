@@ -103,6 +103,8 @@ pub struct Evaluation {
     /// Iterations of the entry-mass loop and of the oxidizer targeting.
     pub mass_iterations: usize,
     pub targeting_iterations: usize,
+    /// Mass the powered descent was flown with (the entry-mass loop's last iterate), kg.
+    pub descent_mass_kg: f64,
 }
 
 /// The terminal maneuver (see the module docs).
@@ -267,33 +269,7 @@ pub fn evaluate_flown(
     d.validate_physical(arch)?;
     let (shell, shape) = shell_of(kind);
     let flight = descent_flight(setup, shell);
-    let engine = match arch {
-        Architecture::RocketOnly => None,
-        _ => {
-            let map = map.ok_or_else(|| SizingError::InvalidInput {
-                field: "map",
-                value: d.of,
-                expected: "an ABSRP architecture needs the propulsion map of its O/F".into(),
-            })?;
-            if (map.of_ratio() - d.of).abs() > 1e-9 {
-                return Err(SizingError::InvalidInput {
-                    field: "of",
-                    value: d.of,
-                    expected: format!("the map is for O/F {}", map.of_ratio()),
-                });
-            }
-            Some(
-                AbsrpEngine::new(
-                    map,
-                    d.inlet_area_m2,
-                    d.exit_area_m2,
-                    d.expansion_ratio,
-                    d.pressure_ratio,
-                )
-                .map_err(traj_err)?,
-            )
-        }
-    };
+    let engine = engine_of(arch, d, map)?;
     // entry-mass loop: m0 = dry + propellant(m0), as the root of h(p) = propellant(dry + p) - p
     let tol = MASS_LOOP_TOLERANCE * setup.dry_mass_kg;
     let mut targeting_iterations = 0;
@@ -360,6 +336,7 @@ pub fn evaluate_flown(
         Some(m) => m - flown.fuel_kg,
         None => setup.dry_mass_kg,
     };
+    let descent_mass_kg = setup.dry_mass_kg + prop;
     prop += h;
     if !mass_converged && flown.reason.is_empty() {
         flown.reason = format!(
@@ -427,8 +404,88 @@ pub fn evaluate_flown(
         tank_pressure_pa: flown.tank_pressure_pa,
         mass_iterations,
         targeting_iterations,
+        descent_mass_kg,
     };
     Ok((ev, flown.trajectory))
+}
+
+/// The ABSRP engine of a design on the map of its O/F (None: Rocket-Only).
+fn engine_of(
+    arch: Architecture,
+    d: &Design,
+    map: Option<Arc<PropMap>>,
+) -> Result<Option<AbsrpEngine>> {
+    if arch == Architecture::RocketOnly {
+        return Ok(None);
+    }
+    let map = map.ok_or_else(|| SizingError::InvalidInput {
+        field: "map",
+        value: d.of,
+        expected: "an ABSRP architecture needs the propulsion map of its O/F".into(),
+    })?;
+    if (map.of_ratio() - d.of).abs() > 1e-9 {
+        return Err(SizingError::InvalidInput {
+            field: "of",
+            value: d.of,
+            expected: format!("the map is for O/F {}", map.of_ratio()),
+        });
+    }
+    AbsrpEngine::new(
+        map,
+        d.inlet_area_m2,
+        d.exit_area_m2,
+        d.expansion_ratio,
+        d.pressure_ratio,
+    )
+    .map(Some)
+    .map_err(traj_err)
+}
+
+/// The powered descent of a fixed vehicle from `staging` at mass `m0`: no entry-mass loop
+/// and, for ABSRP-Only, no oxidizer targeting (the tank stores `stored_kg`). The flight a
+/// Monte Carlo run of a sized design flies. Returns the flight and the screened landing:
+/// (powered trajectory cut at the screened ignition, screened landing propellant, stored-
+/// oxidizer tank pressure, why it failed or "").
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn fly_fixed(
+    setup: &Setup,
+    arch: Architecture,
+    kind: AeroshellKind,
+    d: &Design,
+    map: Option<Arc<PropMap>>,
+    staging: &Staging,
+    m0: f64,
+    stored_kg: f64,
+) -> Result<(Trajectory, f64, f64, String)> {
+    let (shell, _) = shell_of(kind);
+    let flight = descent_flight(setup, shell);
+    let engine = engine_of(arch, d, map)?;
+    let flown = match (arch, engine.as_ref()) {
+        (Architecture::AbsrpOnly, Some(e)) => {
+            fly_absrp_only(&flight, setup, d, e, &initial(staging, m0), stored_kg)?
+        }
+        _ => fly_design(&flight, setup, arch, d, engine.as_ref(), staging, m0)?.0,
+    };
+    let screen = flown.impulsive.map_or(f64::NAN, |i| i.0);
+    Ok((
+        flown.trajectory,
+        screen,
+        flown.tank_pressure_pa,
+        flown.reason,
+    ))
+}
+
+/// The flight's initial state at a staging state.
+fn initial(st: &Staging, m0: f64) -> Initial {
+    Initial {
+        altitude_m: st.altitude_m,
+        latitude_rad: st.latitude_rad,
+        longitude_rad: st.longitude_rad,
+        speed_m_s: st.speed_m_s,
+        gamma_rad: st.gamma_rad,
+        heading_rad: st.heading_rad,
+        mass_kg: m0,
+    }
 }
 
 /// Largest steady-state ABSRP thrust flown (samples with ram drag), N.
@@ -474,15 +531,7 @@ fn fly_design(
     st: &Staging,
     m0: f64,
 ) -> Result<(Flown, usize)> {
-    let ic = Initial {
-        altitude_m: st.altitude_m,
-        latitude_rad: st.latitude_rad,
-        longitude_rad: st.longitude_rad,
-        speed_m_s: st.speed_m_s,
-        gamma_rad: st.gamma_rad,
-        heading_rad: st.heading_rad,
-        mass_kg: m0,
-    };
+    let ic = initial(st, m0);
     match arch {
         Architecture::RocketOnly | Architecture::RocketImpulsive => {
             let imp = ImpulsiveEngine::rocket(d.impulsive_thrust_n, ROCKET_ISP_S);

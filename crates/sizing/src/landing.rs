@@ -195,6 +195,31 @@ pub fn verify_landing(
     ev: &Evaluation,
     powered: &Trajectory,
 ) -> Result<LandingVerification> {
+    verify_landing_from(
+        setup,
+        arch,
+        kind,
+        d,
+        map,
+        ev.tank_pressure_pa,
+        ev.impulsive_m_prop_kg,
+        powered,
+    )
+}
+
+/// [`verify_landing`] from the screen's results: the stored-oxidizer tank pressure and the
+/// screened landing propellant (reported beside the flown one).
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn verify_landing_from(
+    setup: &Setup,
+    arch: Architecture,
+    kind: AeroshellKind,
+    d: &Design,
+    map: Option<Arc<PropMap>>,
+    tank_pressure_pa: f64,
+    screen_kg: f64,
+    powered: &Trajectory,
+) -> Result<LandingVerification> {
     if setup.landing != LandingModel::Flown {
         return Err(SizingError::InvalidInput {
             field: "landing",
@@ -204,7 +229,7 @@ pub fn verify_landing(
     }
     let (shell, _) = shell_of(kind);
     let flight = descent_flight(setup, shell);
-    let engine = landing_engine(setup, arch, d, map, ev.tank_pressure_pa)?;
+    let engine = landing_engine(setup, arch, d, map, tank_pressure_pa)?;
     let share = |m: f64| match engine.of() {
         Some(of) => m / (1.0 + of),
         None => m,
@@ -239,7 +264,7 @@ pub fn verify_landing(
         }
     }
     ranked.sort_by(|a, b| a.0.total_cmp(&b.0));
-    let screen = ev.impulsive_m_prop_kg;
+    let screen = screen_kg;
     let mut out = LandingVerification {
         landed: false,
         reason: String::new(),

@@ -21,6 +21,8 @@ pub mod explore;
 pub mod hypersonic;
 /// The flown landing: gravity-turn ignition screen, fuel-optimal verification.
 pub mod landing;
+/// Sizing for a landing probability by Monte Carlo.
+pub mod margins;
 /// Mass estimating relations and payload.
 pub mod mass;
 /// One design run: staging map, GA, verification.

@@ -48,6 +48,11 @@ pub struct DesignResult {
     pub landing: Option<LandingVerification>,
     /// The worst compressor state of the flown design (§4.8; None without an ABSRP engine).
     pub compressor: Option<crate::compressor::CompressorWorst>,
+    /// Sized for a landing probability by Monte Carlo (`[margins]`); then `payload_fraction`,
+    /// `mass` and `feasible` are the margined ones.
+    pub margin: Option<crate::margins::MarginResult>,
+    /// Mass the chosen entry was flown with (the GA point's estimate), kg.
+    pub entry_flight_mass_kg: f64,
     /// Entry + powered descent of the verified design (kept only for the best designs).
     #[serde(skip)]
     pub trajectory: Option<Trajectory>,
@@ -109,6 +114,8 @@ pub fn run_design(
         refinement_flights: 0,
         landing: None,
         compressor: None,
+        margin: None,
+        entry_flight_mass_kg: f64::NAN,
         trajectory: None,
     };
     if sm.feasible_states == 0 {
@@ -183,6 +190,7 @@ pub fn run_design(
         ),
     };
     let entry = fly_entry(&ctx.setup, kind, &ctx.entry, bank, m_entry)?;
+    res.entry_flight_mass_kg = m_entry;
     let states = staging_states(&entry, &ctx.grid);
     let mut best: Option<FlownPoint> = best.map(|(p, _)| p);
     let mut tried = vec![false; states.len()];

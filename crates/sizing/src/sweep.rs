@@ -263,6 +263,10 @@ pub struct SweepConfig {
     /// Where the propulsion maps come from (`[maps] dir`).
     #[serde(default)]
     pub maps: MapsConfig,
+    /// Size every closed design's propellant for a landing probability by Monte Carlo
+    /// instead of the nominal flight ([`crate::margins`]).
+    #[serde(default)]
+    pub margins: Option<crate::margins::MarginSettings>,
 }
 
 /// `[maps]`: `dir` names a directory of maps written by `absrp-map generate` (relative to the
@@ -331,6 +335,14 @@ impl SweepConfig {
             .validate()
             .map_err(|e| SizingError::Config(format!("vehicle.landing_options: {e}")))?;
         self.vehicle.compressor.validate()?;
+        if let Some(m) = &self.margins {
+            m.validate()?;
+            if self.vehicle.landing != LandingModel::Flown {
+                return Err(SizingError::Config(
+                    "margins: sizing by Monte Carlo needs vehicle.landing = \"flown\"".into(),
+                ));
+            }
+        }
         if let Some(m) = self.vehicle.entry_mass_kg {
             if !(m > 0.0) {
                 return bad("vehicle.entry_mass_kg", m, "must be > 0");
@@ -842,13 +854,43 @@ pub fn run_cases(
             let map = (c.architecture != Architecture::RocketOnly)
                 .then_some(map)
                 .flatten();
-            let r = run_design(&ctx, *i, c, map);
+            let mut r = run_design(&ctx, *i, c, map.clone())?;
+            if let (Some(m), true) = (&cfg.margins, r.feasible) {
+                let margin = crate::margins::size_with_margin(&ctx, &cfg.atmosphere, &r, map, m)?;
+                apply_margin(&mut r, margin);
+            }
             progress(done.fetch_add(1, Ordering::SeqCst) + 1, total);
-            r
+            Ok(r)
         })
         .collect::<Result<Vec<_>>>()?;
     keep_best_trajectories(&mut results, cfg.trajectories_per_configuration);
     Ok(results)
+}
+
+/// The design sized with its margin: payload fraction, mass and feasibility are the
+/// margined ones (the nominal ones stay in the margin result).
+fn apply_margin(r: &mut DesignResult, m: crate::margins::MarginResult) {
+    r.payload_fraction = m.payload_fraction;
+    match m.mass {
+        Some(mass) if mass.feasible => r.mass = Some(mass),
+        Some(mass) => {
+            r.mass = Some(mass);
+            r.feasible = false;
+            r.reason = "negative payload with the Monte Carlo propellant margin".into();
+        }
+        None => {
+            r.feasible = false;
+            r.reason = format!(
+                "{} of {} dispersed runs land, below the {:.1} % sized for; most common \
+                 failure: {}",
+                m.landed,
+                m.runs,
+                100.0 * m.target_probability,
+                m.failure
+            );
+        }
+    }
+    r.margin = Some(m);
 }
 
 /// Drop the trajectories of all but the best `per_configuration` feasible designs of each

@@ -9,7 +9,7 @@ pub mod stats;
 
 use crate::atmosphere::{Atmosphere, PerturbedAtmosphere};
 use crate::error::{Result, TrajError};
-use crate::mission::MissionConfig;
+use crate::mission::{AtmosphereConfig, MissionConfig};
 use crate::planet::{MARS_GM_M3_S2, MARS_MEAN_RADIUS_M};
 use absrp_propmap::PropMap;
 use rand_chacha::rand_core::{RngCore, SeedableRng};
@@ -402,6 +402,24 @@ pub struct RunOutcome {
     pub oxidizer_stored_max_kg: f64,
 }
 
+/// The atmosphere `config` names with run `x`'s hydrostatic density perturbation (None: the
+/// run does not perturb the atmosphere).
+pub fn perturbed_atmosphere(
+    config: &AtmosphereConfig,
+    x: &RunInputs,
+) -> Result<Option<PerturbedAtmosphere>> {
+    match &x.density_factor {
+        Some(f) => Ok(Some(PerturbedAtmosphere::new(
+            config.build()?,
+            0.0,
+            PERTURBATION_DH_M,
+            f.clone(),
+            |h| MARS_GM_M3_S2 / (MARS_MEAN_RADIUS_M + h).powi(2),
+        )?)),
+        None => Ok(None),
+    }
+}
+
 /// Fly run `run`: the dispersed mission in its perturbed atmosphere. A flight that fails
 /// (e.g. its landing guidance finds no landing) is an outcome, not an error.
 pub fn fly_run(
@@ -411,14 +429,8 @@ pub fn fly_run(
     run: usize,
 ) -> Result<RunOutcome> {
     let m = dispersed_mission(nominal, x)?;
-    let atm: Option<Box<dyn Atmosphere>> = match &x.density_factor {
-        Some(f) => Some(Box::new(PerturbedAtmosphere::new(
-            m.atmosphere.build()?,
-            0.0,
-            PERTURBATION_DH_M,
-            f.clone(),
-            |h| MARS_GM_M3_S2 / (MARS_MEAN_RADIUS_M + h).powi(2),
-        )?)),
+    let atm: Option<Box<dyn Atmosphere>> = match perturbed_atmosphere(&m.atmosphere, x)? {
+        Some(a) => Some(Box::new(a)),
         None => None,
     };
     let mut out = RunOutcome {

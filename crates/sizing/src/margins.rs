@@ -1,0 +1,306 @@
+//! Sizing with Monte Carlo margins: a design sized on the nominal flight is flown again with
+//! dispersed entry state, entry mass, rocket thrust and atmosphere, closed loop, and its
+//! propellant is sized for a landing probability instead of the nominal flight.
+//!
+//! Each run flies the sized vehicle as it is: the masses its nominal entry and descent were
+//! flown with plus the mass dispersion,
+//! the design's hypersonic bank profile (open loop), propulsive initiation when the flown
+//! Mach number falls to the design's staging Mach (the trigger the design was sized with),
+//! the powered descent with the design's engines (ABSRP-Only stores the oxidizer mass its
+//! tank was sized for, no more), and the flown landing with the guidance re-solved from the
+//! actual state. A run demands the propellant it burned; a run that does not land demands
+//! infinitely much. The propellant for landing probability P is the P-quantile of the
+//! demand (type-7 percentile), and the vehicle is re-sized with it by the same mass model.
+//! The heavier re-sized vehicle is not flown again (first order: its extra propellant is a
+//! few percent of the entry mass).
+
+use crate::error::{Result, SizingError};
+use crate::evaluate::{fly_fixed, Setup, Staging};
+use crate::hypersonic::{fly_entry, EntryState};
+use crate::landing::verify_landing_from;
+use crate::mass::{size, FlownVehicle, MassBreakdown};
+use crate::run::{DesignResult, RunContext};
+use absrp_propmap::PropMap;
+use absrp_traj::mission::AtmosphereConfig;
+use absrp_traj::montecarlo::stats::{percentile, wilson_interval, Z95};
+use absrp_traj::montecarlo::{perturbed_atmosphere, sample_inputs, Dispersions, RunInputs};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use std::sync::Arc;
+
+fn hundred() -> usize {
+    100
+}
+
+/// `[margins]` of a sweep config.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MarginSettings {
+    /// Landing probability the propellant is sized for, e.g. 0.99.
+    pub landing_probability: f64,
+    /// Dispersed runs per design.
+    #[serde(default = "hundred")]
+    pub runs: usize,
+    #[serde(default)]
+    pub seed: u64,
+    /// As in `absrp-sweep mc` configs; `cd_scale`, `l_over_d_scale`, `isp_factor` and
+    /// `rocket_isp_scale` are not available here (the sizing flight has fixed aeroshells,
+    /// map I_SP and rocket I_SP).
+    pub dispersions: Dispersions,
+}
+
+/// Most runs per design.
+pub const MAX_MARGIN_RUNS: usize = 100_000;
+
+impl MarginSettings {
+    pub fn validate(&self) -> Result<()> {
+        let p = self.landing_probability;
+        if !(p.is_finite() && p > 0.0 && p < 1.0) {
+            return Err(SizingError::InvalidInput {
+                field: "margins.landing_probability",
+                value: p,
+                expected: "a probability in (0, 1), e.g. 0.99".into(),
+            });
+        }
+        if !(10..=MAX_MARGIN_RUNS).contains(&self.runs) {
+            return Err(SizingError::InvalidInput {
+                field: "margins.runs",
+                value: self.runs as f64,
+                expected: format!("must be in 10..={MAX_MARGIN_RUNS}"),
+            });
+        }
+        let d = &self.dispersions;
+        for (name, set) in [
+            ("cd_scale", d.cd_scale.is_some()),
+            ("l_over_d_scale", d.l_over_d_scale.is_some()),
+            ("isp_factor", d.isp_factor.is_some()),
+            ("rocket_isp_scale", d.rocket_isp_scale.is_some()),
+        ] {
+            if set {
+                return Err(SizingError::Config(format!(
+                    "margins.dispersions.{name}: not available in sweep margins (use \
+                     entry_gamma_deg, entry_speed_m_s, entry_heading_deg, mass_kg, \
+                     rocket_thrust_scale, atmosphere; or absrp-sweep mc)"
+                )));
+            }
+        }
+        d.validate()
+            .map_err(|e| SizingError::Config(format!("margins.dispersions: {e}")))
+    }
+}
+
+/// One dispersed flight of a sized design.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MarginRun {
+    pub landed: bool,
+    pub reason: String,
+    /// Carried propellant burned (Mg fuel for ABSRP, all propellant for rockets), kg.
+    pub propellant_kg: f64,
+}
+
+/// A design sized for a landing probability.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MarginResult {
+    pub runs: usize,
+    pub landed: usize,
+    pub landing_probability: f64,
+    pub landing_probability_ci95: (f64, f64),
+    /// The landing probability sized for.
+    pub target_probability: f64,
+    /// The run with every dispersion at zero (the Monte Carlo's own nominal flight).
+    pub undispersed: MarginRun,
+    /// Propellant of the nominal sizing, kg.
+    pub nominal_propellant_kg: f64,
+    pub nominal_payload_fraction: f64,
+    /// Propellant for the target probability (None: more runs fail than it allows, whatever
+    /// the propellant).
+    pub propellant_kg: Option<f64>,
+    pub mass: Option<MassBreakdown>,
+    /// Payload fraction sized with the margin (−∞ when there is none).
+    pub payload_fraction: f64,
+    /// The most common reason of the failed runs.
+    pub failure: String,
+}
+
+/// Fly run `x` of the sized, feasible design `r`.
+pub fn fly_dispersed(
+    ctx: &RunContext,
+    atmosphere: &AtmosphereConfig,
+    r: &DesignResult,
+    map: Option<Arc<PropMap>>,
+    x: &RunInputs,
+) -> Result<MarginRun> {
+    let (Some(ev), Some(_)) = (r.evaluation.as_ref(), r.staging.as_ref()) else {
+        return Err(SizingError::InvalidInput {
+            field: "design",
+            value: r.index as f64,
+            expected: "a sized design (with its evaluation and staging state)".into(),
+        });
+    };
+    let v = &x.values;
+    let perturbed =
+        perturbed_atmosphere(atmosphere, x).map_err(|e| SizingError::Flight(e.to_string()))?;
+    let setup = Setup {
+        atmosphere: match &perturbed {
+            Some(a) => a,
+            None => ctx.setup.atmosphere,
+        },
+        ..ctx.setup
+    };
+    let entry = EntryState {
+        gamma_rad: ctx.entry.gamma_rad + v[0].to_radians(),
+        speed_m_s: ctx.entry.speed_m_s + v[1],
+        heading_rad: ctx.entry.heading_rad + v[2].to_radians(),
+        ..ctx.entry
+    };
+    let mut d = r.design;
+    d.descent_thrust_n *= 1.0 + v[7];
+    d.impulsive_thrust_n *= 1.0 + v[7];
+    // the masses the nominal entry and descent were flown with, dispersed alike
+    let m_entry = r.entry_flight_mass_kg + v[5];
+    let m0 = ev.descent_mass_kg + v[5];
+    let failed = |reason: String| MarginRun {
+        landed: false,
+        reason,
+        propellant_kg: f64::NAN,
+    };
+    if !(m0 > 0.0 && m_entry > 0.0) {
+        return Ok(failed(format!("dispersed entry mass {m_entry:.0} kg")));
+    }
+    let tr = match fly_entry(&setup, r.aeroshell, &entry, &r.bank_deg, m_entry) {
+        Ok(t) => t,
+        Err(e) => return Ok(failed(format!("entry: {e}"))),
+    };
+    // propulsive initiation on the flown Mach, as the design was sized
+    let mut q_max = 0.0f64;
+    let mut staging = None;
+    for s in &tr.samples {
+        q_max = q_max.max(s.dynamic_pressure_pa);
+        if s.mach <= r.staging_mach {
+            staging = Some(Staging::from_sample(s, q_max));
+            break;
+        }
+    }
+    let Some(st) = staging else {
+        return Ok(failed(format!(
+            "the entry never slowed to the staging Mach {:.2}",
+            r.staging_mach
+        )));
+    };
+    let stored = ev.oxidizer_stored_kg;
+    let (powered, screen, tank, why) = match fly_fixed(
+        &setup,
+        r.architecture,
+        r.aeroshell,
+        &d,
+        map.clone(),
+        &st,
+        m0,
+        stored,
+    ) {
+        Ok(f) => f,
+        Err(e) => return Ok(failed(format!("descent: {e}"))),
+    };
+    if !why.is_empty() {
+        return Ok(failed(why));
+    }
+    let l = match verify_landing_from(
+        &setup,
+        r.architecture,
+        r.aeroshell,
+        &d,
+        map,
+        tank,
+        screen,
+        &powered,
+    ) {
+        Ok(l) => l,
+        Err(e) => return Ok(failed(format!("landing: {e}"))),
+    };
+    Ok(MarginRun {
+        landed: l.landed,
+        reason: if l.landed { String::new() } else { l.reason },
+        propellant_kg: l.total_propellant_kg,
+    })
+}
+
+/// Size the feasible design `r` for `m.landing_probability` by `m.runs` dispersed flights
+/// (in parallel; run k draws its inputs from stream k of `m.seed`, so the result does not
+/// depend on the threads).
+pub fn size_with_margin(
+    ctx: &RunContext,
+    atmosphere: &AtmosphereConfig,
+    r: &DesignResult,
+    map: Option<Arc<PropMap>>,
+    m: &MarginSettings,
+) -> Result<MarginResult> {
+    let ev = r
+        .evaluation
+        .as_ref()
+        .ok_or_else(|| SizingError::InvalidInput {
+            field: "design",
+            value: r.index as f64,
+            expected: "a sized design".into(),
+        })?;
+    let zero = RunInputs {
+        values: [0.0; 12],
+        density_factor: None,
+    };
+    let undispersed = fly_dispersed(ctx, atmosphere, r, map.clone(), &zero)?;
+    let runs: Vec<MarginRun> = (0..m.runs)
+        .into_par_iter()
+        .map(|k| {
+            let x = sample_inputs(&m.dispersions, m.seed, k);
+            fly_dispersed(ctx, atmosphere, r, map.clone(), &x)
+        })
+        .collect::<Result<_>>()?;
+    let landed = runs.iter().filter(|r| r.landed).count();
+    let demand: Vec<f64> = runs
+        .iter()
+        .map(|r| {
+            if r.landed {
+                r.propellant_kg
+            } else {
+                f64::INFINITY
+            }
+        })
+        .collect();
+    let need = percentile(&demand, 100.0 * m.landing_probability);
+    let mut reasons: Vec<&str> = runs
+        .iter()
+        .filter(|r| !r.landed)
+        .map(|r| r.reason.as_str())
+        .collect();
+    reasons.sort_unstable();
+    let failure = reasons
+        .chunk_by(|a, b| a == b)
+        .max_by_key(|c| c.len())
+        .map_or(String::new(), |c| c[0].to_string());
+    let (propellant_kg, mass) = if need.is_finite() {
+        let vehicle = FlownVehicle {
+            propellant_kg: need,
+            ..ev.vehicle.clone()
+        };
+        (Some(need), Some(size(&vehicle, &ctx.setup.params)?))
+    } else {
+        (None, None)
+    };
+    let payload_fraction = match &mass {
+        Some(m) if m.feasible => m.payload_fraction,
+        _ => f64::NEG_INFINITY,
+    };
+    Ok(MarginResult {
+        runs: m.runs,
+        landed,
+        landing_probability: landed as f64 / m.runs as f64,
+        landing_probability_ci95: wilson_interval(landed, m.runs, Z95),
+        target_probability: m.landing_probability,
+        undispersed,
+        nominal_propellant_kg: ev.propellant_kg,
+        nominal_payload_fraction: r.payload_fraction,
+        propellant_kg,
+        mass,
+        payload_fraction,
+        failure,
+    })
+}
