@@ -55,14 +55,15 @@ struct FlySummary<'a> {
     files: Vec<String>,
 }
 
-/// Fly, write the files, return the summary text and whether the flight landed (the binary
-/// exits 1 when a requested `[landing]` failed).
-pub fn run_fly(o: FlyOptions) -> Result<(String, bool), CliError> {
-    let text = std::fs::read_to_string(&o.config)
-        .map_err(|e| CliError::input(format!("cannot read config {}: {e}", o.config.display())))?;
-    let cfg = MissionConfig::from_toml(&text)
-        .map_err(|e| CliError::from(e).context(o.config.display()))?;
-    let map = match (&o.map, cfg.engine.as_ref()) {
+/// Fly the mission of TOML `text` (`source` names it in errors; `map`: a map file instead of
+/// the engine's), as `absrp-sweep fly` does before writing anything.
+pub fn fly_mission(
+    text: &str,
+    source: &str,
+    map: Option<&Path>,
+) -> Result<(MissionConfig, absrp_traj::mission::MissionResult), CliError> {
+    let cfg = MissionConfig::from_toml(text).map_err(|e| CliError::from(e).context(source))?;
+    let map = match (map, cfg.engine.as_ref()) {
         (Some(p), _) => Some(Arc::new(PropMap::open(p)?)),
         (None, Some(e)) if e.map_file.is_none() => {
             // the engine's map on the default grid, from the content-addressed cache
@@ -73,6 +74,15 @@ pub fn run_fly(o: FlyOptions) -> Result<(String, bool), CliError> {
         _ => None,
     };
     let res = cfg.run(map)?;
+    Ok((cfg, res))
+}
+
+/// Fly, write the files, return the summary text and whether the flight landed (the binary
+/// exits 1 when a requested `[landing]` failed).
+pub fn run_fly(o: FlyOptions) -> Result<(String, bool), CliError> {
+    let text = std::fs::read_to_string(&o.config)
+        .map_err(|e| CliError::input(format!("cannot read config {}: {e}", o.config.display())))?;
+    let (cfg, res) = fly_mission(&text, &o.config.display().to_string(), o.map.as_deref())?;
     crate::clean_stale_temps(&o.out_dir);
     std::fs::create_dir_all(&o.out_dir)
         .map_err(|e| CliError::input(format!("cannot create {}: {e}", o.out_dir.display())))?;
@@ -87,43 +97,16 @@ pub fn run_fly(o: FlyOptions) -> Result<(String, bool), CliError> {
     for p in trajectory_plots(&o.out_dir, &stem, &res.trajectory)? {
         files.push(p.display().to_string());
     }
-    let tr = &res.trajectory;
-    let end = tr.last();
-    let (landed, landed_reason) = match &res.landing {
-        Some(l) => (l.landed, l.reason.clone()),
-        None => (
-            false,
-            format!(
-                "no [landing] configured: the flight ends at {:.0} m and {:.1} m/s ({})",
-                end.altitude_m,
-                end.speed_m_s,
-                tr.events.last().map_or("", |e| e.what.as_str())
-            ),
-        ),
-    };
-    let summary = FlySummary {
-        name: &cfg.name,
-        events: &tr.events,
-        peak_heat_flux_w_cm2: tr.peak(|s| s.heat_flux_w_cm2),
-        heat_load_j_cm2: end.heat_load_j_cm2,
-        peak_dynamic_pressure_pa: tr.peak(|s| s.dynamic_pressure_pa),
-        peak_deceleration_g: tr.peak(|s| s.deceleration_g),
-        final_altitude_m: end.altitude_m,
-        final_speed_m_s: end.speed_m_s,
-        final_mass_kg: end.mass_kg,
-        fuel_used_kg: end.fuel_used_kg,
-        oxidizer_stored_kg: end.oxidizer_stored_kg,
-        map_clamped_samples: tr.samples.iter().filter(|s| s.map_clamped).count(),
-        impulsive: res.impulsive.as_ref(),
-        landed,
-        landed_reason: landed_reason.clone(),
-        landing: res.landing.as_ref(),
-        steps: tr.steps,
-        files: files.clone(),
-    };
+    let summary = summary_value(&cfg, &res, files.clone())?;
     let json = serde_json::to_vec_pretty(&summary).map_err(|e| CliError::failed(e.to_string()))?;
     let jpath = o.out_dir.join(format!("{stem}_summary.json"));
     crate::write_file(&jpath, &json)?;
+    let tr = &res.trajectory;
+    let end = tr.last();
+    let landed_reason = summary["landed_reason"]
+        .as_str()
+        .unwrap_or_default()
+        .to_string();
     let mut t = String::new();
     let _ = writeln!(
         t,
@@ -148,18 +131,18 @@ pub fn run_fly(o: FlyOptions) -> Result<(String, bool), CliError> {
     let _ = writeln!(
         t,
         "  peak heating {:.1} W/cm^2, heat load {:.0} J/cm^2, q_max {:.0} Pa, peak deceleration {:.2} g",
-        summary.peak_heat_flux_w_cm2, summary.heat_load_j_cm2, summary.peak_dynamic_pressure_pa, summary.peak_deceleration_g
+        tr.peak(|s| s.heat_flux_w_cm2), end.heat_load_j_cm2, tr.peak(|s| s.dynamic_pressure_pa), tr.peak(|s| s.deceleration_g)
     );
     let _ = writeln!(
         t,
         "  fuel used {:.1} kg, oxidizer stored {:.1} kg",
         end.fuel_used_kg, end.oxidizer_stored_kg
     );
-    if summary.map_clamped_samples > 0 {
+    if tr.samples.iter().filter(|s| s.map_clamped).count() > 0 {
         let _ = writeln!(
             t,
             "  note: {} samples were clamped to the propulsion map's edge",
-            summary.map_clamped_samples
+            tr.samples.iter().filter(|s| s.map_clamped).count()
         );
     }
     if let Some(im) = &res.impulsive {
@@ -220,6 +203,49 @@ pub fn run_fly(o: FlyOptions) -> Result<(String, bool), CliError> {
     }
     let _ = writeln!(t, "  files: {}", files.join(", "));
     Ok((t, res.landing.as_ref().is_none_or(|l| l.landed)))
+}
+
+/// The `<name>_summary.json` of a flight, as a value (`files`: what was written).
+pub fn summary_value(
+    cfg: &MissionConfig,
+    res: &absrp_traj::mission::MissionResult,
+    files: Vec<String>,
+) -> Result<serde_json::Value, CliError> {
+    let tr = &res.trajectory;
+    let end = tr.last();
+    let (landed, landed_reason) = match &res.landing {
+        Some(l) => (l.landed, l.reason.clone()),
+        None => (
+            false,
+            format!(
+                "no [landing] configured: the flight ends at {:.0} m and {:.1} m/s ({})",
+                end.altitude_m,
+                end.speed_m_s,
+                tr.events.last().map_or("", |e| e.what.as_str())
+            ),
+        ),
+    };
+    let summary = FlySummary {
+        name: &cfg.name,
+        events: &tr.events,
+        peak_heat_flux_w_cm2: tr.peak(|s| s.heat_flux_w_cm2),
+        heat_load_j_cm2: end.heat_load_j_cm2,
+        peak_dynamic_pressure_pa: tr.peak(|s| s.dynamic_pressure_pa),
+        peak_deceleration_g: tr.peak(|s| s.deceleration_g),
+        final_altitude_m: end.altitude_m,
+        final_speed_m_s: end.speed_m_s,
+        final_mass_kg: end.mass_kg,
+        fuel_used_kg: end.fuel_used_kg,
+        oxidizer_stored_kg: end.oxidizer_stored_kg,
+        map_clamped_samples: tr.samples.iter().filter(|s| s.map_clamped).count(),
+        impulsive: res.impulsive.as_ref(),
+        landed,
+        landed_reason: landed_reason.clone(),
+        landing: res.landing.as_ref(),
+        steps: tr.steps,
+        files: files.clone(),
+    };
+    serde_json::to_value(&summary).map_err(|e| CliError::failed(e.to_string()))
 }
 
 pub(crate) fn sanitize(s: &str) -> String {

@@ -133,7 +133,28 @@ fn bad(field: &str, v: f64, exp: &str) -> CliError {
 
 /// Run one solve: (text or JSON, landed). The binary exits 1 when no landing exists.
 pub fn run_land(o: &LandOptions) -> Result<(String, bool), CliError> {
-    let cfg: LandConfig = crate::read_toml(&o.config)?;
+    let text = crate::read_text(&o.config)?;
+    let (out, landed) = land_out(&text, &o.config.display().to_string())?;
+    if o.json {
+        let j = serde_json::to_string_pretty(&out)
+            .map_err(|e| CliError::failed(format!("json: {e}")))?;
+        return Ok((j, landed));
+    }
+    Ok((text_of(&out), landed))
+}
+
+/// One solve from TOML `text` as the value `absrp-sweep land --json` prints, and whether a
+/// landing exists.
+pub fn land_value(text: &str, source: &str) -> Result<(serde_json::Value, bool), CliError> {
+    let (out, landed) = land_out(text, source)?;
+    serde_json::to_value(&out)
+        .map(|v| (v, landed))
+        .map_err(|e| CliError::failed(format!("json: {e}")))
+}
+
+fn land_out(text: &str, source: &str) -> Result<(LandOut, bool), CliError> {
+    let cfg: LandConfig = absrp_propmap::config::parse_toml(text)
+        .map_err(|e| CliError::input(format!("{source}: {e}")))?;
     let atm = match cfg.environment.atmosphere {
         Some(AtmCfg::Exponential {
             rho0_kg_m3,
@@ -260,13 +281,7 @@ pub fn run_land(o: &LandOptions) -> Result<(String, bool), CliError> {
             nodes: vec![],
         },
     };
-    let landed = sol.is_ok();
-    if o.json {
-        let j = serde_json::to_string_pretty(&out)
-            .map_err(|e| CliError::failed(format!("json: {e}")))?;
-        return Ok((j, landed));
-    }
-    Ok((text_of(&out), landed))
+    Ok((out, sol.is_ok()))
 }
 
 fn solved(p: &LandingProblem, s: &GuidanceSolution) -> LandOut {

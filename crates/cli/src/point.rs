@@ -105,6 +105,32 @@ fn positive(field: &str, v: f64, what: &str) -> Result<(), CliError> {
 
 /// Run the point calculation; returns the text to print.
 pub fn run(a: &PointArgs) -> Result<String, CliError> {
+    match compute(a, false)? {
+        Computed::Value(_) => Err(CliError::failed("point: a value instead of text")),
+        Computed::Text(t) => Ok(t),
+    }
+}
+
+/// The point as the JSON value `absrp-map point --json` prints (whatever `a.json` says).
+pub fn point_value(a: &PointArgs) -> Result<serde_json::Value, CliError> {
+    let a = PointArgs {
+        json: true,
+        thermo: a.thermo.clone(),
+        ..*a
+    };
+    match compute(&a, true)? {
+        Computed::Value(j) => Ok(j),
+        Computed::Text(_) => Err(CliError::failed("point: text instead of a value")),
+    }
+}
+
+enum Computed {
+    Value(serde_json::Value),
+    Text(String),
+}
+
+/// The point as text (the table, or JSON with `a.json`) or, with `as_value`, as a value.
+fn compute(a: &PointArgs, as_value: bool) -> Result<Computed, CliError> {
     if !(absrp_thermo::OF_MIN..=absrp_thermo::OF_MAX).contains(&a.of) {
         return Err(CliError::input(format!(
             "invalid --of = {}: the oxidizer-to-fuel mass ratio must be in {}..={}",
@@ -178,9 +204,16 @@ pub fn run(a: &PointArgs) -> Result<String, CliError> {
             converged: perf.converged,
             iterations: perf.iterations,
         };
-        return serde_json::to_string_pretty(&j).map_err(|e| CliError::failed(e.to_string()));
+        let e = |e: serde_json::Error| CliError::failed(e.to_string());
+        return if as_value {
+            serde_json::to_value(&j).map(Computed::Value).map_err(e)
+        } else {
+            serde_json::to_string_pretty(&j)
+                .map(Computed::Text)
+                .map_err(e)
+        };
     }
-    Ok(table(&perf, fuel, a.t_fuel, oxs, a.t_ox))
+    Ok(Computed::Text(table(&perf, fuel, a.t_fuel, oxs, a.t_ox)))
 }
 
 fn table(p: &RocketPerformance, fuel: &str, t_fuel: f64, ox: &str, t_ox: f64) -> String {

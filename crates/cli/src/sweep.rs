@@ -240,6 +240,41 @@ fn row(r: &DesignResult) -> Row<'_> {
     }
 }
 
+/// The rows of `summary.csv`, as values (one per design, the CSV's columns as keys).
+pub fn summary_rows(res: &SweepResult) -> Result<Vec<serde_json::Value>, CliError> {
+    res.results
+        .iter()
+        .map(|r| serde_json::to_value(row(r)).map_err(|e| CliError::failed(e.to_string())))
+        .collect()
+}
+
+/// Run a sweep from TOML `text` (`config_path`: where a relative `[maps] dir` is found)
+/// without writing anything, on `threads` threads (None: all cores).
+pub fn sweep_text(
+    text: &str,
+    source: &str,
+    config_path: Option<&Path>,
+    maps: Option<&Path>,
+    threads: Option<usize>,
+) -> Result<SweepResult, CliError> {
+    let cfg = SweepConfig::from_toml(text).map_err(|e| CliError::from(e).context(source))?;
+    if let Some(n) = threads {
+        check_threads(n)?;
+    }
+    let maps = map_source(maps, cfg.maps.dir.as_deref(), config_path)?;
+    let atm = cfg
+        .atmosphere
+        .build()
+        .map_err(|e| CliError::input(format!("{source}: atmosphere: {e}")))?;
+    let db = absrp_thermo::ThermoDb::embedded();
+    let work = || {
+        run_cases(&cfg, atm.as_ref(), &db, &maps, &|_| true, &|_, _| {})
+            .map(|r| SweepResult::assemble(&cfg, r))
+            .map_err(CliError::from)
+    };
+    crate::in_pool(threads, work)
+}
+
 fn config_key(r: &DesignResult) -> String {
     let a = match r.architecture {
         Architecture::AbsrpOnly => "absrp_only",

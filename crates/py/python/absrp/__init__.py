@@ -1,0 +1,211 @@
+"""absrp: atmospheric-breathing supersonic retropropulsion for Mars EDL, from Python.
+
+Every function runs the same Rust code as the command-line tools (``absrp-map``,
+``absrp-sweep``) and returns the numbers they print as JSON; bad input raises
+:class:`AbsrpError` with the CLI's one-line message. SI units throughout (Pa, K, kg, m, s).
+
+>>> import absrp
+>>> r = absrp.rocket(of=4.0, p_comb=1e6, p_exp=1e3, t_fuel=298.15, t_ox=200.0)
+>>> round(r.isp_s)  # doctest: +SKIP
+"""
+
+from __future__ import annotations
+
+import os
+from typing import Any, Dict, List, Optional, Union
+
+import numpy as np
+
+from . import _absrp
+from ._absrp import AbsrpError, ComputationError
+
+__version__ = _absrp.__version__
+__all__ = [
+    "AbsrpError",
+    "ComputationError",
+    "Result",
+    "Map",
+    "Flight",
+    "rocket",
+    "equilibrium",
+    "fly",
+    "sweep",
+    "land",
+]
+
+
+class Result(dict):
+    """A dict whose keys also read as attributes (``r["isp_s"]`` or ``r.isp_s``); nested
+    dicts read as Results too (wrapped when first read, so building one costs nothing)."""
+
+    def __getitem__(self, key: str) -> Any:
+        v = dict.__getitem__(self, key)
+        w = _wrap(v)
+        if w is not v:
+            dict.__setitem__(self, key, w)
+        return w
+
+    def get(self, key: str, default: Any = None) -> Any:
+        return self[key] if key in self else default
+
+    def __getattr__(self, name: str) -> Any:
+        try:
+            return self[name]
+        except KeyError:
+            raise AttributeError(name) from None
+
+    def __dir__(self):
+        return list(self.keys()) + list(super().__dir__())
+
+
+def _wrap(v: Any) -> Any:
+    if type(v) is dict:
+        return Result(v)
+    if type(v) is list and v and type(v[0]) is dict:
+        return [Result(x) if type(x) is dict else x for x in v]
+    return v
+
+
+def rocket(
+    of: float,
+    p_comb: float,
+    p_exp: float,
+    t_fuel: float = 298.15,
+    t_ox: float = 200.0,
+    model: str = "cp",
+    oxidizer: str = "co2",
+    frozen: bool = False,
+    fuel_phase: str = "condensed",
+) -> Result:
+    """One Mg/CO2 rocket point, as ``absrp-map point --json``: ``inputs``, ``chamber``,
+    ``throat`` and ``exit`` stations (T, P, ρ, h, s, M, γ_s, a, u, Mach, ṁ/A, composition),
+    ``isp_s``, ``isp_eff_s``, ``isp_vac_s``, ``cstar_m_s``, ``cf``.
+
+    of: oxidizer-to-fuel mass ratio; p_comb, p_exp: chamber and exit pressure (Pa);
+    t_fuel, t_ox: reactant temperatures (K); model: "cp" or "cv" chamber; oxidizer: "co2"
+    or "mars"; frozen: frozen instead of shifting expansion; fuel_phase: "condensed" or "gas".
+    """
+    return Result(
+        _absrp.rocket(of, p_comb, p_exp, t_fuel, t_ox, model, oxidizer, frozen, fuel_phase)
+    )
+
+
+def equilibrium(problem: str, of: float, **kwargs: Any) -> Result:
+    """Chemical equilibrium of Mg + oxidizer at O/F ``of``.
+
+    problem: "tp" (t_k, p_pa), "hp" (p_pa; h_j_kg defaults to the reactants'), "sp"
+    (s_j_kg_k, p_pa), "tv" (t_k, v_m3_kg) or "uv" (v_m3_kg; u_j_kg defaults to the
+    reactants'). Keywords also: t_fuel, t_ox, oxidizer, fuel_phase, threshold (smallest mole
+    fraction listed). Returns t_k, p_pa, v_m3_kg, props (h, s, u, ρ, M, cp, γ_s, ...),
+    ``mole_fractions`` (name → fraction), convergence (iterations and residuals).
+    """
+    return Result(_absrp.equilibrium(problem, of, **kwargs))
+
+
+def _vector(x: Any) -> np.ndarray:
+    return np.ascontiguousarray(np.asarray(x, dtype=np.float64).ravel())
+
+
+class Map:
+    """A propulsion map: ``Map.open(path)`` for a file of ``absrp-map generate``, or
+    ``Map.default_grid(of, model="mean")`` for the map sweeps use (from the map cache).
+
+    Lookups take scalars or arrays of any shape (broadcast together) and return arrays of
+    that shape; outside the tables they raise unless ``clamp=True``.
+    """
+
+    def __init__(self, inner: "_absrp.Map"):
+        self._m = inner
+
+    @classmethod
+    def open(cls, path: Union[str, os.PathLike]) -> "Map":
+        return cls(_absrp.Map.open(os.fspath(path)))
+
+    @classmethod
+    def default_grid(cls, of: float, model: str = "mean") -> "Map":
+        return cls(_absrp.Map.default_grid(of, model))
+
+    @property
+    def header(self) -> Result:
+        return Result(self._m.header)
+
+    @property
+    def of(self) -> float:
+        return self._m.of
+
+    def axes(self) -> Dict[str, np.ndarray]:
+        return self._m.axes()
+
+    def tables(self) -> Dict[str, np.ndarray]:
+        return self._m.tables()
+
+    def _two(self, f, a, b, clamp):
+        a, b = np.broadcast_arrays(np.asarray(a, dtype=np.float64), np.asarray(b, dtype=np.float64))
+        return f(_vector(a), _vector(b), clamp).reshape(a.shape)
+
+    def isp(self, p_comb_pa, p_exp_pa, clamp: bool = False) -> np.ndarray:
+        """I_SP (s) at combustion pressure P_comb and exit pressure P_exp (Pa)."""
+        return self._two(self._m.isp, p_comb_pa, p_exp_pa, clamp)
+
+    def p_exp(self, p_comb_pa, mdot_per_area, clamp: bool = False) -> np.ndarray:
+        """Exit pressure (Pa) at P_comb (Pa) and exit mass flux ṁ/A (kg/(m² s))."""
+        return self._two(self._m.p_exp, p_comb_pa, mdot_per_area, clamp)
+
+    def mdot_per_area_choke(self, p_comb_pa, clamp: bool = False) -> np.ndarray:
+        """Choked throat mass flux (kg/(m² s)) at P_comb (Pa)."""
+        a = np.asarray(p_comb_pa, dtype=np.float64)
+        return self._m.mdot_per_area_choke(_vector(a), clamp).reshape(a.shape)
+
+    def __repr__(self) -> str:
+        return repr(self._m)
+
+
+class Flight:
+    """A flown mission: ``summary`` (as ``<name>_summary.json``), ``events`` (phase ends) and
+    ``samples`` (name → numpy array, one entry per logged point)."""
+
+    def __init__(self, data: Dict[str, Any]):
+        self.summary = Result(data["summary"])
+        self.events = [Result(e) for e in data["events"]]
+        self.samples: Dict[str, np.ndarray] = data["samples"]
+
+    def __getitem__(self, column: str) -> np.ndarray:
+        return self.samples[column]
+
+    def to_pandas(self):
+        """The samples as a pandas DataFrame (needs pandas)."""
+        import pandas as pd
+
+        return pd.DataFrame(self.samples)
+
+    def __repr__(self) -> str:
+        n = len(next(iter(self.samples.values()), []))
+        return f"absrp.Flight({self.summary.get('name')!r}, {n} samples, landed={self.summary.get('landed')})"
+
+
+Config = Union[str, os.PathLike, Dict[str, Any]]
+
+
+def _config(c: Config):
+    return os.fspath(c) if isinstance(c, os.PathLike) else c
+
+
+def fly(config: Config, map: Optional[Union[str, os.PathLike]] = None) -> Flight:
+    """Fly a mission (an ``absrp-sweep fly`` config as a dict, a TOML file path or TOML
+    text); ``map``: a map file instead of the engine's. Nothing is written."""
+    return Flight(_absrp.fly(_config(config), None if map is None else os.fspath(map)))
+
+
+def sweep(
+    config: Config, threads: Optional[int] = None, maps: Optional[Union[str, os.PathLike]] = None
+) -> List[Result]:
+    """Run a design sweep (an ``absrp-sweep run`` config) and return its ``summary.csv`` rows.
+    ``pandas.DataFrame(absrp.sweep(...))`` makes a table of them."""
+    rows = _absrp.sweep(_config(config), threads, None if maps is None else os.fspath(maps))
+    return [Result(r) for r in rows]
+
+
+def land(config: Config) -> Result:
+    """One fuel-optimal landing-guidance solve (an ``absrp-sweep land`` config), as
+    ``absrp-sweep land --json``; ``status`` is "solved" or "infeasible"."""
+    return Result(_absrp.land(_config(config)))

@@ -1,0 +1,75 @@
+import os
+from typing import Any, Dict, List, Optional, Union
+
+import numpy as np
+import numpy.typing as npt
+
+__version__: str
+
+class AbsrpError(ValueError):
+    """Bad input: the one-line message of the command-line tools."""
+
+class ComputationError(RuntimeError):
+    """A computation that failed on valid input."""
+
+class Result(Dict[str, Any]):
+    def __getattr__(self, name: str) -> Any: ...
+
+ArrayLike = Union[float, npt.ArrayLike]
+Config = Union[str, os.PathLike, Dict[str, Any]]
+
+def rocket(
+    of: float,
+    p_comb: float,
+    p_exp: float,
+    t_fuel: float = ...,
+    t_ox: float = ...,
+    model: str = ...,
+    oxidizer: str = ...,
+    frozen: bool = ...,
+    fuel_phase: str = ...,
+) -> Result: ...
+def equilibrium(
+    problem: str,
+    of: float,
+    *,
+    p_pa: Optional[float] = ...,
+    t_k: Optional[float] = ...,
+    h_j_kg: Optional[float] = ...,
+    s_j_kg_k: Optional[float] = ...,
+    u_j_kg: Optional[float] = ...,
+    v_m3_kg: Optional[float] = ...,
+    t_fuel: float = ...,
+    t_ox: float = ...,
+    oxidizer: str = ...,
+    fuel_phase: str = ...,
+    threshold: float = ...,
+) -> Result: ...
+
+class Map:
+    @classmethod
+    def open(cls, path: Union[str, os.PathLike]) -> Map: ...
+    @classmethod
+    def default_grid(cls, of: float, model: str = ...) -> Map: ...
+    @property
+    def header(self) -> Result: ...
+    @property
+    def of(self) -> float: ...
+    def axes(self) -> Dict[str, np.ndarray]: ...
+    def tables(self) -> Dict[str, np.ndarray]: ...
+    def isp(self, p_comb_pa: ArrayLike, p_exp_pa: ArrayLike, clamp: bool = ...) -> np.ndarray: ...
+    def p_exp(self, p_comb_pa: ArrayLike, mdot_per_area: ArrayLike, clamp: bool = ...) -> np.ndarray: ...
+    def mdot_per_area_choke(self, p_comb_pa: ArrayLike, clamp: bool = ...) -> np.ndarray: ...
+
+class Flight:
+    summary: Result
+    events: List[Result]
+    samples: Dict[str, np.ndarray]
+    def __getitem__(self, column: str) -> np.ndarray: ...
+    def to_pandas(self) -> Any: ...
+
+def fly(config: Config, map: Optional[Union[str, os.PathLike]] = ...) -> Flight: ...
+def sweep(
+    config: Config, threads: Optional[int] = ..., maps: Optional[Union[str, os.PathLike]] = ...
+) -> List[Result]: ...
+def land(config: Config) -> Result: ...
