@@ -87,24 +87,7 @@ MC=$ROOT/data/config/mc_rocket_impulsive.toml
 out=$(bash "$ROOT/scripts/slurm/submit_mc.sh" "$MC" "$RUNS" "$SHARDS" "$DEST") || fail "sbatch failed: $out"
 say "$out"
 # a 14-design Latin hypercube of the rocket architectures (10 maps), 3 sweep and 2 map tasks
-SWEEP=$T/sweep.toml
-cat > "$SWEEP" <<TOML
-name = "slurm test lhs"
-architectures = ["rocket_impulsive", "rocket_only"]
-aeroshells = ["blunt"]
-[study]
-kind = "lhs"
-samples_per_variable = 2
-seed = 5
-[ga]
-population = 12
-generations = 4
-seed = 3
-[staging]
-altitude_km = { min = 2.0, max = 14.0, n = 4 }
-speed_m_s = { min = 400.0, max = 1400.0, n = 4 }
-gamma_deg = { min = -30.0, max = 10.0, n = 3 }
-TOML
+SWEEP=$ROOT/crates/cli/tests/data/sweep_small_lhs.toml
 SDEST=$T/sweep-run
 out=$(bash "$ROOT/scripts/slurm/submit_sweep.sh" "$SWEEP" 3 "$SDEST" 2) || fail "sbatch failed: $out"
 say "$out"

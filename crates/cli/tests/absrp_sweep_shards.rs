@@ -13,24 +13,8 @@ fn bin() -> Command {
 }
 
 /// A 14-design Latin hypercube of the two rocket architectures (blunt), some of which do not
-/// close, on a 48-state staging grid with a 12 × 4 GA.
-const LHS: &str = r#"
-name = "small lhs"
-architectures = ["rocket_impulsive", "rocket_only"]
-aeroshells = ["blunt"]
-[study]
-kind = "lhs"
-samples_per_variable = 2
-seed = 5
-[ga]
-population = 12
-generations = 4
-seed = 3
-[staging]
-altitude_km = { min = 2.0, max = 14.0, n = 4 }
-speed_m_s = { min = 400.0, max = 1400.0, n = 4 }
-gamma_deg = { min = -30.0, max = 10.0, n = 3 }
-"#;
+/// close (shared with scripts/slurm/local_cluster_test.sh).
+const LHS: &str = include_str!("data/sweep_small_lhs.toml");
 
 fn sweep(cfg: &Path, out: &Path, extra: &[&str]) -> std::process::Output {
     bin()

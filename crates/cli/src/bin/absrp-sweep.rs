@@ -22,6 +22,25 @@ struct Cli {
     svg: bool,
 }
 
+/// Flags every study takes (sweep, Monte Carlo, exploration).
+#[derive(Debug, clap::Args)]
+struct JobArgs {
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    threads: Option<usize>,
+    /// No progress bar.
+    #[arg(long)]
+    quiet: bool,
+    /// Read the propulsion maps from this directory (written by absrp-map generate or
+    /// absrp-sweep maps) instead of the map cache.
+    #[arg(long)]
+    maps: Option<PathBuf>,
+    /// Run only shard I of N (1-based; e.g. 2/8) into --out, for `merge` (default: the Slurm
+    /// array task from SLURM_ARRAY_TASK_ID, when set).
+    #[arg(long)]
+    shard: Option<String>,
+}
+
 #[derive(Debug, Subcommand)]
 enum Command {
     /// Run a design sweep from a TOML config (bundled: data/config/sweep_default.toml,
@@ -32,20 +51,8 @@ enum Command {
         /// Output directory for summary.csv, convergence.csv, sweep.mcap and the PNGs.
         #[arg(long, default_value = "out/sweep")]
         out: PathBuf,
-        /// Worker threads (default: all cores).
-        #[arg(long)]
-        threads: Option<usize>,
-        /// No progress bar.
-        #[arg(long)]
-        quiet: bool,
-        /// Read the propulsion maps from this directory (written by absrp-map generate)
-        /// instead of the map cache.
-        #[arg(long)]
-        maps: Option<PathBuf>,
-        /// Run only shard I of N (1-based; e.g. 2/8) into --out, for `merge` (default: the
-        /// Slurm array task from SLURM_ARRAY_TASK_ID, when set).
-        #[arg(long)]
-        shard: Option<String>,
+        #[command(flatten)]
+        job: JobArgs,
     },
     /// Fly one trajectory from a TOML vehicle/trajectory description
     /// (bundled: data/config/fly_absrp_only.toml, fly_rocket_only.toml, fly_first_order.toml).
@@ -73,20 +80,8 @@ enum Command {
         /// Output directory for runs.csv, mc_summary.json, mc.mcap and the PNGs.
         #[arg(long, default_value = "out/mc")]
         out: PathBuf,
-        /// Worker threads (default: all cores).
-        #[arg(long)]
-        threads: Option<usize>,
-        /// No progress bar.
-        #[arg(long)]
-        quiet: bool,
-        /// Read the ABSRP map from this directory (written by absrp-map generate) instead of
-        /// the map cache.
-        #[arg(long)]
-        maps: Option<PathBuf>,
-        /// Run only shard I of N (1-based; e.g. 2/8) into --out, for `merge` (default: the
-        /// Slurm array task from SLURM_ARRAY_TASK_ID, when set).
-        #[arg(long)]
-        shard: Option<String>,
+        #[command(flatten)]
+        job: JobArgs,
     },
     /// The propulsion-system exploration study of thesis §4.3 (bundled:
     /// data/config/explore_43.toml, the default): engine metrics over a full factorial,
@@ -98,19 +93,8 @@ enum Command {
         /// explore.mcap and the PNGs.
         #[arg(long, default_value = "out/explore")]
         out: PathBuf,
-        /// Worker threads (default: all cores).
-        #[arg(long)]
-        threads: Option<usize>,
-        /// No progress bar.
-        #[arg(long)]
-        quiet: bool,
-        /// Read the propulsion maps from this directory instead of the map cache.
-        #[arg(long)]
-        maps: Option<PathBuf>,
-        /// Run only shard I of N of the engine designs (1-based; default: the Slurm array
-        /// task, when set).
-        #[arg(long)]
-        shard: Option<String>,
+        #[command(flatten)]
+        job: JobArgs,
     },
     /// Write the propulsion maps a sweep config's designs need into one directory, for
     /// `run --maps DIR` (the map step of a cluster pipeline; sharded over the O/F values).
@@ -129,7 +113,7 @@ enum Command {
         #[arg(long)]
         shard: Option<String>,
     },
-    /// Join the shard directories of one sharded job (`run --shard` or `mc --shard`) into
+    /// Join the shard directories of one sharded job (`run`, `mc` or `explore --shard`) into
     /// the files a single unsharded run writes.
     Merge {
         /// The shard directories (each with its shard.json).
@@ -173,20 +157,13 @@ fn main() {
             maps: None,
             shard: None,
         }),
-        Some(Command::Run {
-            config,
-            out,
-            threads,
-            quiet,
-            maps,
-            shard,
-        }) => run(SweepOptions {
+        Some(Command::Run { config, out, job }) => run(SweepOptions {
             config,
             out_dir: out,
-            threads,
-            quiet,
-            maps,
-            shard,
+            threads: job.threads,
+            quiet: job.quiet,
+            maps: job.maps,
+            shard: job.shard,
         }),
         Some(Command::Fly { config, out, map }) => match run_fly(FlyOptions {
             config,
@@ -205,35 +182,27 @@ fn main() {
             runs,
             seed,
             out,
-            threads,
-            quiet,
-            maps,
-            shard,
+            job,
         }) => run_mc(McOptions {
             config,
             runs,
             seed,
             out_dir: out,
-            threads,
-            quiet,
-            maps,
-            shard,
+            threads: job.threads,
+            quiet: job.quiet,
+            maps: job.maps,
+            shard: job.shard,
         }),
-        Some(Command::Explore {
-            config,
-            out,
-            threads,
-            quiet,
-            maps,
-            shard,
-        }) => absrp_cli::explore::run_explore(absrp_cli::explore::ExploreOptions {
-            config,
-            out_dir: out,
-            threads,
-            quiet,
-            maps,
-            shard,
-        }),
+        Some(Command::Explore { config, out, job }) => {
+            absrp_cli::explore::run_explore(absrp_cli::explore::ExploreOptions {
+                config,
+                out_dir: out,
+                threads: job.threads,
+                quiet: job.quiet,
+                maps: job.maps,
+                shard: job.shard,
+            })
+        }
         Some(Command::Maps {
             config,
             out,
