@@ -1,0 +1,282 @@
+//! Running a sweep: the maps its designs need, the designs (all of them, or a shard), the
+//! Monte Carlo margins, the trajectories kept and the convergence statistics.
+
+use super::*;
+
+pub use crate::run::{run_design, DesignResult, RunContext, REFINE_STRIDE};
+
+/// Sweep outcome.
+#[derive(Debug, Clone, Serialize)]
+pub struct SweepResult {
+    pub results: Vec<DesignResult>,
+    pub convergence: Vec<ConvergenceRow>,
+}
+
+/// Convergence statistics of one configuration and variable (§4.4.1): how many designs
+/// closed, and the range of the variable among closed and failed designs (a variable whose
+/// closed range starts well above its failed range marks a strict non-convergence bound).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ConvergenceRow {
+    pub architecture: Architecture,
+    pub aeroshell: AeroshellKind,
+    pub variable: String,
+    pub attempted: usize,
+    pub feasible: usize,
+    pub feasible_min: f64,
+    pub feasible_max: f64,
+    pub infeasible_min: f64,
+    pub infeasible_max: f64,
+}
+
+/// Convergence statistics per (architecture, aeroshell) and variable.
+pub fn convergence(results: &[DesignResult]) -> Vec<ConvergenceRow> {
+    let mut keys: Vec<(Architecture, AeroshellKind)> = Vec::new();
+    for r in results {
+        if !keys.contains(&(r.architecture, r.aeroshell)) {
+            keys.push((r.architecture, r.aeroshell));
+        }
+    }
+    let mut out = Vec::new();
+    for (a, k) in keys {
+        let rs: Vec<&DesignResult> = results
+            .iter()
+            .filter(|r| r.architecture == a && r.aeroshell == k)
+            .collect();
+        let used = Design::used(a);
+        for (vi, (name, _)) in RANGES.iter().enumerate() {
+            if !used[vi] {
+                continue;
+            }
+            let span = |ok: bool| {
+                rs.iter()
+                    .filter(|r| r.feasible == ok)
+                    .map(|r| get(&r.design, name))
+                    .fold((f64::NAN, f64::NAN), |(lo, hi), v| (lo.min(v), hi.max(v)))
+            };
+            let (fmin, fmax) = span(true);
+            let (imin, imax) = span(false);
+            out.push(ConvergenceRow {
+                architecture: a,
+                aeroshell: k,
+                variable: name.to_string(),
+                attempted: rs.len(),
+                feasible: rs.iter().filter(|r| r.feasible).count(),
+                feasible_min: fmin,
+                feasible_max: fmax,
+                infeasible_min: imin,
+                infeasible_max: imax,
+            });
+        }
+    }
+    out
+}
+
+/// The O/F values whose propulsion maps (mean CP/CV model, default grid) the cases need,
+/// ascending, each once.
+pub fn map_ofs(cases: &[Case]) -> Vec<f64> {
+    let mut ofs: Vec<f64> = cases
+        .iter()
+        .filter(|c| c.architecture != Architecture::RocketOnly)
+        .map(|c| c.design.of)
+        .collect();
+    ofs.sort_by(f64::total_cmp);
+    ofs.dedup();
+    ofs
+}
+
+/// The combustion model of every sweep map.
+pub const SWEEP_MAP_MODEL: absrp_propmap::MapModel = absrp_propmap::MapModel::Mean;
+
+/// The propulsion maps the cases need ([`map_ofs`]) from `source`, by O/F bits (generated in
+/// parallel when they are generated).
+pub fn maps_for(
+    db: &absrp_thermo::ThermoDb,
+    cases: &[Case],
+    source: &MapSource,
+) -> Result<BTreeMap<u64, Arc<PropMap>>> {
+    let maps = map_ofs(cases)
+        .par_iter()
+        .map(|&of| {
+            source
+                .map(db, of, SWEEP_MAP_MODEL)
+                .map(|m| (of.to_bits(), Arc::new(m)))
+                .map_err(|e| match source {
+                    // a directory the user named that lacks a map is bad input
+                    MapSource::Dir(_) => SizingError::Config(e.to_string()),
+                    _ => SizingError::Flight(format!("propulsion map at O/F {of}: {e}")),
+                })
+        })
+        .collect::<Result<Vec<_>>>()?;
+    Ok(maps.into_iter().collect())
+}
+
+/// Run a sweep in the atmosphere its config names ([`run_sweep`]).
+pub fn run_sweep_config(
+    cfg: &SweepConfig,
+    db: &absrp_thermo::ThermoDb,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<SweepResult> {
+    let atm = cfg
+        .atmosphere
+        .build()
+        .map_err(|e| SizingError::InvalidInput {
+            field: "atmosphere",
+            value: f64::NAN,
+            expected: e.to_string(),
+        })?;
+    run_sweep(cfg, atm.as_ref(), db, progress)
+}
+
+/// Run a sweep in `atmosphere` (the config's atmosphere is not used): every case in parallel (each case's staging map and GA are parallel too);
+/// `progress(done, total)` after each design. Results keep the case order and do not depend
+/// on the number of threads. Only the best `trajectories_per_configuration` designs of each
+/// (architecture, aeroshell) keep their trajectories.
+pub fn run_sweep(
+    cfg: &SweepConfig,
+    atmosphere: &dyn absrp_traj::atmosphere::Atmosphere,
+    db: &absrp_thermo::ThermoDb,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<SweepResult> {
+    let source = match &cfg.maps.dir {
+        Some(d) => MapSource::Dir(d.into()),
+        None => MapSource::Memory,
+    };
+    run_sweep_with(cfg, atmosphere, db, &source, progress)
+}
+
+/// [`run_sweep`] with the maps from `source` (the config's `[maps] dir` is not used).
+pub fn run_sweep_with(
+    cfg: &SweepConfig,
+    atmosphere: &dyn absrp_traj::atmosphere::Atmosphere,
+    db: &absrp_thermo::ThermoDb,
+    source: &MapSource,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<SweepResult> {
+    let results = run_cases(cfg, atmosphere, db, source, &|_| true, progress)?;
+    Ok(SweepResult::assemble(cfg, results))
+}
+
+/// The designs of the sweep whose case index `owns` accepts (a shard of the sweep), in case
+/// order with their global indices; `progress(done, total)` counts the owned designs. Each
+/// design's result depends only on the design and the config, so the union of the shards'
+/// results is the unsharded sweep's. Only the best `trajectories_per_configuration` designs
+/// of each configuration among them keep their trajectories, which keeps the overall best.
+pub fn run_cases(
+    cfg: &SweepConfig,
+    atmosphere: &dyn absrp_traj::atmosphere::Atmosphere,
+    db: &absrp_thermo::ThermoDb,
+    source: &MapSource,
+    owns: &(dyn Fn(usize) -> bool + Sync),
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<Vec<DesignResult>> {
+    cfg.validate()?;
+    let cases: Vec<(usize, Case)> = cfg
+        .cases()
+        .into_iter()
+        .enumerate()
+        .filter(|(i, _)| owns(*i))
+        .collect();
+    let owned: Vec<Case> = cases.iter().map(|(_, c)| c.clone()).collect();
+    let maps = maps_for(db, &owned, source)?;
+    let ctx = RunContext {
+        setup: Setup {
+            dry_mass_kg: cfg.vehicle.dry_mass_kg,
+            params: cfg.vehicle.mass,
+            t_max_s: cfg.vehicle.t_max_s,
+            landing: cfg.vehicle.landing,
+            landing_options: cfg.vehicle.landing_options,
+            tank_pressure: cfg.vehicle.tank_pressure,
+            entry_mass_kg: cfg.vehicle.entry_mass_kg,
+            max_impulsive_mach: cfg.vehicle.max_impulsive_mach,
+            ..Setup::thesis(atmosphere)
+        },
+        grid: cfg.staging.grid()?,
+        entry: EntryState::thesis(),
+        ga: cfg.ga,
+        compressor: cfg.vehicle.compressor,
+    };
+    let done = AtomicUsize::new(0);
+    let total = cases.len();
+    progress(0, total);
+    let mut results = cases
+        .par_iter()
+        .map(|(i, c)| {
+            let map = maps.get(&c.design.of.to_bits()).cloned();
+            let map = (c.architecture != Architecture::RocketOnly)
+                .then_some(map)
+                .flatten();
+            let mut r = run_design(&ctx, *i, c, map.clone())?;
+            if let (Some(m), true) = (&cfg.margins, r.feasible) {
+                let margin = crate::margins::size_with_margin(&ctx, &cfg.atmosphere, &r, map, m)?;
+                apply_margin(&mut r, margin);
+            }
+            progress(done.fetch_add(1, Ordering::SeqCst) + 1, total);
+            Ok(r)
+        })
+        .collect::<Result<Vec<_>>>()?;
+    keep_best_trajectories(&mut results, cfg.trajectories_per_configuration);
+    Ok(results)
+}
+
+/// The design sized with its margin: payload fraction, mass and feasibility are the
+/// margined ones (the nominal ones stay in the margin result).
+fn apply_margin(r: &mut DesignResult, m: crate::margins::MarginResult) {
+    r.payload_fraction = m.payload_fraction;
+    match m.mass {
+        Some(mass) if mass.feasible => r.mass = Some(mass),
+        Some(mass) => {
+            r.mass = Some(mass);
+            r.feasible = false;
+            r.reason = "negative payload with the Monte Carlo propellant margin".into();
+        }
+        None => {
+            r.feasible = false;
+            r.reason = format!(
+                "{} of {} dispersed runs land, below the {:.1} % sized for; most common \
+                 failure: {}",
+                m.landed,
+                m.runs,
+                100.0 * m.target_probability,
+                m.failure
+            );
+        }
+    }
+    r.margin = Some(m);
+}
+
+/// Drop the trajectories of all but the best `per_configuration` feasible designs of each
+/// (architecture, aeroshell); ties go to the lower index.
+fn keep_best_trajectories(results: &mut [DesignResult], per_configuration: usize) {
+    let mut order: Vec<usize> = (0..results.len()).collect();
+    order.sort_by(|&a, &b| {
+        results[b]
+            .payload_fraction
+            .total_cmp(&results[a].payload_fraction)
+            .then(results[a].index.cmp(&results[b].index))
+    });
+    let mut kept: BTreeMap<(u8, u8), usize> = BTreeMap::new();
+    for i in order {
+        let key = (results[i].architecture as u8, results[i].aeroshell as u8);
+        let n = kept.entry(key).or_default();
+        if *n < per_configuration && results[i].feasible {
+            *n += 1;
+        } else {
+            results[i].trajectory = None;
+        }
+    }
+}
+
+impl SweepResult {
+    /// The sweep's result from the results of all its designs (e.g. the shards of
+    /// [`run_cases`] joined): put in case order, keep the best trajectories, and compute the
+    /// convergence statistics.
+    pub fn assemble(cfg: &SweepConfig, mut results: Vec<DesignResult>) -> Self {
+        results.sort_by_key(|r| r.index);
+        keep_best_trajectories(&mut results, cfg.trajectories_per_configuration);
+        let convergence = convergence(&results);
+        SweepResult {
+            results,
+            convergence,
+        }
+    }
+}
