@@ -82,7 +82,7 @@ pub fn run_mc(o: McOptions) -> Result<String, CliError> {
         _ => None,
     };
     let shard = crate::shard::Shard::from_flag_or_env(o.shard.as_deref())?;
-    let nominal = fly_run(&mission, map.clone(), &zero_inputs(), 0)?;
+    let nominal = fly_run(&mission, map.clone(), &RunInputs::undispersed(), 0)?;
     let inputs: Vec<RunInputs> = (0..cfg.runs)
         .map(|k| sample_inputs(&cfg.dispersions, cfg.seed, k))
         .collect();
@@ -195,7 +195,7 @@ fn write_shard(
     extra.insert("runs".to_string(), job.cfg.runs.to_string());
     extra.insert(
         "nominal".to_string(),
-        row_of(&zero_inputs(), job.nominal).join("\u{1f}"),
+        row_of(&RunInputs::undispersed(), job.nominal).join("\u{1f}"),
     );
     let info = crate::shard::ShardInfo {
         kind: MC_SHARD.into(),
@@ -282,13 +282,6 @@ pub fn merge_mc(dirs: &[PathBuf], out: &Path) -> Result<String, CliError> {
             1,
         ),
     )
-}
-
-fn zero_inputs() -> RunInputs {
-    RunInputs {
-        values: [0.0; 12],
-        density_factor: None,
-    }
 }
 
 fn runs_csv(inputs: &[RunInputs], runs: &[RunOutcome]) -> Result<Vec<u8>, CliError> {

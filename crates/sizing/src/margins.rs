@@ -22,7 +22,7 @@ use crate::mass::{size, FlownVehicle, MassBreakdown};
 use crate::run::{DesignResult, RunContext};
 use absrp_propmap::PropMap;
 use absrp_traj::mission::AtmosphereConfig;
-use absrp_traj::montecarlo::stats::{percentile, wilson_interval, Z95};
+use absrp_traj::montecarlo::stats::{propellant_for_landing, wilson_interval, Z95};
 use absrp_traj::montecarlo::{perturbed_atmosphere, sample_inputs, Dispersions, RunInputs};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -242,11 +242,7 @@ pub fn size_with_margin(
             value: r.index as f64,
             expected: "a sized design".into(),
         })?;
-    let zero = RunInputs {
-        values: [0.0; 12],
-        density_factor: None,
-    };
-    let undispersed = fly_dispersed(ctx, atmosphere, r, map.clone(), &zero)?;
+    let undispersed = fly_dispersed(ctx, atmosphere, r, map.clone(), &RunInputs::undispersed())?;
     let runs: Vec<MarginRun> = (0..m.runs)
         .into_par_iter()
         .map(|k| {
@@ -255,17 +251,10 @@ pub fn size_with_margin(
         })
         .collect::<Result<_>>()?;
     let landed = runs.iter().filter(|r| r.landed).count();
-    let demand: Vec<f64> = runs
-        .iter()
-        .map(|r| {
-            if r.landed {
-                r.propellant_kg
-            } else {
-                f64::INFINITY
-            }
-        })
-        .collect();
-    let need = percentile(&demand, 100.0 * m.landing_probability);
+    let need = propellant_for_landing(
+        runs.iter().map(|r| (r.landed, r.propellant_kg)),
+        100.0 * m.landing_probability,
+    );
     let mut reasons: Vec<&str> = runs
         .iter()
         .filter(|r| !r.landed)
@@ -276,14 +265,15 @@ pub fn size_with_margin(
         .chunk_by(|a, b| a == b)
         .max_by_key(|c| c.len())
         .map_or(String::new(), |c| c[0].to_string());
-    let (propellant_kg, mass) = if need.is_finite() {
-        let vehicle = FlownVehicle {
-            propellant_kg: need,
-            ..ev.vehicle.clone()
-        };
-        (Some(need), Some(size(&vehicle, &ctx.setup.params)?))
-    } else {
-        (None, None)
+    let mass = match need {
+        Some(kg) => {
+            let vehicle = FlownVehicle {
+                propellant_kg: kg,
+                ..ev.vehicle.clone()
+            };
+            Some(size(&vehicle, &ctx.setup.params)?)
+        }
+        None => None,
     };
     let payload_fraction = match &mass {
         Some(m) if m.feasible => m.payload_fraction,
@@ -298,7 +288,7 @@ pub fn size_with_margin(
         undispersed,
         nominal_propellant_kg: ev.propellant_kg,
         nominal_payload_fraction: r.payload_fraction,
-        propellant_kg,
+        propellant_kg: need,
         mass,
         payload_fraction,
         failure,

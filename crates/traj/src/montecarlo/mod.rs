@@ -302,6 +302,16 @@ pub struct RunInputs {
     pub density_factor: Option<Vec<f64>>,
 }
 
+impl RunInputs {
+    /// Every input at zero and the nominal atmosphere: the nominal flight.
+    pub fn undispersed() -> Self {
+        Self {
+            values: [0.0; 12],
+            density_factor: None,
+        }
+    }
+}
+
 /// Draw the inputs of run `run` of a set seeded with `seed`.
 pub fn sample_inputs(d: &Dispersions, seed: u64, run: usize) -> RunInputs {
     let mut rng = Stream::new(seed, run);
@@ -552,17 +562,8 @@ pub fn summarize(inputs: &[RunInputs], runs: &[RunOutcome], dispersed: &[bool; 1
     let col = |f: fn(&RunOutcome) -> f64| runs.iter().map(f).collect::<Vec<_>>();
     let of_landed =
         |f: fn(&RunOutcome) -> f64| runs.iter().filter(|r| r.landed).map(f).collect::<Vec<_>>();
-    let demand: Vec<f64> = runs
-        .iter()
-        .map(|r| {
-            if r.landed {
-                r.propellant_kg
-            } else {
-                f64::INFINITY
-            }
-        })
-        .collect();
-    let need = stats::percentile(&demand, 99.0);
+    let need =
+        stats::propellant_for_landing(runs.iter().map(|r| (r.landed, r.propellant_kg)), 99.0);
     let landed_flag = col(|r| if r.landed { 1.0 } else { 0.0 });
     let outputs = [
         landed_flag,
@@ -606,7 +607,7 @@ pub fn summarize(inputs: &[RunInputs], runs: &[RunOutcome], dispersed: &[bool; 1
         peak_heat_flux_w_cm2: Percentiles::of(&outputs[2]),
         peak_deceleration_g: Percentiles::of(&outputs[3]),
         touchdown_speed_m_s: Percentiles::of(&of_landed(|r| r.touchdown_speed_m_s)),
-        propellant_for_99pct_landing_kg: need.is_finite().then_some(need),
+        propellant_for_99pct_landing_kg: need,
         sensitivity,
     }
 }

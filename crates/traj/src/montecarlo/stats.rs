@@ -28,6 +28,17 @@ pub fn wilson_interval(k: usize, n: usize, z: f64) -> (f64, f64) {
     (lo, hi)
 }
 
+/// Propellant a design must carry so that a fraction `q` (0–100, percent) of its runs land:
+/// the `q`-th percentile of the demand, each run given as (landed, propellant burned), a
+/// run that did not land demanding infinitely much. None when more runs fail than `q` allows.
+pub fn propellant_for_landing(runs: impl Iterator<Item = (bool, f64)>, q: f64) -> Option<f64> {
+    let demand: Vec<f64> = runs
+        .map(|(landed, kg)| if landed { kg } else { f64::INFINITY })
+        .collect();
+    let need = percentile(&demand, q);
+    need.is_finite().then_some(need)
+}
+
 /// Percentile `q` (0–100) of `v` by linear interpolation between order statistics (the
 /// "type 7" definition of Hyndman & Fan 1996, numpy's default); NaN for an empty set.
 pub fn percentile(v: &[f64], q: f64) -> f64 {
