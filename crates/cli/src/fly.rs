@@ -183,9 +183,13 @@ pub fn run_fly(o: FlyOptions) -> Result<(String, bool), CliError> {
                 l.touchdown_horizontal_m_s,
                 l.guidance_solves
             );
+            let _ = writeln!(t, "  {}", landing_rules(l));
         }
         Some(l) => {
             let _ = writeln!(t, "  DID NOT LAND: {}", l.reason);
+            if !l.ignition_rule.is_empty() {
+                let _ = writeln!(t, "  {}", landing_rules(l));
+            }
         }
         None => {
             let _ = writeln!(t, "  not a landing: {landed_reason}");
@@ -616,4 +620,29 @@ pub(crate) fn trajectory_plots(
         out.push(p3);
     }
     Ok(out)
+}
+
+/// How the landing was sequenced and flown: the ignition rule, the thrust margin, the
+/// re-solves that needed the reserve, the braking fallbacks and an engine saturation.
+fn landing_rules(l: &absrp_traj::landing::LandingReport) -> String {
+    let mut t = format!(
+        "ignition by {}; guidance planned at {:.0} % thrust, {} re-solves at full thrust, {} \
+         braking fallbacks",
+        if l.ignition_rule.is_empty() {
+            "-"
+        } else {
+            l.ignition_rule.as_str()
+        },
+        100.0 * l.thrust_margin,
+        l.full_thrust_plans,
+        l.fallbacks
+    );
+    if l.engine_saturated {
+        t.push_str(&format!(
+            "; ENGINE SATURATED: the stored-oxidizer engine asks for {:.2} MPa, beyond its map \
+             (the map edge was flown)",
+            l.p_comb_command_pa / 1e6
+        ));
+    }
+    t
 }

@@ -4,8 +4,8 @@
 use crate::fly::sanitize;
 use crate::{plots, CliError};
 use absrp_traj::montecarlo::{
-    dispersed_inputs, fly_run, sample_inputs, summarize, McConfig, RunInputs, RunOutcome, Summary,
-    INPUT_NAMES,
+    dispersed_inputs, fly_run, sample_inputs, summarize, FailureCause, McConfig, RunInputs,
+    RunOutcome, Summary, INPUT_NAMES, N_INPUTS,
 };
 use absrp_traj::MissionConfig;
 use indicatif::{ProgressBar, ProgressStyle};
@@ -302,6 +302,10 @@ fn runs_csv(inputs: &[RunInputs], runs: &[RunOutcome]) -> Result<Vec<u8>, CliErr
         "landing_ignition_altitude_m",
         "landing_ignition_mach",
         "oxidizer_stored_max_kg",
+        "cause",
+        "ignition_rule",
+        "full_thrust_plans",
+        "fallbacks",
     ]);
     w.write_record(&header).map_err(e)?;
     for (x, r) in inputs.iter().zip(runs) {
@@ -332,6 +336,10 @@ fn row_of(x: &RunInputs, r: &RunOutcome) -> Vec<String> {
     ] {
         row.push(v.to_string());
     }
+    row.push(r.cause.map_or(String::new(), |c| c.name().to_string()));
+    row.push(r.ignition_rule.clone());
+    row.push(r.full_thrust_plans.to_string());
+    row.push(r.fallbacks.to_string());
     row
 }
 
@@ -339,11 +347,11 @@ fn row_of(x: &RunInputs, r: &RunOutcome) -> Vec<String> {
 /// scalar inputs).
 fn parse_row(row: &[String]) -> Result<(RunInputs, RunOutcome), String> {
     let n_in = INPUT_NAMES.len();
-    if row.len() != 1 + n_in + 2 + 10 {
+    if row.len() != 1 + n_in + 2 + 14 {
         return Err(format!(
             "a run row has {} fields, expected {}",
             row.len(),
-            n_in + 13
+            n_in + 17
         ));
     }
     let f = |k: usize| -> Result<f64, String> {
@@ -354,7 +362,7 @@ fn parse_row(row: &[String]) -> Result<(RunInputs, RunOutcome), String> {
     let run = row[0]
         .parse::<usize>()
         .map_err(|_| format!("bad run index {:?}", row[0]))?;
-    let mut values = [0.0; 12];
+    let mut values = [0.0; N_INPUTS];
     for (k, v) in values.iter_mut().enumerate() {
         *v = f(1 + k)?;
     }
@@ -383,6 +391,19 @@ fn parse_row(row: &[String]) -> Result<(RunInputs, RunOutcome), String> {
             landing_ignition_altitude_m: f(b + 7)?,
             landing_ignition_mach: f(b + 8)?,
             oxidizer_stored_max_kg: f(b + 9)?,
+            cause: match row[b + 10].as_str() {
+                "" => None,
+                c => {
+                    Some(FailureCause::from_name(c).ok_or_else(|| format!("unknown cause {c:?}"))?)
+                }
+            },
+            ignition_rule: row[b + 11].clone(),
+            full_thrust_plans: row[b + 12]
+                .parse()
+                .map_err(|_| format!("full_thrust_plans = {:?}", row[b + 12]))?,
+            fallbacks: row[b + 13]
+                .parse()
+                .map_err(|_| format!("fallbacks = {:?}", row[b + 13]))?,
         },
     ))
 }
@@ -503,6 +524,34 @@ fn mc_plots(
         plots::line_plot(&p, &l)?;
         out.push(p);
     }
+    // failed runs by cause
+    if !summary.failures.is_empty() {
+        let p = dir.join(format!("{stem}_failures.png"));
+        let title = format!(
+            "{stem}: {} of {} runs failed, by cause",
+            runs.len() - summary.landed,
+            runs.len()
+        );
+        plots::stacked_bars(
+            &p,
+            &plots::Bars {
+                title: &title,
+                x_label: "cause",
+                y_label: "failed runs",
+                labels: summary
+                    .failures
+                    .iter()
+                    .map(|c| c.cause.name().replace('_', " "))
+                    .collect(),
+                components: vec![(
+                    "failed runs",
+                    summary.failures.iter().map(|c| c.count as f64).collect(),
+                )],
+                secondary: None,
+            },
+        )?;
+        out.push(p);
+    }
     // the runs against the two most influential inputs: landed and failed apart
     for s in summary.sensitivity.iter().take(2) {
         let Some(k) = INPUT_NAMES.iter().position(|n| *n == s.input) else {
@@ -588,8 +637,30 @@ fn summary_text(
             .collect();
         let _ = writeln!(
             t,
-            "  most influential (max |Spearman|): {}",
+            "  most influential on any output (max |Spearman|): {}",
             ranked.join(", ")
+        );
+    }
+    if let Some((name, r)) = &s.most_influential_on_landing {
+        let _ = writeln!(t, "  most influential on landing: {name} (Spearman {r:.2})");
+    }
+    for c in &s.failures {
+        let drivers: Vec<String> = c
+            .drivers
+            .iter()
+            .take(2)
+            .map(|(n, r)| format!("{n} {r:+.2}"))
+            .collect();
+        let _ = writeln!(
+            t,
+            "  failed: {:<24} {:>5} runs  (driven by {})",
+            c.cause.name(),
+            c.count,
+            if drivers.is_empty() {
+                "no dispersed input".into()
+            } else {
+                drivers.join(", ")
+            }
         );
     }
     let _ = writeln!(t, "  files: {}", files.join(", "));

@@ -7,9 +7,12 @@
 //! fixed as a [`FlightPlan`] of state triggers and flies the vehicle whole, from entry interface
 //! to touchdown, as one mission ([`absrp_traj::mission`]): entry on the bank profile until the
 //! flown Mach number falls to the staging Mach; for ABSRP-Only, ingestion until the stored
-//! oxidizer reaches its target; the powered descent until the altitude falls to the ignition
-//! altitude; then the landing burn (the closed-loop guided landing, or the thesis's idealized
-//! impulsive Δv evaluated at that state).
+//! oxidizer reaches its target; the powered descent until the landing ignites; then the
+//! landing burn (the closed-loop guided landing, or the thesis's idealized impulsive Δv
+//! evaluated at that state). The flown landing ignites by the guided flight rule
+//! ([`absrp_traj::mission::Ignition::Guided`]: the vehicle's own prediction each cycle, inside
+//! the guidance's thrust margin), with the planned ignition altitude as a floor; the impulsive
+//! models start at the planned altitude.
 //!
 //! The loop flies that mission at the entry mass m_k and sets m_{k+1} = m_dry + (carried
 //! propellant burned at m_k) — and, for ABSRP-Only, the oxidizer target X_{k+1} = (stored
@@ -171,7 +174,7 @@ pub fn mission_of(
                 isp_s: ROCKET_ISP_S,
                 impulsive_pressure_ratio: Some(d.impulsive_pressure_ratio),
                 min_mass_kg: None,
-                ignition: Ignition::EndOfPhase,
+                ignition: Ignition::Guided,
                 options: setup.landing_options,
             }),
             ImpulsiveConfig::None,
@@ -183,7 +186,7 @@ pub fn mission_of(
                 isp_s: ROCKET_ISP_S,
                 impulsive_pressure_ratio: None,
                 min_mass_kg: None,
-                ignition: Ignition::EndOfPhase,
+                ignition: Ignition::Guided,
                 options: setup.landing_options,
             }),
             ImpulsiveConfig::None,
@@ -251,6 +254,7 @@ fn run_env<'a>(ctx: &RunContext<'a>, map: Option<Arc<PropMap>>) -> FlightEnv<'a>
         atmosphere: Some(ctx.setup.atmosphere),
         map,
         flow_model: ctx.setup.flow_model.clone(),
+        ..FlightEnv::default()
     }
 }
 

@@ -185,6 +185,9 @@ pub fn fly_dispersed(
         }),
         map,
         flow_model: ctx.setup.flow_model.clone(),
+        // the guidance plans on the run's model atmosphere, not the perturbed one
+        guidance_atmosphere: Some(ctx.setup.atmosphere),
+        navigation: x.navigation(),
     };
     match fly_mission(mission, r.architecture, r.of, ctx.setup.landing, &env) {
         Ok(f) => Ok(MarginRun {

@@ -59,11 +59,22 @@ fn main() -> Result<(), absrp_traj::TrajError> {
         println!("{:>7.1} s  {} ended: {}", e.t_s, e.phase_name, e.what);
     }
     let engine = LandingEngine::rocket(1e6, 370.0, 0.4)?;
-    // ignition: the latest coast sample from which a full-thrust gravity turn stops the vehicle
+    let opts = LandingOptions::default();
+    // ignition: the latest coast sample from which a gravity turn inside the guidance's thrust
+    // margin stops the vehicle
     let coast: Vec<usize> = (0..descent.samples.len())
         .filter(|&k| descent.samples[k].phase == 2)
         .collect();
-    let Some((k, _)) = latest_ignition(&flight, &descent, &coast, &engine, false, 0.0, 600.0)?
+    let Some((k, _)) = latest_ignition(
+        &flight,
+        &descent,
+        &coast,
+        &engine,
+        opts.thrust_margin,
+        false,
+        0.0,
+        600.0,
+    )?
     else {
         println!("no state of the coast lets the rocket stop the vehicle");
         return Ok(());
@@ -75,7 +86,7 @@ fn main() -> Result<(), absrp_traj::TrajError> {
         ignition.t_s,
         &engine,
         20e3,
-        &LandingOptions::default(),
+        &opts,
         600.0,
     )?;
     println!(

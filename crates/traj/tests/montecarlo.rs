@@ -60,6 +60,8 @@ fn zero_dispersions_reproduce_the_nominal_flight_bit_for_bit() {
             top_altitude_m: 100e3,
             correlation_length_m: 10e3,
         }),
+        nav_altitude_fraction: zero(0.0),
+        nav_velocity_fraction: zero(0.0),
     };
     d.validate().unwrap();
     let reference = nominal.run(None).unwrap();
@@ -72,7 +74,7 @@ fn zero_dispersions_reproduce_the_nominal_flight_bit_for_bit() {
     .unwrap();
     for run in 0..3 {
         let x = sample_inputs(&d, 7, run);
-        assert_eq!(x.values, [0.0; 12]);
+        assert_eq!(x.values, [0.0; absrp_traj::montecarlo::N_INPUTS]);
         assert!(x.density_factor.is_none());
         let m = dispersed_mission(&nominal, &x).unwrap();
         assert_eq!(m, nominal, "an undispersed config is the nominal one");

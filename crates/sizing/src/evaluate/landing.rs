@@ -55,8 +55,17 @@ pub(crate) fn place_flown(
         .collect();
     // the screening burns need only their end state
     let quiet = flight.without_log();
-    let found = latest_ignition(&quiet, &tr, &candidates, engine, false, 0.0, setup.t_max_s)
-        .map_err(traj_err)?;
+    let found = latest_ignition(
+        &quiet,
+        &tr,
+        &candidates,
+        engine,
+        setup.landing_options.thrust_margin,
+        false,
+        0.0,
+        setup.t_max_s,
+    )
+    .map_err(traj_err)?;
     let of = engine.of();
     let share = |m_prop: f64| match of {
         Some(of) => (m_prop / (1.0 + of), m_prop * of / (1.0 + of)),

@@ -14,7 +14,8 @@ use crate::error::{Result, TrajError};
 use crate::impulsive::{solve_burn_from_start, ImpulsiveBurn};
 use crate::integrator::Settings;
 use crate::landing::{
-    fly_landing, latest_ignition, state_of_sample, LandingEngine, LandingOptions,
+    fly_landing_with, gravity_turn_burn_at, latest_ignition, navigated_state, plan_with,
+    state_of_sample, Knowledge, LandingEngine, LandingOptions, NavigationError,
     StoredOxidizerEngine,
 };
 use crate::planet::Planet;
@@ -150,9 +151,19 @@ fn is_ingestion_end(t: &TankPressure) -> bool {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Ignition {
-    /// At the latest logged state of the last phase from which a full-thrust burn stops the
-    /// vehicle above the ground (a screen that looks along the path still to be flown).
+    /// A flight rule (the default): every `ignition_cycle_s` of the last phase the vehicle
+    /// predicts, from its navigated state and in its own atmosphere model, the gravity-turn
+    /// burn at the guidance's thrust margin; it ignites when that burn would stop less than
+    /// `ignition_altitude_margin_m` above the ground, or (once within
+    /// [`GUIDED_ARM_WINDOW_M`] of that margin) when the guidance's predicted propellant stops
+    /// falling or its plan inside the margin becomes infeasible (Lu 2018's adaptive trigger
+    /// with Noyes & Mease's altitude margin). A last phase that ends by one of its stops
+    /// before the rule fires ignites there. Nothing after the current cycle is looked at.
     #[default]
+    Guided,
+    /// At the latest logged state of the last phase from which a full-thrust burn stops the
+    /// vehicle above the ground: a screen over the path still to be flown (the earlier
+    /// sequencing, kept to reproduce it; not a flight rule).
     Latest,
     /// When the last phase ends by one of its stops (a state trigger, e.g.
     /// `altitude_below`): a flight rule. A last phase that ends at the ground or the time
@@ -160,9 +171,19 @@ pub enum Ignition {
     EndOfPhase,
 }
 
-fn is_latest(i: &Ignition) -> bool {
-    *i == Ignition::Latest
+fn is_guided(i: &Ignition) -> bool {
+    *i == Ignition::Guided
 }
+
+/// The guided ignition solves the landing guidance each cycle once its predictor's burn
+/// stops within this height of `ignition_altitude_margin_m` (above it the propellant keeps
+/// falling as the descent goes on, and the cheap predictor alone decides), m.
+pub const GUIDED_ARM_WINDOW_M: f64 = 2_000.0;
+
+/// The guided ignition's rule name when the last phase's floor stop ignited the landing
+/// although no cycle of the predictor had found a burn that stops above the ground (a run
+/// that then fails is counted as "no feasible ignition").
+pub const GUIDED_FLOOR_UNSCREENED: &str = "floor, predictor never feasible";
 
 fn default_one() -> f64 {
     1.0
@@ -248,9 +269,10 @@ pub struct LandingConfig {
     /// Lowest mass the carried propellant allows, kg (default: 25 % of the ignition mass).
     #[serde(default)]
     pub min_mass_kg: Option<f64>,
-    /// `"latest"` (default: the full-thrust screen) or `"end_of_phase"` (the last phase's
-    /// stop is the ignition trigger).
-    #[serde(default, skip_serializing_if = "is_latest")]
+    /// `"guided"` (default: the flight rule of [`Ignition::Guided`]), `"end_of_phase"` (the
+    /// last phase's stop is the ignition trigger) or `"latest"` (the full-thrust screen over
+    /// the flown path, not a flight rule).
+    #[serde(default, skip_serializing_if = "is_guided")]
     pub ignition: Ignition,
     /// Guidance, throttle and touchdown settings (`[landing.options]`).
     #[serde(default)]
@@ -360,6 +382,11 @@ pub struct FlightEnv<'a> {
     pub map: Option<Arc<PropMap>>,
     /// A reduced-order model flown by the ABSRP engine in place of its map.
     pub flow_model: Option<Arc<dyn FlowModel>>,
+    /// The atmosphere the landing guidance and the ignition predictor plan with (None: the
+    /// one flown, i.e. perfect knowledge; a Monte Carlo passes the unperturbed model).
+    pub guidance_atmosphere: Option<&'a dyn Atmosphere>,
+    /// Navigation error of the landing guidance and the ignition predictor.
+    pub navigation: NavigationError,
 }
 
 /// A flown mission.
@@ -446,7 +473,7 @@ impl MissionConfig {
         self.fly_in(&FlightEnv {
             atmosphere: Some(atm.as_ref()),
             map,
-            flow_model: None,
+            ..FlightEnv::default()
         })
     }
 
@@ -607,7 +634,13 @@ impl MissionConfig {
         let mut trajectory = flight.fly(&ic, &phases, self.max_time_s)?;
         let impulsive = self.impulsive_outcome(&flight, &trajectory, engine.as_ref())?;
         let landing = match &self.landing {
-            Some(l) => Some(self.fly_landing(&flight, &mut trajectory, engine.as_ref(), l)?),
+            Some(l) => {
+                let k = Knowledge {
+                    atmosphere: env.guidance_atmosphere,
+                    navigation: env.navigation,
+                };
+                Some(self.fly_landing(&flight, &k, &mut trajectory, engine.as_ref(), l)?)
+            }
             None => None,
         };
         Ok(MissionResult {

@@ -51,6 +51,7 @@ impl MissionConfig {
     pub(super) fn fly_landing(
         &self,
         flight: &Flight,
+        know: &Knowledge,
         tr: &mut Trajectory,
         engine: Option<&AbsrpEngine>,
         l: &LandingConfig,
@@ -131,8 +132,16 @@ impl MissionConfig {
                         tr.samples[i].phase == last_phase && tr.samples[i].altitude_m >= 0.0
                     })
                     .collect();
-                let found =
-                    latest_ignition(&quiet, tr, &candidates, &le, true, 0.0, self.max_time_s)?;
+                let found = latest_ignition(
+                    &quiet,
+                    tr,
+                    &candidates,
+                    &le,
+                    1.0,
+                    true,
+                    0.0,
+                    self.max_time_s,
+                )?;
                 let Some((i, _)) = found else {
                     let s = candidates.first().map(|&i| tr.samples[i]);
                     out.reason = match s {
@@ -151,8 +160,24 @@ impl MissionConfig {
                     };
                     return Ok(out);
                 };
+                out.ignition_rule = "latest screen".into();
                 (i, state_of_sample(flight, &tr.samples[i]))
             }
+            Ignition::Guided => match self.guided_ignition(flight, know, tr, &le, &l.options)? {
+                Ok((i, rule)) => {
+                    out.ignition_rule = rule.into();
+                    let y = if i == tr.samples.len() - 1 {
+                        tr.final_state
+                    } else {
+                        state_of_sample(flight, &tr.samples[i])
+                    };
+                    (i, y)
+                }
+                Err(reason) => {
+                    out.reason = reason;
+                    return Ok(out);
+                }
+            },
             Ignition::EndOfPhase => {
                 let ev = tr.events.last();
                 let triggered = ev.is_some_and(|e| {
@@ -170,6 +195,7 @@ impl MissionConfig {
                     );
                     return Ok(out);
                 }
+                out.ignition_rule = "end of phase".into();
                 (tr.samples.len() - 1, tr.final_state)
             }
         };
@@ -177,8 +203,9 @@ impl MissionConfig {
         tr.samples.truncate(i + 1);
         tr.events.retain(|e| e.t_s <= s.t_s);
         let min_mass = l.min_mass_kg.unwrap_or(0.25 * s.mass_kg);
-        let f = fly_landing(
+        let f = fly_landing_with(
             flight,
+            know,
             &y,
             s.t_s,
             &le,
@@ -220,8 +247,121 @@ impl MissionConfig {
         tr.final_time_s = f.trajectory.final_time_s;
         tr.steps += f.trajectory.steps;
         tr.rejected += f.trajectory.rejected;
-        let out = LandingOutcome::of_flight(&f, s.t_s, tank_pressure_pa);
+        let rule = std::mem::take(&mut out.ignition_rule);
+        let mut out = LandingOutcome::of_flight(&f, s.t_s, tank_pressure_pa);
+        out.ignition_rule = rule;
         Ok(out)
+    }
+
+    /// The guided ignition ([`Ignition::Guided`]) over the flown last phase: Ok((sample index,
+    /// rule that fired)), or Err(why no ignition). Each cycle decides from the state of that
+    /// cycle only; the samples after the firing one are then cut off.
+    fn guided_ignition(
+        &self,
+        flight: &Flight,
+        know: &Knowledge,
+        tr: &Trajectory,
+        le: &LandingEngine,
+        opts: &LandingOptions,
+    ) -> Result<std::result::Result<(usize, &'static str), String>> {
+        let last_phase = tr.last().phase;
+        let model = Flight {
+            atmosphere: know.atmosphere.unwrap_or(flight.atmosphere),
+            ..flight.without_log()
+        };
+        let idx: Vec<usize> = (0..tr.samples.len())
+            .filter(|&i| tr.samples[i].phase == last_phase && tr.samples[i].altitude_m >= 0.0)
+            .collect();
+        let carried_share = |m: f64| match le.of() {
+            Some(of) => m / (1.0 + of),
+            None => m,
+        };
+        let mut next_t = f64::NEG_INFINITY;
+        let mut screened_ok = false;
+        let mut prev_total: Option<f64> = None;
+        for &i in &idx {
+            let s = &tr.samples[i];
+            if s.t_s + 1e-9 < next_t {
+                continue;
+            }
+            next_t = s.t_s + opts.ignition_cycle_s;
+            let y = state_of_sample(flight, s);
+            let y_nav = navigated_state(flight, &y, &know.navigation);
+            let screen = gravity_turn_burn_at(
+                &model,
+                &y_nav,
+                s.t_s,
+                le,
+                opts.thrust_margin,
+                true,
+                self.max_time_s,
+            )?;
+            let Some((h_stop, _)) = screen else {
+                if screened_ok {
+                    // the margin was crossed between two cycles
+                    return Ok(Ok((i, "altitude margin")));
+                }
+                continue;
+            };
+            screened_ok = true;
+            if h_stop <= opts.ignition_altitude_margin_m {
+                return Ok(Ok((i, "altitude margin")));
+            }
+            if h_stop > opts.ignition_altitude_margin_m + GUIDED_ARM_WINDOW_M {
+                continue;
+            }
+            let cd_area = crate::landing::guidance_cd_area(flight, know, &y);
+            match plan_with(
+                flight,
+                know,
+                &y,
+                le,
+                cd_area,
+                0.25 * s.mass_kg,
+                opts,
+                opts.thrust_margin,
+                None,
+            ) {
+                Ok(p) => {
+                    let total = s.fuel_used_kg + carried_share(p.propellant_kg);
+                    if prev_total.is_some_and(|q| total > q) {
+                        return Ok(Ok((i, "propellant minimum")));
+                    }
+                    prev_total = Some(total);
+                }
+                Err(TrajError::LandingInfeasible(_)) if prev_total.is_some() => {
+                    return Ok(Ok((i, "feasibility margin")));
+                }
+                Err(TrajError::LandingInfeasible(_)) => {}
+                Err(e) => return Err(e),
+            }
+        }
+        // the rule did not fire: the phase's own stop (a floor) ignites, the ground does not
+        let ev = tr.events.last();
+        let triggered = ev.is_some_and(|e| {
+            e.phase == self.phases.len() - 1 && e.stop.is_some() && e.what != "ground"
+        });
+        if triggered {
+            return Ok(Ok((
+                tr.samples.len() - 1,
+                if screened_ok {
+                    "floor"
+                } else {
+                    GUIDED_FLOOR_UNSCREENED
+                },
+            )));
+        }
+        let s = tr.last();
+        Ok(Err(format!(
+            "no feasible ignition: the flight ended in phase \"{}\" by {} at {:.0} m, {:.1} m/s \
+             and no cycle of the ignition predictor found a burn at {:.0} % thrust that stops \
+             above the ground",
+            self.phases[s.phase].name,
+            ev.map_or("nothing", |e| e.what.as_str()),
+            s.altitude_m,
+            s.speed_m_s,
+            100.0 * opts.thrust_margin
+        )))
     }
 
     pub(super) fn impulsive_outcome(

@@ -6,10 +6,14 @@
 //! rank sensitivities.
 
 pub mod stats;
+pub mod taxonomy;
+
+pub use taxonomy::{CauseCount, FailureCause};
 
 use crate::atmosphere::{Atmosphere, PerturbedAtmosphere};
 use crate::error::{Result, TrajError};
-use crate::mission::{AtmosphereConfig, MissionConfig};
+use crate::landing::NavigationError;
+use crate::mission::{AtmosphereConfig, FlightEnv, MissionConfig};
 use crate::planet::{MARS_GM_M3_S2, MARS_MEAN_RADIUS_M};
 use absrp_propmap::PropMap;
 use rand_chacha::rand_core::{RngCore, SeedableRng};
@@ -171,11 +175,22 @@ pub struct Dispersions {
     pub rocket_isp_scale: Option<Dist>,
     #[serde(default)]
     pub atmosphere: Option<AtmosphereDispersion>,
+    /// Relative error of the navigated altitude the landing guidance and the ignition
+    /// predictor see (h_nav = h (1 + x); see [`crate::landing::NavigationError`]).
+    #[serde(default)]
+    pub nav_altitude_fraction: Option<Dist>,
+    /// Relative error of the navigated velocity (every local component scaled by 1 + x).
+    #[serde(default)]
+    pub nav_velocity_fraction: Option<Dist>,
 }
 
+/// Number of scalar inputs of a run ([`INPUT_NAMES`]).
+pub const N_INPUTS: usize = 14;
+
 /// Names of the scalar dispersed inputs, in `runs.csv` column order (the atmosphere adds
-/// `density_scale` and the perturbation at 10 and 40 km).
-pub const INPUT_NAMES: [&str; 12] = [
+/// `density_scale` and the perturbation at 10 and 40 km; the navigation errors are drawn
+/// after the atmosphere, so adding them leaves every earlier draw of a seed unchanged).
+pub const INPUT_NAMES: [&str; N_INPUTS] = [
     "entry_gamma_deg",
     "entry_speed_m_s",
     "entry_heading_deg",
@@ -188,6 +203,8 @@ pub const INPUT_NAMES: [&str; 12] = [
     "density_scale",
     "density_perturbation_10km",
     "density_perturbation_40km",
+    "nav_altitude_fraction",
+    "nav_velocity_fraction",
 ];
 
 impl Dispersions {
@@ -212,6 +229,42 @@ impl Dispersions {
         for (d, name) in self.scalars().iter().zip(INPUT_NAMES) {
             if let Some(d) = d {
                 d.validate(field_name(name))?;
+            }
+        }
+        for (d, field) in [
+            (
+                &self.nav_altitude_fraction,
+                "dispersions.nav_altitude_fraction",
+            ),
+            (
+                &self.nav_velocity_fraction,
+                "dispersions.nav_velocity_fraction",
+            ),
+        ] {
+            if let Some(d) = d {
+                d.validate(field)?;
+                let (lo, hi) = match *d {
+                    // an unbounded normal is judged by its 6-sigma range
+                    Dist::Normal {
+                        mean,
+                        sigma,
+                        min,
+                        max,
+                    } => (
+                        min.unwrap_or(mean - 6.0 * sigma),
+                        max.unwrap_or(mean + 6.0 * sigma),
+                    ),
+                    Dist::Uniform { min, max } => (min, max),
+                };
+                if !(lo >= -0.5 && hi <= 0.5) {
+                    return Err(TrajError::InvalidInput {
+                        field,
+                        value: if lo < -0.5 { lo } else { hi },
+                        expected:
+                            "bounds (or mean -/+ 6 sigma) within [-0.5, 0.5] (a relative error)"
+                                .into(),
+                    });
+                }
             }
         }
         if let Some(a) = &self.atmosphere {
@@ -298,7 +351,7 @@ impl Stream {
 pub struct RunInputs {
     /// One value per [`INPUT_NAMES`] entry (0 or 1-relative deviations; 0 when not
     /// dispersed).
-    pub values: [f64; 12],
+    pub values: [f64; N_INPUTS],
     pub density_factor: Option<Vec<f64>>,
 }
 
@@ -306,8 +359,16 @@ impl RunInputs {
     /// Every input at zero and the nominal atmosphere: the nominal flight.
     pub fn undispersed() -> Self {
         Self {
-            values: [0.0; 12],
+            values: [0.0; N_INPUTS],
             density_factor: None,
+        }
+    }
+
+    /// The navigation error of the run.
+    pub fn navigation(&self) -> NavigationError {
+        NavigationError {
+            altitude_fraction: self.values[12],
+            velocity_fraction: [self.values[13]; 3],
         }
     }
 }
@@ -315,7 +376,7 @@ impl RunInputs {
 /// Draw the inputs of run `run` of a set seeded with `seed`.
 pub fn sample_inputs(d: &Dispersions, seed: u64, run: usize) -> RunInputs {
     let mut rng = Stream::new(seed, run);
-    let mut values = [0.0; 12];
+    let mut values = [0.0; N_INPUTS];
     for (k, dist) in d.scalars().iter().enumerate() {
         values[k] = dist.map_or(0.0, |x| x.sample(&mut rng));
     }
@@ -342,6 +403,8 @@ pub fn sample_inputs(d: &Dispersions, seed: u64, run: usize) -> RunInputs {
             density_factor = Some(f);
         }
     }
+    values[12] = d.nav_altitude_fraction.map_or(0.0, |x| x.sample(&mut rng));
+    values[13] = d.nav_velocity_fraction.map_or(0.0, |x| x.sample(&mut rng));
     RunInputs {
         values,
         density_factor,
@@ -410,6 +473,13 @@ pub struct RunOutcome {
     pub landing_ignition_mach: f64,
     /// Most oxidizer held in the tank (ingested for a stored-oxidizer landing), kg.
     pub oxidizer_stored_max_kg: f64,
+    /// Why it failed, classified (None when it landed).
+    pub cause: Option<FailureCause>,
+    /// The rule that ignited the landing (empty when it did not ignite).
+    pub ignition_rule: String,
+    /// Landing re-solves that needed full thrust, and maximum-braking fallbacks flown.
+    pub full_thrust_plans: usize,
+    pub fallbacks: usize,
 }
 
 /// The atmosphere `config` names with run `x`'s hydrostatic density perturbation (None: the
@@ -457,17 +527,32 @@ pub fn fly_run(
         landing_ignition_altitude_m: f64::NAN,
         landing_ignition_mach: f64::NAN,
         oxidizer_stored_max_kg: f64::NAN,
+        cause: None,
+        ignition_rule: String::new(),
+        full_thrust_plans: 0,
+        fallbacks: 0,
     };
-    let res = match m.run_with(map, atm) {
+    // the guidance plans on the unperturbed model of the atmosphere, from the navigated state
+    let model = m.atmosphere.build()?;
+    let env = FlightEnv {
+        atmosphere: atm.as_deref(),
+        map,
+        guidance_atmosphere: Some(model.as_ref()),
+        navigation: x.navigation(),
+        ..FlightEnv::default()
+    };
+    let res = match m.fly_in(&env) {
         Ok(r) => r,
         Err(e @ (TrajError::InvalidInput { .. } | TrajError::Config(_))) => {
             // the dispersed vehicle itself is invalid (e.g. a mass pushed below zero): a
             // failed run, named
             out.reason = format!("invalid dispersed input: {e}");
+            out.cause = Some(FailureCause::InvalidInput);
             return Ok(out);
         }
         Err(e) => {
             out.reason = format!("flight failed: {e}");
+            out.cause = Some(FailureCause::FlightError);
             return Ok(out);
         }
     };
@@ -490,14 +575,37 @@ pub fn fly_run(
             } else {
                 l.reason.clone()
             };
-            out.touchdown_speed_m_s = l.touchdown_vertical_m_s.hypot(l.touchdown_horizontal_m_s);
             out.landing_ignition_altitude_m = l.start_altitude_m;
             out.landing_ignition_mach = l.start_mach;
+            out.ignition_rule = l.ignition_rule.clone();
+            out.full_thrust_plans = l.full_thrust_plans;
+            out.fallbacks = l.fallbacks;
         }
         None => {
             out.reason = "no [landing] in the mission".into();
-            out.touchdown_speed_m_s = end.speed_m_s;
         }
+    }
+    if !out.landed {
+        let kind = |i: usize| m.phases.get(i).map(|p| p.propulsion);
+        let ended = tr.last().phase;
+        out.cause = Some(
+            if out.ignition_rule == crate::mission::GUIDED_FLOOR_UNSCREENED {
+                FailureCause::NoFeasibleIgnition
+            } else {
+                FailureCause::classify(
+                    &out.reason,
+                    ended == 0 && m.phases.len() > 1,
+                    kind(ended) == Some(crate::mission::PropulsionKind::Ingest),
+                )
+            },
+        );
+    }
+    // a touchdown speed only for a touchdown (a run that stopped above the ground has none)
+    let touched = tr.last().altitude_m <= 0.5;
+    if let (Some(l), true) = (&res.landing, touched) {
+        out.touchdown_speed_m_s = l.touchdown_vertical_m_s.hypot(l.touchdown_horizontal_m_s);
+    } else if touched && res.landing.is_none() {
+        out.touchdown_speed_m_s = end.speed_m_s;
     }
     Ok(out)
 }
@@ -553,10 +661,19 @@ pub struct Summary {
     pub propellant_for_99pct_landing_kg: Option<f64>,
     /// Dispersed inputs ranked by their largest |Spearman| correlation with an output.
     pub sensitivity: Vec<Sensitivity>,
+    /// The dispersed input with the largest |Spearman| correlation with landing (None when
+    /// every run landed or none did: landing then correlates with nothing).
+    pub most_influential_on_landing: Option<(String, f64)>,
+    /// Failed runs by cause, most frequent first, each with the inputs that drive it.
+    pub failures: Vec<CauseCount>,
 }
 
 /// Reduce runs and their inputs (same order) to the summary.
-pub fn summarize(inputs: &[RunInputs], runs: &[RunOutcome], dispersed: &[bool; 12]) -> Summary {
+pub fn summarize(
+    inputs: &[RunInputs],
+    runs: &[RunOutcome],
+    dispersed: &[bool; N_INPUTS],
+) -> Summary {
     let n = runs.len();
     let landed = runs.iter().filter(|r| r.landed).count();
     let col = |f: fn(&RunOutcome) -> f64| runs.iter().map(f).collect::<Vec<_>>();
@@ -594,6 +711,40 @@ pub fn summarize(inputs: &[RunInputs], runs: &[RunOutcome], dispersed: &[bool; 1
         })
         .collect();
     sensitivity.sort_by(|a, b| b.max_abs.total_cmp(&a.max_abs));
+    let most_influential_on_landing = sensitivity
+        .iter()
+        .filter(|s| s.landed.is_finite())
+        .max_by(|a, b| a.landed.abs().total_cmp(&b.landed.abs()))
+        .map(|s| (s.input.clone(), s.landed));
+    let mut failures: Vec<CauseCount> = FailureCause::ALL
+        .iter()
+        .filter_map(|&c| {
+            let ind: Vec<f64> = runs
+                .iter()
+                .map(|r| if r.cause == Some(c) { 1.0 } else { 0.0 })
+                .collect();
+            let count = ind.iter().filter(|&&v| v > 0.0).count();
+            (count > 0).then(|| {
+                let mut drivers: Vec<(String, f64)> = INPUT_NAMES
+                    .iter()
+                    .enumerate()
+                    .filter(|(k, _)| dispersed[*k])
+                    .map(|(k, name)| {
+                        let x: Vec<f64> = inputs.iter().map(|i| i.values[k]).collect();
+                        (name.to_string(), stats::spearman(&x, &ind))
+                    })
+                    .filter(|(_, r)| r.is_finite())
+                    .collect();
+                drivers.sort_by(|a, b| b.1.abs().total_cmp(&a.1.abs()));
+                CauseCount {
+                    cause: c,
+                    count,
+                    drivers,
+                }
+            })
+        })
+        .collect();
+    failures.sort_by(|a, b| b.count.cmp(&a.count).then(a.cause.cmp(&b.cause)));
     Summary {
         runs: n,
         landed,
@@ -609,18 +760,23 @@ pub fn summarize(inputs: &[RunInputs], runs: &[RunOutcome], dispersed: &[bool; 1
         touchdown_speed_m_s: Percentiles::of(&of_landed(|r| r.touchdown_speed_m_s)),
         propellant_for_99pct_landing_kg: need,
         sensitivity,
+        most_influential_on_landing,
+        failures,
     }
 }
 
 /// Which of [`INPUT_NAMES`] a dispersion set actually disperses.
-pub fn dispersed_inputs(d: &Dispersions) -> [bool; 12] {
-    let mut out = [false; 12];
+pub fn dispersed_inputs(d: &Dispersions) -> [bool; N_INPUTS] {
+    let mut out = [false; N_INPUTS];
+    let varies = |x: &Dist| {
+        !matches!(x, Dist::Normal { sigma, .. } if *sigma == 0.0)
+            && !matches!(x, Dist::Uniform { min, max } if min == max)
+    };
     for (k, s) in d.scalars().iter().enumerate() {
-        out[k] = s.is_some_and(|x| {
-            !matches!(x, Dist::Normal { sigma, .. } if *sigma == 0.0)
-                && !matches!(x, Dist::Uniform { min, max } if min == max)
-        });
+        out[k] = s.is_some_and(varies);
     }
+    out[12] = d.nav_altitude_fraction.as_ref().is_some_and(varies);
+    out[13] = d.nav_velocity_fraction.as_ref().is_some_and(varies);
     if let Some(a) = &d.atmosphere {
         let perturbs = a.sigma_surface > 0.0 || a.sigma_top > 0.0;
         out[10] = perturbs;
