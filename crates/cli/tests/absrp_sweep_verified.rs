@@ -26,11 +26,12 @@ fn data(name: &str) -> PathBuf {
 const BUNDLED: [(&str, &str, &str); 3] = [
     (
         "fly_absrp_only.toml",
-        "absrp_only_blunt",
-        "Blunt-body ABSRP-Only vehicle (thesis §3.3.3, §4.2): hypersonic entry on the sizing GA's\n\
+        "absrp_only_slender",
+        "Slender-body ABSRP-Only vehicle (thesis §3.3.3, §4.2): hypersonic entry on the sizing GA's\n\
          # bank profile, oxidizer ingestion and storage from the staging Mach, steady-state ABSRP\n\
          # descent, then the flown landing on the ABSRP engine burning the stored oxidizer, guided\n\
-         # closed loop to touchdown.",
+         # closed loop to touchdown. (The blunt ABSRP-Only design does not close with the\n\
+         # guidance's 20 % thrust reserve; see docs/MONTE_CARLO.md.)",
     ),
     (
         "fly_rocket_impulsive.toml",
@@ -48,12 +49,15 @@ const BUNDLED: [(&str, &str, &str); 3] = [
     ),
 ];
 
+/// The one design of the default sweep that does not close (see the test).
+const NOT_CLOSING: &str = "absrp_only_blunt";
+
 fn header(file: &str, what: &str) -> String {
     format!(
         "# {what}\n#\n# This is the verification flight of the sized Table 10 design of the default sweep\n\
          # (absrp-sweep, data/config/sweep_default.toml): entry interface to touchdown at the\n\
          # design's own entry mass, flown by its triggers (staging Mach, stored-oxidizer target,\n\
-         # ignition altitude). It is generated, and a test keeps it equal to the sweep's\n\
+         # the guided ignition rule over the ignition-altitude floor). It is generated, and a test keeps it equal to the sweep's\n\
          # fly_<design>.toml (ABSRP_BLESS=1 cargo test --release -p absrp-cli --test\n\
          # absrp_sweep_verified rewrites it). SI units; angles in degrees. Fly it with\n\
          #   absrp-sweep fly --config data/config/{file}\n"
@@ -102,11 +106,32 @@ fn the_default_sweep_is_verified_whole_and_its_fly_configs_are_bundled() {
         let r = r.unwrap();
         rows += 1;
         let key = format!("{}_{}", col(&r, "architecture"), col(&r, "aeroshell"));
-        // every design of the default sweep closes and lands in its verification flight
+        // with the guidance's 20 % thrust reserve the blunt ABSRP-Only design finds no
+        // landing (its stored-oxidizer engine cannot stop it from the end of ingestion); every
+        // other design closes and lands in its verification flight
+        if key == NOT_CLOSING {
+            assert_eq!(
+                col(&r, "feasible"),
+                "false",
+                "{key} now closes: update the test"
+            );
+            let why = col(&r, "reason");
+            assert!(why.contains("no flyable landing"), "{key}: {why}");
+            continue;
+        }
         assert_eq!(col(&r, "feasible"), "true", "{key}: {}", col(&r, "reason"));
         assert_eq!(col(&r, "verified"), "true", "{key}");
+        // within the touchdown limits (2 m/s vertical, 1 m/s horizontal)
         let td = num(&r, "verified_touchdown_m_s");
-        assert!(td <= 1.5, "{key}: touchdown {td} m/s");
+        let (tv, th) = (
+            num(&r, "touchdown_vertical_m_s"),
+            num(&r, "touchdown_horizontal_m_s"),
+        );
+        assert!(
+            tv.abs() <= 2.0 && th <= 1.0,
+            "{key}: touchdown {tv} / {th} m/s"
+        );
+        assert!((td - tv.hypot(th)).abs() < 1e-6, "{key}: {td} m/s");
         // mass closure: the parts sum to the entry mass within 1 kg
         let parts = [
             "payload_t",
@@ -126,14 +151,20 @@ fn the_default_sweep_is_verified_whole_and_its_fly_configs_are_bundled() {
             (sum - m0).abs() * 1e3 < 1.0,
             "{key}: parts {sum} t vs entry {m0} t"
         );
-        // the verification flight burns the sized propellant (less margins) within 1 kg
+        // the verification flight burns at most the sized propellant (less margins) plus
+        // 1 kg; a loop closed at the surplus end of its bracket (the cycle-timed ignition
+        // makes the propellant jump) carries less than 1 % more than it burns
         let burned = num(&r, "verified_propellant_t");
         let sized = num(&r, "propellant_t");
         assert!(
-            (burned - sized).abs() * 1e3 < 1.0,
+            burned * 1e3 < sized * 1e3 + 1.0 && sized - burned < 0.01 * sized,
             "{key}: flew {burned} t, sized {sized} t"
         );
-        assert!(num(&r, "closure_residual_kg").abs() < 1.0, "{key}");
+        let residual = num(&r, "closure_residual_kg");
+        assert!(
+            residual < 1.0 && -residual < 10.0 * sized,
+            "{key}: {residual} kg"
+        );
         // the staging state is on the design's own entry: the last entry sample of the
         // written trajectory
         let tr = out.join(format!("best_{key}.csv"));

@@ -1,16 +1,18 @@
-//! The thesis's answer (Tables 10–12) with this toolkit, in three columns: the flown landing
-//! (default: fuel-optimal guided landing flown closed loop to touchdown), the thesis's
-//! instantaneous impulsive maneuver (idealized), both in the default Mars-GRAM mean atmosphere,
-//! and the thesis. Each favourable Table 10 design gets its staging map (600 states), a GA over
+//! The thesis's answer (Tables 10–12) with this toolkit, in four columns: the flown landing
+//! (default: guided ignition and fuel-optimal guided landing flown closed loop to touchdown,
+//! planned inside a 20 % thrust reserve), the same with no reserve (the guidance plans to full
+//! thrust), the thesis's instantaneous impulsive maneuver (idealized), all in the default
+//! Mars-GRAM mean atmosphere, and the thesis. Each favourable Table 10 design gets its staging map (600 states), a GA over
 //! the bank profile and verifying flights:
 //! `cargo run --release -p absrp-sizing --example thesis_answer`.
 use absrp_sizing::sweep::{Sweep, SweepConfig, SweepResult};
 use std::time::Instant;
 
-fn run(landing: &str) -> (SweepResult, f64) {
+fn run(landing: &str, thrust_margin: f64) -> (SweepResult, f64) {
     let db = absrp_thermo::ThermoDb::embedded();
     let cfg = SweepConfig::from_toml(&format!(
-        "name = \"table10\"\n[vehicle]\nlanding = \"{landing}\""
+        "name = \"table10\"\n[vehicle]\nlanding = \"{landing}\"\n\
+         [vehicle.landing_options]\nthrust_margin = {thrust_margin}"
     ))
     .unwrap();
     let t0 = Instant::now();
@@ -19,8 +21,9 @@ fn run(landing: &str) -> (SweepResult, f64) {
 }
 
 fn main() {
-    let (flown, t_flown) = run("flown");
-    let (inst, t_inst) = run("instantaneous");
+    let (flown, t_flown) = run("flown", 0.8);
+    let (bare, t_bare) = run("flown", 1.0);
+    let (inst, t_inst) = run("instantaneous", 1.0);
     // thesis Tables 10-12: payload %, propellant, engine, structure, backshell, TPS (t)
     let thesis = |a: usize, k: usize| -> [f64; 6] {
         [
@@ -39,10 +42,10 @@ fn main() {
         ][a][k]
     };
     println!(
-        "{:<26} {:>8} {:>15} {:>8}   landing (flown)",
-        "payload fraction %", "flown", "instantaneous*", "thesis"
+        "{:<26} {:>8} {:>11} {:>15} {:>8}   landing (flown)",
+        "payload fraction %", "flown", "no reserve", "instantaneous*", "thesis"
     );
-    for (f, i) in flown.results.iter().zip(&inst.results) {
+    for ((f, i), b) in flown.results.iter().zip(&inst.results).zip(&bare.results) {
         let t = thesis(f.architecture as usize, f.aeroshell as usize);
         let cell = |r: &absrp_sizing::sweep::DesignResult| {
             if r.feasible {
@@ -63,9 +66,10 @@ fn main() {
             None => f.reason.clone(),
         };
         println!(
-            "{:<26} {:>8} {:>15} {:>8}   {landing}",
+            "{:<26} {:>8} {:>11} {:>15} {:>8}   {landing}",
             format!("{:?} {:?}", f.architecture, f.aeroshell),
             cell(f),
+            cell(b),
             cell(i),
             t[0],
         );
@@ -86,5 +90,7 @@ fn main() {
             );
         }
     }
-    println!("\nwall time: flown {t_flown:.1} s, instantaneous {t_inst:.1} s");
+    println!(
+        "\nwall time: flown {t_flown:.1} s, no reserve {t_bare:.1} s, instantaneous {t_inst:.1} s"
+    );
 }

@@ -18,7 +18,11 @@
 //! propellant burned at m_k) — and, for ABSRP-Only, the oxidizer target X_{k+1} = (stored
 //! oxidizer the landing burned) × (1 + margin) — until both move by less than
 //! [`CLOSURE_TOLERANCE_KG`]. The mass update is a secant step on h(m) = m_dry + fuel(m) − m
-//! after two fixed-point steps. The flight at the converged (m_k, X_k) is the design's
+//! after two fixed-point steps, kept inside the bracket of landed masses short of and with a
+//! surplus of propellant. A cycle-timed ignition rule makes the propellant jump where the
+//! ignition moves by one cycle, so h may have no root: the loop then closes at the surplus end
+//! of a bracket narrower than the tolerance (the vehicle carries at least what it burns; the
+//! surplus is the reported residual). The flight at the converged (m_k, X_k) is the design's
 //! verification flight: its trajectory is the one reported, its heat load and peak dynamic
 //! pressure size the TPS and structure, its propellant is the sized propellant (within the
 //! tolerance), and a design whose verification flight does not land is not closed. The
@@ -365,6 +369,8 @@ pub fn close(
     let mut m = setup.entry_mass_kg.unwrap_or(m0_guess_kg);
     let mut x = if stores { x_guess_kg.max(1.0) } else { 0.0 };
     let mut prev: Option<(f64, f64)> = None;
+    // landed entry masses short of propellant (h > 0) and with a surplus (h ≤ 0)
+    let (mut m_short, mut m_surplus) = (None::<f64>, None::<f64>);
     let mut k = 0;
     loop {
         k += 1;
@@ -387,7 +393,21 @@ pub fn close(
             0.0
         };
         let h = m_next - m;
-        let converged = h.abs() < CLOSURE_TOLERANCE_KG && (x_next - x).abs() < CLOSURE_TOLERANCE_KG;
+        if f.landed && setup.entry_mass_kg.is_none() {
+            if h > 0.0 {
+                m_short = Some(m_short.map_or(m, |a: f64| a.max(m)));
+            } else {
+                m_surplus = Some(m_surplus.map_or(m, |b: f64| b.min(m)));
+            }
+        }
+        // the propellant jumps where the ignition moves by one guidance cycle, so h(m) may
+        // have no root: a surplus mass within the tolerance of a short one closes the loop
+        // (it carries at least what it burns; the surplus is reported as the residual)
+        let bracketed = matches!((m_short, m_surplus), (Some(a), Some(b)) if b - a < CLOSURE_TOLERANCE_KG && b > a);
+        let x_ok = (x_next - x).abs() < CLOSURE_TOLERANCE_KG || (bracketed && x >= x_next);
+        let converged = (h.abs() < CLOSURE_TOLERANCE_KG
+            || (bracketed && f.landed && h <= 0.0 && Some(m) == m_surplus))
+            && x_ok;
         // a vehicle that keeps failing to land will not be closed by more flights
         let hopeless = !f.landed && k >= 3 && replans >= MAX_REPLANS;
         if converged || hopeless || k >= CLOSURE_MAX_ITERATIONS {
@@ -411,7 +431,19 @@ pub fn close(
         };
         prev = Some((m, h));
         if setup.entry_mass_kg.is_none() {
-            m = (m + step).max(dry);
+            let mut m_new = (m + step).max(dry);
+            // keep inside the bracket of landed masses (bisect when the secant leaves it);
+            // once it is narrower than the tolerance fly its surplus end
+            if let (Some(a), Some(b)) = (m_short, m_surplus) {
+                if b > a {
+                    if b - a < CLOSURE_TOLERANCE_KG {
+                        m_new = b;
+                    } else if !(m_new > a && m_new < b) {
+                        m_new = 0.5 * (a + b);
+                    }
+                }
+            }
+            m = m_new;
         }
         x = x_next;
     }

@@ -87,9 +87,11 @@ pub(crate) fn place_flown(
         } else {
             let s = &tr.samples[candidates[0]];
             format!(
-                "no flyable landing: a full-thrust burn from the first descent state ({:.0} m, \
-                 {:.0} m/s) already reaches the ground",
-                s.altitude_m, s.speed_m_s
+                "no flyable landing: a burn at {:.0} % of full thrust (the guidance's margin) \
+                 from the first descent state ({:.0} m, {:.0} m/s) already reaches the ground",
+                100.0 * setup.landing_options.thrust_margin,
+                s.altitude_m,
+                s.speed_m_s
             )
         };
         return Ok(Flown {
