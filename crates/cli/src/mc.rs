@@ -606,8 +606,9 @@ fn summary_text(
     let (lo, hi) = s.landing_probability_ci95;
     let _ = writeln!(
         t,
-        "  landed {}/{}: P = {:.3} (95 % CI {:.3}-{:.3})",
-        s.landed, s.runs, s.landing_probability, lo, hi
+        "  landed {}/{}: P = {:.3} (95 % CI {:.3}-{:.3}; one-sided 95 % lower bound {:.4}, \
+         Clopper-Pearson)",
+        s.landed, s.runs, s.landing_probability, lo, hi, s.landing_probability_lower95
     );
     let p = |name: &str, q: &absrp_traj::montecarlo::Percentiles, unit: &str, t: &mut String| {
         let _ = writeln!(

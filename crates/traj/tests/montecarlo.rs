@@ -252,3 +252,40 @@ fn bad_dispersions_are_refused_with_the_field() {
         assert!(e.contains(field), "{field}: {e}");
     }
 }
+
+/// The exact lower bound against its closed forms (k = n: p^n = α; k = 1: 1 − (1 − p)^n = α)
+/// and its coverage on synthetic Bernoulli sets (it must hold p at least 95 % of the time).
+#[test]
+fn clopper_pearson_lower_bound_is_exact_and_covers() {
+    use absrp_traj::montecarlo::stats::clopper_pearson_lower;
+    for n in [10, 200, 1000, 5000] {
+        let want = 0.05f64.powf(1.0 / n as f64);
+        let got = clopper_pearson_lower(n, n, 0.95);
+        assert!((got - want).abs() < 1e-9, "k = n = {n}: {got} vs {want}");
+        let want1 = 1.0 - 0.95f64.powf(1.0 / n as f64);
+        let got1 = clopper_pearson_lower(1, n, 0.95);
+        assert!(
+            (got1 - want1).abs() < 1e-9,
+            "k = 1, n = {n}: {got1} vs {want1}"
+        );
+    }
+    assert_eq!(clopper_pearson_lower(0, 100, 0.95), 0.0);
+    // 1000 landings in 1000 runs bound the probability below by 0.997: a 99 % claim holds
+    assert!(clopper_pearson_lower(1000, 1000, 0.95) > 0.99);
+    // 990 of 1000 do not support "≥ 99 %" at 95 % confidence
+    assert!(clopper_pearson_lower(990, 1000, 0.95) < 0.99);
+    let p = 0.97;
+    let mut rng = ChaCha8Rng::seed_from_u64(5);
+    let sets = 1000;
+    let mut covered = 0;
+    for _ in 0..sets {
+        let k = (0..300)
+            .filter(|_| ((rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64) < p)
+            .count();
+        if clopper_pearson_lower(k, 300, 0.95) <= p {
+            covered += 1;
+        }
+    }
+    let c = covered as f64 / sets as f64;
+    assert!(c >= 0.94, "coverage {c}");
+}

@@ -34,7 +34,9 @@
 //! is convex and V-shaped in t_f over the feasible interval (a steep branch towards the
 //! shortest feasible time, a nearly straight one of gravity loss beyond the optimum): a
 //! bracket, then steps to where the secant lines of the two branches meet, which bound the
-//! minimum from below. Trial solves use 10 intervals, the final solve the full count.
+//! minimum from below. Trial solves use 10 intervals; the search is then repeated at the full
+//! interval count from the coarse optimum (steps of 2 %, to 2·10⁻⁴ of the propellant), and
+//! the final solve converges the drag at the full count.
 //!
 //! Time is discretised on N equal intervals with the acceleration piecewise linear
 //! (first-order hold); position and velocity are then integrated exactly.
@@ -102,6 +104,10 @@ pub struct GuidanceSettings {
     pub search_drag_iterations: usize,
     /// Interior-point iteration cap of one SOCP.
     pub max_solver_iterations: u32,
+    /// After the coarse final-time search, search again at the full interval count from its
+    /// optimum (the coarse optimum can sit up to a few % of propellant off the full model's,
+    /// most near the infeasibility edge).
+    pub refine_final_time: bool,
 }
 
 impl Default for GuidanceSettings {
@@ -114,6 +120,7 @@ impl Default for GuidanceSettings {
             max_drag_iterations: 20,
             search_drag_iterations: 2,
             max_solver_iterations: 200,
+            refine_final_time: true,
         }
     }
 }

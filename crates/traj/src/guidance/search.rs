@@ -57,6 +57,22 @@ const FEASIBILITY_SCAN: [f64; 21] = [
 
 /// The same around a hinted final time.
 const HINTED_BRACKET_STEP: f64 = 1.05;
+/// Factors on the best final time tried by the final solve, in order.
+const FINAL_NEIGHBOURS: [f64; 9] = [
+    1.0,
+    1.002,
+    1.0 / 1.002,
+    1.005,
+    1.0 / 1.005,
+    1.01,
+    1.0 / 1.01,
+    1.02,
+    1.0 / 1.02,
+];
+/// Step and tolerances of the full-resolution refinement of the final time.
+const REFINE_STEP: f64 = 1.02;
+const REFINE_FUEL_REL_TOL: f64 = 2e-4;
+const REFINE_TF_REL_TOL: f64 = 2e-4;
 /// Largest relative gap σ − ‖u‖ of a plan that can be flown. Where the thrust would rather
 /// point below the horizon than brake at its minimum, the relaxation is not lossless (Carson,
 /// Açıkmeşe & Blackmore, ACC 2011): the solver then "burns" σ without thrust, which no engine
@@ -279,17 +295,42 @@ pub fn solve(p: &LandingProblem, settings: &GuidanceSettings) -> Result<Guidance
     } else {
         BRACKET_STEP
     };
-    let b = minimise(&mut se, settings, t_guess, step)?;
-    // the best final time at full resolution, drag converged
+    let mut b = minimise(&mut se, settings, t_guess, step)?;
     se.nodes = settings.nodes;
+    if settings.refine_final_time && settings.nodes > SEARCH_NODES {
+        // the same search on the full model from the coarse optimum
+        let fine = GuidanceSettings {
+            fuel_rel_tol: REFINE_FUEL_REL_TOL.min(settings.fuel_rel_tol),
+            tf_rel_tol: REFINE_TF_REL_TOL.min(settings.tf_rel_tol),
+            ..*settings
+        };
+        b = minimise(&mut se, &fine, b, REFINE_STEP)?;
+    }
+    // the best final time at full resolution, drag converged
     se.tol = FINAL_TOL;
-    let final_trial = match se.trial(b, settings.max_drag_iterations)? {
-        Some(t) => t,
-        None => {
-            return Err(TrajError::LandingInfeasible(format!(
-                "the landing at t_f = {b:.2} s became infeasible when its drag was converged"
-            )))
+    // the search's trials are solved to a looser tolerance (and with the drag held after two
+    // iterations): at the edge of the feasible interval the final solve may find none at the
+    // best t_f, so the nearest feasible neighbour is taken
+    let mut final_trial = None;
+    for f in FINAL_NEIGHBOURS {
+        if let Some(t) = se.trial(b * f, settings.max_drag_iterations)? {
+            b *= f;
+            final_trial = Some(t);
+            break;
         }
+    }
+    let Some(final_trial) = final_trial else {
+        return Err(TrajError::LandingInfeasible(if p.drag.is_some() {
+            format!(
+                "no landing near t_f = {b:.2} s once the drag is converged (the search's \
+                 trials held the drag of a neighbouring final time)"
+            )
+        } else {
+            format!(
+                "no landing near t_f = {b:.2} s at the final solve's tolerance: the feasible \
+                 interval of final times is narrower than the search resolved"
+            )
+        }));
     };
     if p.drag.is_some() && final_trial.drag_residual > settings.drag_tol_m_s2 {
         return Err(TrajError::Guidance(format!(

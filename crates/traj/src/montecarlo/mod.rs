@@ -649,6 +649,9 @@ pub struct Summary {
     pub landing_probability: f64,
     /// 95 % Wilson score interval of the landing probability.
     pub landing_probability_ci95: (f64, f64),
+    /// Exact one-sided 95 % lower bound of the landing probability (Clopper–Pearson): the
+    /// figure a "lands with ≥ 99 %" claim is held to.
+    pub landing_probability_lower95: f64,
     /// Over the landed runs (a failed run's propellant is that of an unfinished flight).
     pub propellant_kg: Percentiles,
     pub peak_heat_flux_w_cm2: Percentiles,
@@ -754,6 +757,7 @@ pub fn summarize(
             f64::NAN
         },
         landing_probability_ci95: stats::wilson_interval(landed, n, stats::Z95),
+        landing_probability_lower95: stats::clopper_pearson_lower(landed, n, 0.95),
         propellant_kg: Percentiles::of(&of_landed(|r| r.propellant_kg)),
         peak_heat_flux_w_cm2: Percentiles::of(&outputs[2]),
         peak_deceleration_g: Percentiles::of(&outputs[3]),

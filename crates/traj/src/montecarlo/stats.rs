@@ -109,6 +109,63 @@ pub fn spearman(x: &[f64], y: &[f64]) -> f64 {
     pearson(&ranks(&a), &ranks(&b))
 }
 
+/// ln C(n, k) by the log-gamma of Stirling's series (exact to ~1e-12 relative for n ≥ 1).
+fn ln_choose(n: usize, k: usize) -> f64 {
+    ln_factorial(n) - ln_factorial(k) - ln_factorial(n - k)
+}
+
+/// ln n! (exact sum below 256, Stirling's series with four terms above).
+fn ln_factorial(n: usize) -> f64 {
+    if n < 256 {
+        return (2..=n).map(|i| (i as f64).ln()).sum();
+    }
+    let x = n as f64 + 1.0;
+    (x - 0.5) * x.ln() - x + 0.5 * std::f64::consts::TAU.ln() + 1.0 / (12.0 * x)
+        - 1.0 / (360.0 * x.powi(3))
+        + 1.0 / (1260.0 * x.powi(5))
+}
+
+/// P(X ≥ k) for X ~ Binomial(n, p).
+fn binomial_upper_tail(k: usize, n: usize, p: f64) -> f64 {
+    if k == 0 {
+        return 1.0;
+    }
+    if p <= 0.0 {
+        return 0.0;
+    }
+    if p >= 1.0 {
+        return 1.0;
+    }
+    let (lp, lq) = (p.ln(), (1.0 - p).ln());
+    (k..=n)
+        .map(|j| (ln_choose(n, j) + j as f64 * lp + (n - j) as f64 * lq).exp())
+        .sum::<f64>()
+        .min(1.0)
+}
+
+/// The exact (Clopper–Pearson, Biometrika 26, 1934) one-sided lower confidence bound of a
+/// binomial probability from `k` successes in `n` trials at confidence `level` (e.g. 0.95):
+/// the p at which P(X ≥ k | p) = 1 − level, by bisection to 1e-12. 0 when k = 0.
+pub fn clopper_pearson_lower(k: usize, n: usize, level: f64) -> f64 {
+    if n == 0 || k == 0 {
+        return 0.0;
+    }
+    let alpha = 1.0 - level;
+    let (mut lo, mut hi) = (0.0, 1.0);
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if binomial_upper_tail(k, n, mid) < alpha {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+        if hi - lo < 1e-12 {
+            break;
+        }
+    }
+    lo
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
