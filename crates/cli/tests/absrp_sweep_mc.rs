@@ -61,6 +61,12 @@ fn mc_writes_runs_summary_mcap_and_plots_identically_on_1_and_2_threads() {
         "heat_load_j_cm2",
         "peak_deceleration_g",
         "staging_mach",
+        "nav_altitude_fraction",
+        "nav_velocity_fraction",
+        "cause",
+        "ignition_rule",
+        "full_thrust_plans",
+        "fallbacks",
     ] {
         assert!(
             header.split(',').any(|h| h == col),
@@ -83,6 +89,24 @@ fn mc_writes_runs_summary_mcap_and_plots_identically_on_1_and_2_threads() {
         assert!(s[k]["p50"].as_f64().is_some(), "{k}");
     }
     assert!(s["sensitivity"].as_array().unwrap().len() >= 5);
+    // the exact lower bound lies below the Wilson interval's upper end and at or below P
+    let lower = s["landing_probability_lower95"].as_f64().unwrap();
+    assert!((0.0..=p).contains(&lower), "{lower} vs {p}");
+    // the failure taxonomy: counts add up to the failed runs, each cause named
+    let failed = 8 - s["landed"].as_u64().unwrap();
+    let causes = s["failures"].as_array().unwrap();
+    let counted: u64 = causes.iter().map(|c| c["count"].as_u64().unwrap()).sum();
+    assert_eq!(counted, failed, "{causes:?}");
+    assert!(causes.iter().all(|c| c["cause"].as_str().is_some()));
+    assert!(s.get("most_influential_on_landing").is_some());
+    // every run row names its ignition rule when it ignited, and a cause exactly when it failed
+    let mut rdr = csv::Reader::from_path(a.join("runs.csv")).unwrap();
+    let head = rdr.headers().unwrap().clone();
+    let at = |n: &str| head.iter().position(|h| h == n).unwrap();
+    for r in rdr.records() {
+        let r = r.unwrap();
+        assert_eq!(r[at("cause")].is_empty(), &r[at("landed")] == "true", "{r:?}");
+    }
     assert!(s["nominal"]["landed"].as_bool().unwrap());
     assert!(s.get("propellant_for_99pct_landing_kg").is_some());
     let mcap = std::fs::read(a.join("mc.mcap")).unwrap();

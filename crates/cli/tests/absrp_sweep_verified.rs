@@ -152,17 +152,18 @@ fn the_default_sweep_is_verified_whole_and_its_fly_configs_are_bundled() {
             "{key}: parts {sum} t vs entry {m0} t"
         );
         // the verification flight burns at most the sized propellant (less margins) plus
-        // 1 kg; a loop closed at the surplus end of its bracket (the cycle-timed ignition
-        // makes the propellant jump) carries less than 1 % more than it burns
+        // 1 kg; a loop closed at the surplus end of its bracket (the 1 s ignition cycle makes
+        // the propellant jump: Rocket-Only's descent rocket burns ~0.4 t/s) carries less than
+        // 2 % more than it burns
         let burned = num(&r, "verified_propellant_t");
         let sized = num(&r, "propellant_t");
         assert!(
-            burned * 1e3 < sized * 1e3 + 1.0 && sized - burned < 0.01 * sized,
+            burned * 1e3 < sized * 1e3 + 1.0 && sized - burned < 0.02 * sized,
             "{key}: flew {burned} t, sized {sized} t"
         );
         let residual = num(&r, "closure_residual_kg");
         assert!(
-            residual < 1.0 && -residual < 10.0 * sized,
+            residual < 1.0 && -residual < 20.0 * sized,
             "{key}: {residual} kg"
         );
         // the staging state is on the design's own entry: the last entry sample of the

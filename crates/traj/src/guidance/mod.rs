@@ -34,9 +34,9 @@
 //! is convex and V-shaped in t_f over the feasible interval (a steep branch towards the
 //! shortest feasible time, a nearly straight one of gravity loss beyond the optimum): a
 //! bracket, then steps to where the secant lines of the two branches meet, which bound the
-//! minimum from below. Trial solves use 10 intervals; the search is then repeated at the full
-//! interval count from the coarse optimum (steps of 2 %, to 2·10⁻⁴ of the propellant), and
-//! the final solve converges the drag at the full count.
+//! minimum from below. Trial solves use 10 intervals; without a hint the search is then
+//! repeated at the full interval count from the coarse optimum (steps of 2 %, to 2·10⁻⁴ of
+//! the propellant), and the final solve converges the drag at the full count.
 //!
 //! Time is discretised on N equal intervals with the acceleration piecewise linear
 //! (first-order hold); position and velocity are then integrated exactly.
@@ -105,8 +105,8 @@ pub struct GuidanceSettings {
     /// Interior-point iteration cap of one SOCP.
     pub max_solver_iterations: u32,
     /// After the coarse final-time search, search again at the full interval count from its
-    /// optimum (the coarse optimum can sit up to a few % of propellant off the full model's,
-    /// most near the infeasibility edge).
+    /// optimum (the coarse optimum can sit up to a few ‰ of propellant off the full model's,
+    /// most near the infeasibility edge). Not for hinted solves (closed-loop re-solves).
     pub refine_final_time: bool,
 }
 

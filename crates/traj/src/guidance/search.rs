@@ -297,7 +297,10 @@ pub fn solve(p: &LandingProblem, settings: &GuidanceSettings) -> Result<Guidance
     };
     let mut b = minimise(&mut se, settings, t_guess, step)?;
     se.nodes = settings.nodes;
-    if settings.refine_final_time && settings.nodes > SEARCH_NODES {
+    // a hinted solve (a closed-loop re-solve) starts next to the previous full-resolution
+    // plan's time to go and keeps to the coarse search: re-solving every 2 s would otherwise
+    // triple the cost of a flown landing
+    if settings.refine_final_time && settings.nodes > SEARCH_NODES && p.t_f_hint_s.is_none() {
         // the same search on the full model from the coarse optimum
         let fine = GuidanceSettings {
             fuel_rel_tol: REFINE_FUEL_REL_TOL.min(settings.fuel_rel_tol),
