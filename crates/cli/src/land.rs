@@ -47,7 +47,11 @@ struct EngineCfg {
 #[serde(deny_unknown_fields)]
 struct StateCfg {
     altitude_m: f64,
+    /// Downrange speed (the x axis), m/s.
     horizontal_speed_m_s: f64,
+    /// Cross-range speed (the y axis), m/s (default 0).
+    #[serde(default)]
+    crossrange_speed_m_s: f64,
     /// Positive up.
     vertical_speed_m_s: f64,
 }
@@ -77,6 +81,9 @@ struct GuidanceCfg {
     pointing_max_deg: f64,
     /// Pinpoint landing this far downrange, m (default: free).
     target_downrange_m: Option<f64>,
+    /// Pinpoint landing this far cross-range, m (with or without a downrange target; the
+    /// other coordinate is then 0).
+    target_crossrange_m: Option<f64>,
 }
 
 impl Default for GuidanceCfg {
@@ -85,6 +92,7 @@ impl Default for GuidanceCfg {
             nodes: GuidanceSettings::default().nodes,
             pointing_max_deg: 90.0,
             target_downrange_m: None,
+            target_crossrange_m: None,
         }
     }
 }
@@ -98,6 +106,7 @@ pub struct LandOptions {
 struct NodeOut {
     t_s: f64,
     downrange_m: f64,
+    crossrange_m: f64,
     altitude_m: f64,
     horizontal_speed_m_s: f64,
     vertical_speed_m_s: f64,
@@ -219,7 +228,7 @@ fn land_out(text: &str, source: &str) -> Result<(LandOut, bool), CliError> {
         position_m: [0.0, 0.0, cfg.state.altitude_m],
         velocity_m_s: [
             cfg.state.horizontal_speed_m_s,
-            0.0,
+            cfg.state.crossrange_speed_m_s,
             cfg.state.vertical_speed_m_s,
         ],
         gravity_m_s2: cfg.environment.gravity_m_s2,
@@ -228,7 +237,13 @@ fn land_out(text: &str, source: &str) -> Result<(LandOut, bool), CliError> {
         isp_s: cfg.engine.isp_s,
         pointing_max_rad: cfg.guidance.pointing_max_deg.to_radians(),
         drag,
-        target_m: cfg.guidance.target_downrange_m.map(|x| [x, 0.0]),
+        target_m: match (
+            cfg.guidance.target_downrange_m,
+            cfg.guidance.target_crossrange_m,
+        ) {
+            (None, None) => None,
+            (x, y) => Some([x.unwrap_or(0.0), y.unwrap_or(0.0)]),
+        },
         t_f_hint_s: None,
     };
     let set = GuidanceSettings {
@@ -311,6 +326,7 @@ fn solved(p: &LandingProblem, s: &GuidanceSolution) -> LandOut {
                 NodeOut {
                     t_s: n.t_s,
                     downrange_m: n.position_m[0],
+                    crossrange_m: n.position_m[1],
                     altitude_m: n.position_m[2],
                     horizontal_speed_m_s: n.velocity_m_s[0].hypot(n.velocity_m_s[1]),
                     vertical_speed_m_s: n.velocity_m_s[2],

@@ -17,7 +17,7 @@ fn fly_bundled_configs_write_csv_mcap_png() {
     let d = std::env::temp_dir().join(format!("absrp-fly-e2e-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&d);
     for (cfg, stem) in [
-        ("fly_absrp_only.toml", "absrp_only_blunt_table10"),
+        ("fly_absrp_only.toml", "absrp_only_slender_table10"),
         ("fly_rocket_only.toml", "rocket_only_blunt_table10"),
         ("fly_first_order.toml", "first_order_study"),
     ] {
@@ -79,7 +79,7 @@ fn fly_bundled_configs_write_csv_mcap_png() {
         serde_json::from_slice(&std::fs::read(d.join(format!("{stem}_summary.json"))).unwrap())
             .unwrap()
     };
-    for stem in ["absrp_only_blunt_table10", "rocket_only_blunt_table10"] {
+    for stem in ["absrp_only_slender_table10", "rocket_only_blunt_table10"] {
         let s = summary(stem);
         assert_eq!(s["landed"], true, "{stem}: {}", s["landed_reason"]);
         let l = &s["landing"];
@@ -87,7 +87,7 @@ fn fly_bundled_configs_write_csv_mcap_png() {
         assert!(l["touchdown_horizontal_m_s"].as_f64().unwrap() <= 1.0);
         assert!(s["final_altitude_m"].as_f64().unwrap().abs() < 0.5);
     }
-    let a = summary("absrp_only_blunt_table10");
+    let a = summary("absrp_only_slender_table10");
     let stored = a["landing"]["stored_oxidizer_kg"].as_f64().unwrap();
     // the landing burns at most what the ingestion phase stored (its target)
     let cfg = absrp_traj::mission::MissionConfig::from_toml(

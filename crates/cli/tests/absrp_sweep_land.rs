@@ -59,6 +59,46 @@ fn land_example_solves_and_reflies_to_a_soft_touchdown() {
     assert!(String::from_utf8_lossy(&t.stdout).contains("status: solved"));
 }
 
+/// A pinpoint landing with cross-range: the plan's last node is on the target, and a free
+/// landing from the same state needs less propellant.
+#[test]
+fn pinpoint_landing_with_crossrange_ends_on_its_target() {
+    let base = example().replace(
+        "vertical_speed_m_s = -150.0   # positive up",
+        "vertical_speed_m_s = -150.0\ncrossrange_speed_m_s = 40.0",
+    );
+    let free = land(&base, true);
+    assert!(
+        free.status.success(),
+        "{}",
+        String::from_utf8_lossy(&free.stderr)
+    );
+    let f: serde_json::Value = serde_json::from_slice(&free.stdout).unwrap();
+    let pin = land(
+        &base.replace(
+            "# target_downrange_m = 5000.0   # pinpoint; default: free downrange",
+            "target_downrange_m = 3000.0\ntarget_crossrange_m = -500.0",
+        ),
+        true,
+    );
+    assert!(
+        pin.status.success(),
+        "{}",
+        String::from_utf8_lossy(&pin.stderr)
+    );
+    let j: serde_json::Value = serde_json::from_slice(&pin.stdout).unwrap();
+    let last = j["nodes"].as_array().unwrap().last().unwrap().clone();
+    let (x, y) = (
+        last["downrange_m"].as_f64().unwrap(),
+        last["crossrange_m"].as_f64().unwrap(),
+    );
+    assert!(
+        (x - 3000.0).abs() < 1.0 && (y + 500.0).abs() < 1.0,
+        "ends at {x}, {y}"
+    );
+    assert!(j["propellant_kg"].as_f64().unwrap() > f["propellant_kg"].as_f64().unwrap());
+}
+
 #[test]
 fn impossible_landing_exits_1_as_infeasible() {
     let text = example()

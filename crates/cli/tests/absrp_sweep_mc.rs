@@ -105,7 +105,11 @@ fn mc_writes_runs_summary_mcap_and_plots_identically_on_1_and_2_threads() {
     let at = |n: &str| head.iter().position(|h| h == n).unwrap();
     for r in rdr.records() {
         let r = r.unwrap();
-        assert_eq!(r[at("cause")].is_empty(), &r[at("landed")] == "true", "{r:?}");
+        assert_eq!(
+            r[at("cause")].is_empty(),
+            &r[at("landed")] == "true",
+            "{r:?}"
+        );
     }
     assert!(s["nominal"]["landed"].as_bool().unwrap());
     assert!(s.get("propellant_for_99pct_landing_kg").is_some());
