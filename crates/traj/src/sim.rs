@@ -118,11 +118,10 @@ pub const TERMINAL_GAIN_PER_S: f64 = 1.0;
 /// Thrust direction and magnitude of a landing phase.
 #[derive(Debug, Clone)]
 pub enum Steering {
-    /// Full thrust against the velocity (a gravity turn).
-    Retrograde,
-    /// The same at this fraction (0, 1] of the available maximum thrust (the ignition
-    /// predictor's burn inside the guidance's thrust margin).
-    RetrogradeAt(f64),
+    /// Thrust against the velocity (a gravity turn) at this fraction (0, 1] of the available
+    /// maximum (1: full thrust; below 1: the ignition predictor's burn inside the guidance's
+    /// thrust margin).
+    Retrograde(f64),
     /// The thrust of a guidance plan started at `t0_s`, in the local frame whose east, north
     /// and up axes (planet-fixed) are `basis`. After the plan's final time: terminal descent,
     /// thrust m (g ẑ + k (v_target − v)) towards a vertical descent at `terminal_rate_m_s`.
@@ -471,10 +470,8 @@ impl<'a> Flight<'a> {
                 let up = r / rn;
                 let (_, t_max) = l.engine.thrust_range(atm.p_pa);
                 let cmd = match &l.steering {
-                    Steering::Retrograde if speed > 1e-6 => -v * (t_max / speed),
-                    Steering::Retrograde => up * t_max,
-                    Steering::RetrogradeAt(f) if speed > 1e-6 => -v * (f * t_max / speed),
-                    Steering::RetrogradeAt(f) => up * (f * t_max),
+                    Steering::Retrograde(f) if speed > 1e-6 => -v * (f * t_max / speed),
+                    Steering::Retrograde(f) => up * (f * t_max),
                     Steering::Plan {
                         t0_s,
                         plan,
