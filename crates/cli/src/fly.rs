@@ -21,6 +21,7 @@ impl From<TrajError> for CliError {
             TrajError::Map(m) => m.into(),
             TrajError::Integrator(_)
             | TrajError::Guidance(_)
+            | TrajError::DragNotConverged { .. }
             | TrajError::LandingInfeasible(_)
             | TrajError::Discontinuity(_) => CliError::failed(e.to_string()),
         }

@@ -84,6 +84,11 @@ struct GuidanceCfg {
     /// Pinpoint landing this far cross-range, m (with or without a downrange target; the
     /// other coordinate is then 0).
     target_crossrange_m: Option<f64>,
+    /// Glide slope: stay above the cone of this elevation angle about the landing site, deg
+    /// (default: none, only above the ground).
+    glide_slope_deg: Option<f64>,
+    /// Fraction of the plan flown as a terminal vertical descent (default 0: none).
+    vertical_descent_fraction: f64,
 }
 
 impl Default for GuidanceCfg {
@@ -93,6 +98,8 @@ impl Default for GuidanceCfg {
             pointing_max_deg: 90.0,
             target_downrange_m: None,
             target_crossrange_m: None,
+            glide_slope_deg: None,
+            vertical_descent_fraction: 0.0,
         }
     }
 }
@@ -244,6 +251,8 @@ fn land_out(text: &str, source: &str) -> Result<(LandOut, bool), CliError> {
             (None, None) => None,
             (x, y) => Some([x.unwrap_or(0.0), y.unwrap_or(0.0)]),
         },
+        glide_slope_rad: cfg.guidance.glide_slope_deg.map(f64::to_radians),
+        vertical_descent_fraction: cfg.guidance.vertical_descent_fraction,
         t_f_hint_s: None,
     };
     let set = GuidanceSettings {
@@ -266,6 +275,8 @@ fn land_out(text: &str, source: &str) -> Result<(LandOut, bool), CliError> {
                 "thrust_min_n" => "engine.thrust_min_n",
                 "isp_s" => "engine.isp_s",
                 "nodes" => "guidance.nodes",
+                "glide_slope_deg" => "guidance.glide_slope_deg",
+                "vertical_descent_fraction" => "guidance.vertical_descent_fraction",
                 "state" => "state",
                 other => other,
             };

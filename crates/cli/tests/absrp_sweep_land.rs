@@ -99,6 +99,62 @@ fn pinpoint_landing_with_crossrange_ends_on_its_target() {
     assert!(j["propellant_kg"].as_f64().unwrap() > f["propellant_kg"].as_f64().unwrap());
 }
 
+/// A glide slope keeps every node above its cone about the (pinpoint) site and costs
+/// propellant where it binds; an angle out of range is refused naming the key.
+#[test]
+fn glide_slope_keeps_the_plan_above_its_cone() {
+    let pin = example().replace(
+        "# target_downrange_m = 5000.0   # pinpoint; default: free downrange",
+        "target_downrange_m = 1500.0\ntarget_crossrange_m = 750.0",
+    );
+    let solve = |text: &str| {
+        let out = land(text, true);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        serde_json::from_slice::<serde_json::Value>(&out.stdout).unwrap()
+    };
+    let depth = |j: &serde_json::Value, gs_deg: f64| {
+        let nodes = j["nodes"].as_array().unwrap();
+        let site = nodes.last().unwrap();
+        let (xs, ys) = (
+            site["downrange_m"].as_f64().unwrap(),
+            site["crossrange_m"].as_f64().unwrap(),
+        );
+        nodes
+            .iter()
+            .map(|n| {
+                let d = (n["downrange_m"].as_f64().unwrap() - xs)
+                    .hypot(n["crossrange_m"].as_f64().unwrap() - ys);
+                gs_deg.to_radians().tan() * d - n["altitude_m"].as_f64().unwrap()
+            })
+            .fold(f64::NEG_INFINITY, f64::max)
+    };
+    let free = solve(&pin);
+    let gs = 40.0;
+    assert!(
+        depth(&free, gs) > 1.0,
+        "the cone must bind: {}",
+        depth(&free, gs)
+    );
+    let cone = solve(&pin.replace("[guidance]", &format!("[guidance]\nglide_slope_deg = {gs}")));
+    assert!(
+        depth(&cone, gs) < 1e-2,
+        "{} m below the cone",
+        depth(&cone, gs)
+    );
+    assert!(cone["propellant_kg"].as_f64().unwrap() > free["propellant_kg"].as_f64().unwrap());
+    let bad = land(
+        &pin.replace("[guidance]", "[guidance]\nglide_slope_deg = 95.0"),
+        false,
+    );
+    assert_eq!(bad.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&bad.stderr);
+    assert!(err.contains("guidance.glide_slope_deg"), "{err}");
+}
+
 #[test]
 fn impossible_landing_exits_1_as_infeasible() {
     let text = example()

@@ -29,6 +29,8 @@ fn bench(c: &mut Criterion) {
         pointing_max_rad: std::f64::consts::FRAC_PI_2,
         drag: None,
         target_m: None,
+        glide_slope_rad: None,
+        vertical_descent_fraction: 0.0,
         t_f_hint_s: None,
     };
     let set = GuidanceSettings::default();

@@ -26,6 +26,16 @@ pub enum TrajError {
     /// propellant).
     #[error("cannot land from here: {0}")]
     LandingInfeasible(String),
+    /// The drag fixed-point of a landing solve did not settle: the plan's drag model is not
+    /// self-consistent (numerics of the planning model, not a missing landing).
+    #[error(
+        "landing guidance: drag fixed-point did not converge in {iterations} iterations \
+         (last change {residual_m_s2:.2e} m/s²)"
+    )]
+    DragNotConverged {
+        iterations: usize,
+        residual_m_s2: f64,
+    },
     /// Two legs of a trajectory that do not join (a state jump that is not a declared event).
     #[error("trajectory discontinuity: {0}")]
     Discontinuity(String),

@@ -14,7 +14,7 @@ use crate::error::{Result, TrajError};
 use crate::guidance::GuidanceSolution;
 use crate::impulsive::solve_burn_from_start;
 use crate::integrator::{integrate, Settings, Step};
-use crate::landing::LandingEngine;
+use crate::landing::{LandingEngine, NavigationError};
 use crate::planet::Planet;
 use crate::shock::normal_shock;
 use crate::vehicle::{Aeroshell, BankProfile};
@@ -123,13 +123,17 @@ pub enum Steering {
     /// thrust margin).
     Retrograde(f64),
     /// The thrust of a guidance plan started at `t0_s`, in the local frame whose east, north
-    /// and up axes (planet-fixed) are `basis`. After the plan's final time: terminal descent,
-    /// thrust m (g ẑ + k (v_target − v)) towards a vertical descent at `terminal_rate_m_s`.
+    /// and up axes (planet-fixed) are `basis`, tracked on the navigated state at bandwidth
+    /// `tracking_rad_s` (0: open loop; see `LandingOptions::tracking_bandwidth_rad_s`). After
+    /// the plan's final time: terminal descent, thrust m (g ẑ + k (v_target − v̂)) towards a
+    /// vertical descent at `terminal_rate_m_s`.
     Plan {
         t0_s: f64,
         plan: Arc<GuidanceSolution>,
         basis: [Vector3<f64>; 3],
         terminal_rate_m_s: f64,
+        navigation: NavigationError,
+        tracking_rad_s: f64,
     },
 }
 
@@ -477,15 +481,37 @@ impl<'a> Flight<'a> {
                         plan,
                         basis,
                         terminal_rate_m_s,
+                        navigation,
+                        tracking_rad_s,
                     } => {
                         let tt = t - t0_s;
+                        // the navigated altitude and velocity in the plan's basis
+                        let h_true = rn - self.planet.radius_m;
+                        let v_loc = [v.dot(&basis[0]), v.dot(&basis[1]), v.dot(&basis[2])];
+                        let (h_nav, vl_nav) = navigation.navigated(h_true, v_loc);
+                        let v_nav =
+                            basis[0] * vl_nav[0] + basis[1] * vl_nav[1] + basis[2] * vl_nav[2];
                         if tt <= plan.t_f_s {
                             let c = plan.acceleration_at(tt);
-                            (basis[0] * c[0] + basis[1] * c[1] + basis[2] * c[2]) * m
+                            let mut a = basis[0] * c[0] + basis[1] * c[1] + basis[2] * c[2];
+                            let w = *tracking_rad_s;
+                            if w > 0.0 {
+                                let (r_ref, v_ref) = plan.reference_at(tt);
+                                let v_ref =
+                                    basis[0] * v_ref[0] + basis[1] * v_ref[1] + basis[2] * v_ref[2];
+                                a += (v_ref - v_nav) * (2.0 * w)
+                                    + basis[2] * (w * w * (r_ref[2] - h_nav));
+                                // never towards the ground
+                                let a_up = a.dot(&up);
+                                if a_up < 0.0 {
+                                    a -= up * a_up;
+                                }
+                            }
+                            a * m
                         } else {
                             let g = self.planet.gravity(&r).norm();
                             let v_target = -up * *terminal_rate_m_s;
-                            let a = up * g + (v_target - v) * TERMINAL_GAIN_PER_S;
+                            let a = up * g + (v_target - v_nav) * TERMINAL_GAIN_PER_S;
                             // mostly upward: the horizontal correction never turns the
                             // thrust more than ~63° from the vertical
                             let a_up = a.dot(&up);

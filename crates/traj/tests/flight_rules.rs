@@ -82,10 +82,12 @@ fn an_infeasible_plan_inside_the_margin_falls_back_and_lands() {
     let engine = LandingEngine::rocket(1.2e6, 370.0, 0.4).unwrap();
     let opts = LandingOptions::default();
     // descending from 3 km in 25 m steps, the first state the guidance cannot land from
-    // inside the margin; full thrust still lands from there
+    // inside the margin (even without the terminal vertical descent); full thrust still
+    // lands from there
     let plan = |y: &State, margin: f64| {
         let o = LandingOptions {
             thrust_margin: margin,
+            vertical_descent_fraction: 0.0,
             ..opts
         };
         let cd_area = guidance_cd_area(&f, &Knowledge::default(), y);
@@ -338,4 +340,83 @@ fn failure_reasons_are_classified() {
         );
         assert_eq!(FailureCause::from_name(want.name()), Some(want));
     }
+}
+
+/// A fuel-optimal plan arrives along its path at full deceleration, so a velocity
+/// under-estimate of 0.5 % (the vehicle reaches the ground ~0.1 s early) touches down with
+/// the horizontal speed it had not yet shed. With the terminal vertical descent and the plan
+/// tracking (the defaults) the error goes into the vertical speed and the vehicle lands.
+#[test]
+fn terminal_vertical_descent_absorbs_a_velocity_underestimate() {
+    let atm = LayeredExponential::mars_mean();
+    let f = flight(&atm);
+    let y = state(&f, 3000.0, 300.0, -30.0);
+    let engine = LandingEngine::rocket(1.2e6, 370.0, 0.4).unwrap();
+    let k = Knowledge {
+        atmosphere: None,
+        navigation: NavigationError {
+            altitude_fraction: 0.0,
+            velocity_fraction: [-0.005; 3],
+        },
+    };
+    let fly = |opts: &LandingOptions| {
+        fly_landing_with(&f, &k, &y, 0.0, &engine, 20e3, opts, 600.0).unwrap()
+    };
+    let opts = LandingOptions::default();
+    let l = fly(&opts);
+    assert!(l.landed, "{}", l.reason);
+    assert!(
+        l.touchdown_horizontal_m_s < 0.5 * opts.touchdown_horizontal_m_s,
+        "horizontal touchdown {} m/s",
+        l.touchdown_horizontal_m_s
+    );
+    assert_eq!(l.plans_without_vertical_descent, 0);
+    let open = fly(&LandingOptions {
+        vertical_descent_fraction: 0.0,
+        tracking_bandwidth_rad_s: 0.0,
+        ..opts
+    });
+    // measured: 0.07 m/s with the defaults, 1.32 m/s (touchdown too fast) without
+    assert!(
+        !open.landed && open.touchdown_horizontal_m_s > opts.touchdown_horizontal_m_s,
+        "without the vertical descent: {} m/s horizontal ({})",
+        open.touchdown_horizontal_m_s,
+        open.reason
+    );
+}
+
+/// The landing engine is armed in the last phase only: a flight whose staging trigger never
+/// fires (here an altitude below the ground) is not landed by lighting
+/// the engine in the entry phase, with either ignition rule.
+#[test]
+fn no_ignition_before_the_last_phase() {
+    let cfg = MISSION.replace(
+        "[[phases]]\nname = \"coast\"",
+        "[[phases]]\nname = \"entry\"\npropulsion = \"none\"\n[[phases.stop]]\n\
+         altitude_below = -10.0\n[[phases]]\nname = \"coast\"",
+    );
+    let m = MissionConfig::from_toml(&cfg).unwrap();
+    assert_eq!(m.phases.len(), 2);
+    for ignition in [Ignition::Guided, Ignition::Latest] {
+        let mut c = m.clone();
+        c.landing.as_mut().unwrap().ignition = ignition;
+        let r = c.run(None).unwrap();
+        assert_eq!(r.trajectory.last().phase, 0, "{ignition:?}");
+        let l = r.landing.unwrap();
+        assert!(!l.landed, "{ignition:?}");
+        assert!(
+            l.reason
+                .contains("before reaching its last phase \"coast\""),
+            "{ignition:?}: {}",
+            l.reason
+        );
+    }
+    // the same flight with its trigger reached lands
+    let ok =
+        MissionConfig::from_toml(&cfg.replace("altitude_below = -10.0", "altitude_below = 6000.0"))
+            .unwrap()
+            .run(None)
+            .unwrap();
+    let l = ok.landing.unwrap();
+    assert!(l.landed, "{}", l.reason);
 }

@@ -25,6 +25,8 @@ fn vertical(h: f64, vz: f64) -> LandingProblem<'static> {
         pointing_max_rad: std::f64::consts::FRAC_PI_2,
         drag: None,
         target_m: None,
+        glide_slope_rad: None,
+        vertical_descent_fraction: 0.0,
         t_f_hint_s: None,
     }
 }
@@ -137,6 +139,8 @@ fn divert(t_max: f64, target: Option<[f64; 2]>) -> LandingProblem<'static> {
         pointing_max_rad: 75f64.to_radians(),
         drag: None,
         target_m: target,
+        glide_slope_rad: None,
+        vertical_descent_fraction: 0.0,
         t_f_hint_s: None,
     }
 }
@@ -330,6 +334,8 @@ fn hinted_resolve_finds_a_narrow_window() {
             atmosphere: &atm,
         }),
         target_m: None,
+        glide_slope_rad: None,
+        vertical_descent_fraction: 0.0,
         t_f_hint_s: Some(39.9),
     };
     let set = GuidanceSettings::default();

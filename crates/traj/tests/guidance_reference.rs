@@ -27,6 +27,8 @@ fn base() -> LandingProblem<'static> {
         pointing_max_rad: 75f64.to_radians(),
         drag: None,
         target_m: None,
+        glide_slope_rad: None,
+        vertical_descent_fraction: 0.0,
         t_f_hint_s: None,
     }
 }
@@ -111,6 +113,19 @@ fn free_final_time_is_within_a_tenth_of_a_percent_of_the_reference() {
     pinpoint.velocity_m_s = [120.0, 40.0, -80.0];
     pinpoint.target_m = Some([1500.0, -600.0]);
     cases.push(("pinpoint with cross-range", pinpoint));
+    // a 3 km downrange + 1.5 km cross-range divert under a 35° glide slope (binding: the
+    // unconstrained plan dips 10 m below it)
+    let mut cone = base();
+    cone.velocity_m_s = [100.0, 0.0, -90.0];
+    cone.target_m = Some([3000.0, 1500.0]);
+    cone.glide_slope_rad = Some(35f64.to_radians());
+    cases.push(("pinpoint under a glide slope", cone));
+    let mut free_cone = base();
+    free_cone.glide_slope_rad = Some(60f64.to_radians());
+    cases.push(("free under a glide slope", free_cone));
+    let mut vd = base();
+    vd.vertical_descent_fraction = 0.1;
+    cases.push(("terminal vertical descent", vd));
     // just above the infeasibility edge: the lowest maximum thrust (1 % steps) that lands,
     // plus 1 %
     let mut edge = base();
@@ -133,7 +148,7 @@ fn free_final_time_is_within_a_tenth_of_a_percent_of_the_reference() {
         ..set
     };
     println!(
-        "case                        solve kg   ref kg   gap      t_f solve / ref  SOCPs  gap without the refinement"
+        "case                            solve kg   ref kg   gap      t_f solve / ref  SOCPs  gap without the refinement"
     );
     for (name, p) in cases {
         let s = solve(&p, &set).unwrap();
@@ -141,7 +156,7 @@ fn free_final_time_is_within_a_tenth_of_a_percent_of_the_reference() {
         let gap = s.propellant_kg / m_ref - 1.0;
         let unrefined = solve(&p, &coarse).map_or(f64::NAN, |c| c.propellant_kg / m_ref - 1.0);
         println!(
-            "{name:<26} {:>9.2} {:>9.2} {:>+8.1e}  {:>6.2} / {:>6.2} s  {:>5}  {unrefined:+.1e}",
+            "{name:<30} {:>9.2} {:>9.2} {:>+8.1e}  {:>6.2} / {:>6.2} s  {:>5}  {unrefined:+.1e}",
             s.propellant_kg, m_ref, gap, s.t_f_s, t_ref, s.socp_solves
         );
         assert!(

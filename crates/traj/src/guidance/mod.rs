@@ -82,6 +82,16 @@ pub struct LandingProblem<'a> {
     pub drag: Option<GuidanceDrag<'a>>,
     /// Pinpoint landing site (x, y), m; None: free downrange and crossrange.
     pub target_m: Option<[f64; 2]>,
+    /// Glide slope: the vehicle stays above the cone of this elevation angle (from the
+    /// horizontal) about the landing site, altitude ≥ tan γ_gs · horizontal distance
+    /// (Açıkmeşe & Ploen 2007, Eq. 7; about the plan's own site when the site is free), rad;
+    /// None: only above the ground.
+    pub glide_slope_rad: Option<f64>,
+    /// Fraction of the plan's duration, at its end, flown vertically: horizontal velocity
+    /// zero on the last ⌈fraction · N⌉ + 1 nodes (a terminal vertical descent, so that a
+    /// touchdown reached a little early or late errs in vertical speed, not horizontal; 0:
+    /// none).
+    pub vertical_descent_fraction: f64,
     /// A final time near the optimum (e.g. the previous plan's time to go), s: the search
     /// then brackets tightly around it.
     pub t_f_hint_s: Option<f64>,
@@ -159,6 +169,8 @@ pub struct GuidanceSolution {
     pub drag_residual_m_s2: f64,
     /// max over nodes of (σ − ‖u‖)/σ: zero when the relaxation is lossless.
     pub relaxation_gap: f64,
+    /// The constant gravity of the plan's flat planet, m/s² (for [`Self::reference_at`]).
+    pub gravity_m_s2: f64,
     /// d(propellant)/d(t_f) at the solution with the drag held, kg/s (from the SOCP's duals;
     /// zero at an interior optimum, where the search stops, up to its tolerance).
     pub dprop_dtf_kg_s: f64,
@@ -193,6 +205,37 @@ impl GuidanceSolution {
             a[1] + w * (b[1] - a[1]),
             a[2] + w * (b[2] - a[2]),
         ]
+    }
+
+    /// The planned position and velocity at time `t_s` from the start (local frame, m and
+    /// m/s): integrated exactly over the interval from its first node with the first-order
+    /// hold of thrust acceleration and drag the program used (held at the last node after
+    /// t_f, before the first before 0).
+    pub fn reference_at(&self, t_s: f64) -> ([f64; 3], [f64; 3]) {
+        let n = self.nodes.len();
+        if n < 2 || t_s <= self.nodes[0].t_s {
+            return (self.nodes[0].position_m, self.nodes[0].velocity_m_s);
+        }
+        if t_s >= self.nodes[n - 1].t_s {
+            return (self.nodes[n - 1].position_m, self.nodes[n - 1].velocity_m_s);
+        }
+        let dt = self.nodes[1].t_s - self.nodes[0].t_s;
+        let k = ((t_s / dt) as usize).min(n - 2);
+        let tau = t_s - self.nodes[k].t_s;
+        let acc = |nd: &PlanNode| {
+            [0, 1, 2].map(|c| {
+                nd.thrust_n[c] / nd.mass_kg
+                    + nd.drag_m_s2[c]
+                    + if c == 2 { -self.gravity_m_s2 } else { 0.0 }
+            })
+        };
+        let (a, b) = (acc(&self.nodes[k]), acc(&self.nodes[k + 1]));
+        let (r0, v0) = (self.nodes[k].position_m, self.nodes[k].velocity_m_s);
+        let r = [0, 1, 2].map(|c| {
+            r0[c] + v0[c] * tau + a[c] * tau * tau / 2.0 + (b[c] - a[c]) * tau.powi(3) / (6.0 * dt)
+        });
+        let v = [0, 1, 2].map(|c| v0[c] + a[c] * tau + (b[c] - a[c]) * tau * tau / (2.0 * dt));
+        (r, v)
     }
 
     /// Thrust vector at time `t_s` from the start (linear between nodes, held after t_f), N.

@@ -143,6 +143,22 @@ fn validate(p: &LandingProblem, s: &GuidanceSettings) -> Result<()> {
             return Err(bad("target_m", f64::NAN, "must be finite"));
         }
     }
+    if let Some(g) = p.glide_slope_rad {
+        if !(g >= 0.0 && g < 89.0_f64.to_radians()) {
+            return Err(bad(
+                "glide_slope_deg",
+                g.to_degrees(),
+                "must be in [0, 89) deg (elevation above the horizontal)",
+            ));
+        }
+    }
+    if !(0.0..=0.5).contains(&p.vertical_descent_fraction) {
+        return Err(bad(
+            "vertical_descent_fraction",
+            p.vertical_descent_fraction,
+            "must be in [0, 0.5]",
+        ));
+    }
     if !(4..=400).contains(&s.nodes) {
         return Err(bad("nodes", s.nodes as f64, "must be in 4..=400"));
     }
@@ -336,10 +352,10 @@ pub fn solve(p: &LandingProblem, settings: &GuidanceSettings) -> Result<Guidance
         }));
     };
     if p.drag.is_some() && final_trial.drag_residual > settings.drag_tol_m_s2 {
-        return Err(TrajError::Guidance(format!(
-            "drag fixed-point did not converge in {} iterations (last change {:.2e} m/s²)",
-            final_trial.drag_iterations, final_trial.drag_residual
-        )));
+        return Err(TrajError::DragNotConverged {
+            iterations: final_trial.drag_iterations,
+            residual_m_s2: final_trial.drag_residual,
+        });
     }
     Ok(assemble(p, &se, b, final_trial))
 }
@@ -385,6 +401,7 @@ fn assemble(p: &LandingProblem, se: &Search, t_f_s: f64, trial: Trial) -> Guidan
         drag_iterations: if p.drag.is_some() { drag_iterations } else { 0 },
         drag_residual_m_s2: if p.drag.is_some() { drag_residual } else { 0.0 },
         relaxation_gap: solved.relaxation_gap,
+        gravity_m_s2: p.gravity_m_s2,
         dprop_dtf_kg_s: solved.dprop_dtf_kg_s,
     }
 }

@@ -15,10 +15,12 @@ use clarabel::solver::{
 /// With a free landing point (no target) the problem is symmetric about the vertical plane of
 /// the initial velocity, so a planar optimum exists and the program is solved in that plane:
 /// one horizontal and the vertical component of v and u, and only the altitude of r (the
-/// horizontal position enters no constraint; it is integrated afterwards). A pinpoint target
-/// needs the full 3-D layout.
+/// horizontal position enters no constraint; it is integrated afterwards), or, with a glide
+/// slope, the horizontal position in that plane too. A pinpoint target needs the full 3-D
+/// layout.
 struct Layout {
-    /// Position components held as variables: 1 (altitude) or 3 (x, y, z).
+    /// Position components held as variables: 1 (altitude), 2 (in-plane horizontal and
+    /// altitude) or 3 (x, y, z).
     np: usize,
     /// Velocity and acceleration components: 2 (horizontal, vertical) or 3 (x, y, z).
     nd: usize,
@@ -43,9 +45,19 @@ impl Layout {
             [1.0, 0.0, 0.0]
         };
         Self {
-            np: 1,
+            np: if p.glide_slope_rad.is_some() { 2 } else { 1 },
             nd: 2,
             basis: [e_h, [0.0, 0.0, 1.0], [0.0; 3]],
+        }
+    }
+    /// Initial value of position component `c`: the coordinate itself in 3-D, the
+    /// altitude, or (planar with a glide slope) 0 along the plane's horizontal axis (the
+    /// frame origin is below the vehicle; only differences enter the constraints).
+    fn initial_position(&self, p: &LandingProblem, c: usize) -> f64 {
+        match (self.np, c) {
+            (3, c) => p.position_m[c],
+            (2, 0) => 0.0,
+            _ => p.position_m[2],
         }
     }
     fn nv(&self) -> usize {
@@ -165,6 +177,16 @@ impl Program {
     }
 }
 
+/// Nodes of the terminal vertical descent (0: none; at least 2 when asked for, the last
+/// interval flown vertically).
+fn vertical_nodes(p: &LandingProblem, n: usize) -> usize {
+    if p.vertical_descent_fraction > 0.0 {
+        ((p.vertical_descent_fraction * n as f64).ceil() as usize + 1).clamp(2, n)
+    } else {
+        0
+    }
+}
+
 /// The convexified landing at final time `t_f_s` (drag accelerations per node, m/s²).
 fn assemble(p: &LandingProblem, lay: &Layout, n: usize, t_f_s: f64, drag: &[[f64; 3]]) -> Program {
     let (np, nd) = (lay.np, lay.nd);
@@ -200,7 +222,7 @@ fn assemble(p: &LandingProblem, lay: &Layout, n: usize, t_f_s: f64, drag: &[[f64
     let mut eq = Rows::default();
     // initial state (altitude, or the whole position with a target)
     for c in 0..np {
-        eq.row(&[(x(0, lay.r() + c), 1.0)], p.position_m[c + 3 - np] / lu);
+        eq.row(&[(x(0, lay.r() + c), 1.0)], lay.initial_position(p, c) / lu);
     }
     for c in 0..nd {
         eq.row(&[(x(0, iv + c), 1.0)], lay.comp(&v0, c) / vu);
@@ -249,6 +271,14 @@ fn assemble(p: &LandingProblem, lay: &Layout, n: usize, t_f_s: f64, drag: &[[f64
     for c in 0..nd {
         eq.row(&[(x(n, iv + c), 1.0)], 0.0);
     }
+    // terminal vertical descent: no horizontal velocity on the last nodes (the horizontal
+    // thrust is left free to cancel the planned drag's horizontal part there)
+    let n_vert = vertical_nodes(p, n);
+    for k in (n + 1 - n_vert)..n {
+        for c in 0..nd - 1 {
+            eq.row(&[(x(k, iv + c), 1.0)], 0.0);
+        }
+    }
     if let Some(tg) = p.target_m {
         eq.row(&[(x(n, 0), 1.0)], tg[0] / lu);
         eq.row(&[(x(n, 1), 1.0)], tg[1] / lu);
@@ -275,6 +305,28 @@ fn assemble(p: &LandingProblem, lay: &Layout, n: usize, t_f_s: f64, drag: &[[f64
         ineq.row(&[(x(k, iz), 1.0)], z_hi.max(z0));
         // above the ground
         ineq.row(&[(x(k, vert), -1.0)], 0.0);
+        // glide slope about the landing site: tan γ ‖r_h,k − r_h,N‖ ≤ z_k
+        if let (Some(gs), true) = (p.glide_slope_rad, k < n) {
+            let tg = gs.tan();
+            if np == 2 {
+                for sgn in [1.0, -1.0] {
+                    ineq.row(
+                        &[
+                            (x(k, 0), sgn * tg),
+                            (x(n, 0), -sgn * tg),
+                            (x(k, vert), -1.0),
+                        ],
+                        0.0,
+                    );
+                }
+            } else {
+                soc.row(&[(x(k, vert), -1.0)], 0.0);
+                for c in 0..2 {
+                    soc.row(&[(x(k, c), -tg), (x(n, c), tg)], 0.0);
+                }
+                cones_soc.push(SupportedConeT::SecondOrderConeT(3));
+            }
+        }
         // pointing: u_z ≥ σ cos θ_max
         ineq.row(&[(x(k, is), cos_point), (x(k, iu + nd - 1), -1.0)], 0.0);
         // ‖u‖ ≤ σ
@@ -423,10 +475,11 @@ pub(super) fn solve_fixed_tf(
                 [0, 1, 2].map(|c| xs[x(k, c)] * lu)
             } else {
                 let e = lay.basis[0];
+                let rh = if np == 2 { xs[x(k, 0)] } else { r_h[k] };
                 [
-                    p.position_m[0] + r_h[k] * lu * e[0],
-                    p.position_m[1] + r_h[k] * lu * e[1],
-                    xs[x(k, 0)] * lu,
+                    p.position_m[0] + rh * lu * e[0],
+                    p.position_m[1] + rh * lu * e[1],
+                    xs[x(k, np - 1)] * lu,
                 ]
             };
             let a = lay.vector(&u);

@@ -131,6 +131,8 @@ fn problem_at<'a>(
         pointing_max_rad: opts.pointing_max_deg.to_radians(),
         drag,
         target_m: None,
+        glide_slope_rad: opts.glide_slope_deg.map(f64::to_radians),
+        vertical_descent_fraction: opts.vertical_descent_fraction,
         t_f_hint_s: None,
     }
 }
@@ -237,10 +239,12 @@ pub fn fly_landing(
 }
 
 /// One guidance cycle's plan: inside the thrust margin, else at full thrust (the reserve),
-/// else None (the caller flies maximum braking).
+/// each with the terminal vertical descent or, when that is infeasible, without it; else
+/// infeasible (the caller flies maximum braking).
+/// The flag: the plan keeps the terminal vertical descent.
 enum CyclePlan {
-    Margin(GuidanceSolution),
-    FullThrust(GuidanceSolution),
+    Margin(GuidanceSolution, bool),
+    FullThrust(GuidanceSolution, bool),
     Infeasible(String),
 }
 
@@ -299,41 +303,71 @@ pub fn fly_landing_with(
         max_drag_residual_m_s2: 0.0,
         thrust_margin: opts.thrust_margin,
         full_thrust_plans: 0,
+        plans_without_vertical_descent: 0,
         fallbacks: 0,
         engine_saturated: saturated,
         p_comb_command_pa: p_cmd,
     };
     let (mut y, mut t) = (*y0, t0_s);
     let mut hint: Option<f64> = None;
-    let plan_at = |y: &State, frac: f64, hint: Option<f64>| {
-        plan_with(
-            flight,
-            k,
-            y,
-            engine,
-            cd_area,
-            carried_min_mass_kg,
-            opts,
-            frac,
-            hint,
-        )
+    // the terminal vertical descent is given up before the thrust reserve is spent
+    let without_vertical = LandingOptions {
+        vertical_descent_fraction: 0.0,
+        ..*opts
+    };
+    let mut variants = vec![(opts.thrust_margin, opts)];
+    if opts.vertical_descent_fraction > 0.0 {
+        variants.push((opts.thrust_margin, &without_vertical));
+    }
+    if opts.thrust_margin < 1.0 {
+        variants.push((1.0, opts));
+        if opts.vertical_descent_fraction > 0.0 {
+            variants.push((1.0, &without_vertical));
+        }
+    }
+    let plan_at = |y: &State, hint: Option<f64>| -> Result<CyclePlan> {
+        let mut first_why = None;
+        for (i, &(frac, o)) in variants.iter().enumerate() {
+            let h = if i == 0 { hint } else { None };
+            match plan_with(
+                flight,
+                k,
+                y,
+                engine,
+                cd_area,
+                carried_min_mass_kg,
+                o,
+                frac,
+                h,
+            ) {
+                Ok(p) => {
+                    let vertical = o.vertical_descent_fraction == opts.vertical_descent_fraction;
+                    return Ok(if frac < 1.0 || opts.thrust_margin >= 1.0 {
+                        CyclePlan::Margin(p, vertical)
+                    } else {
+                        CyclePlan::FullThrust(p, vertical)
+                    });
+                }
+                Err(TrajError::LandingInfeasible(why)) => {
+                    first_why.get_or_insert(why);
+                }
+                // a plan whose drag model does not settle is not flown: the next variant is
+                Err(e @ TrajError::DragNotConverged { .. }) => {
+                    first_why.get_or_insert(e.to_string());
+                }
+                Err(e) => return Err(e),
+            }
+        }
+        Ok(CyclePlan::Infeasible(first_why.unwrap_or_default()))
     };
     loop {
-        let cycle = match plan_at(&y, opts.thrust_margin, hint) {
-            Ok(p) => CyclePlan::Margin(p),
-            Err(TrajError::LandingInfeasible(why)) if opts.thrust_margin < 1.0 => {
-                match plan_at(&y, 1.0, None) {
-                    Ok(p) => CyclePlan::FullThrust(p),
-                    Err(TrajError::LandingInfeasible(_)) => CyclePlan::Infeasible(why),
-                    Err(e) => return Err(e),
-                }
-            }
-            Err(TrajError::LandingInfeasible(why)) => CyclePlan::Infeasible(why),
-            Err(e) => return Err(e),
-        };
+        let cycle = plan_at(&y, hint)?;
+        if let CyclePlan::Margin(_, false) | CyclePlan::FullThrust(_, false) = cycle {
+            out.plans_without_vertical_descent += 1;
+        }
         let plan = match cycle {
-            CyclePlan::Margin(p) => p,
-            CyclePlan::FullThrust(p) => {
+            CyclePlan::Margin(p, _) => p,
+            CyclePlan::FullThrust(p, _) => {
                 out.full_thrust_plans += 1;
                 p
             }
@@ -444,6 +478,8 @@ pub fn fly_landing_with(
                     plan: Arc::new(plan),
                     basis,
                     terminal_rate_m_s: opts.terminal_rate_m_s,
+                    navigation: k.navigation,
+                    tracking_rad_s: opts.tracking_bandwidth_rad_s,
                 },
             })),
             bank: None,

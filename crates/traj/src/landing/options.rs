@@ -49,6 +49,20 @@ pub struct LandingOptions {
     pub fallback_braking_s: f64,
     /// Most fallback segments per landing before the run is given up.
     pub max_fallbacks: usize,
+    /// Bandwidth ω of the plan tracking between re-solves, rad/s: the flown acceleration is
+    /// the plan's plus 2ω (v_plan − v̂) + ω² (h_plan − ĥ) ẑ on the navigated state (a
+    /// critically damped loop on the vertical channel; the landing site is free, so the
+    /// horizontal channel tracks velocity only). 0: the plan flown open loop between
+    /// re-solves.
+    pub tracking_bandwidth_rad_s: f64,
+    /// Glide slope of the guidance, deg above the horizontal about the landing site (None:
+    /// only above the ground).
+    pub glide_slope_deg: Option<f64>,
+    /// Fraction of each plan's duration, at its end, flown as a vertical descent (no
+    /// horizontal velocity or thrust): a touchdown reached a little early errs in vertical
+    /// speed (limit `touchdown_vertical_m_s`) instead of horizontal. 0: the fuel-optimal
+    /// plan arrives along its path.
+    pub vertical_descent_fraction: f64,
 }
 
 impl Default for LandingOptions {
@@ -70,6 +84,9 @@ impl Default for LandingOptions {
             ignition_altitude_margin_m: 500.0,
             fallback_braking_s: 1.0,
             max_fallbacks: 30,
+            tracking_bandwidth_rad_s: 2.0,
+            glide_slope_deg: None,
+            vertical_descent_fraction: 0.1,
         }
     }
 }
@@ -156,6 +173,26 @@ impl LandingOptions {
             self.fallback_braking_s,
             self.fallback_braking_s >= 0.1 && self.fallback_braking_s <= 30.0,
             "must be in [0.1, 30] s",
+        )?;
+        chk(
+            "landing.tracking_bandwidth_rad_s",
+            self.tracking_bandwidth_rad_s,
+            self.tracking_bandwidth_rad_s >= 0.0 && self.tracking_bandwidth_rad_s <= 20.0,
+            "must be in [0, 20] rad/s (0: open loop)",
+        )?;
+        if let Some(g) = self.glide_slope_deg {
+            chk(
+                "landing.glide_slope_deg",
+                g,
+                (0.0..89.0).contains(&g),
+                "must be in [0, 89) deg above the horizontal",
+            )?;
+        }
+        chk(
+            "landing.vertical_descent_fraction",
+            self.vertical_descent_fraction,
+            (0.0..=0.5).contains(&self.vertical_descent_fraction),
+            "must be in [0, 0.5]",
         )?;
         chk(
             "landing.max_fallbacks",

@@ -38,6 +38,9 @@ pub struct LandingReport {
     /// braking segments flown when even that failed.
     #[serde(default)]
     pub full_thrust_plans: usize,
+    /// Plans flown without the terminal vertical descent (infeasible with it).
+    #[serde(default)]
+    pub plans_without_vertical_descent: usize,
     #[serde(default)]
     pub fallbacks: usize,
     /// Which rule ignited the landing ("propellant minimum", "altitude margin", "end of
@@ -83,6 +86,7 @@ impl LandingReport {
             max_relaxation_gap: 0.0,
             thrust_margin: f64::NAN,
             full_thrust_plans: 0,
+            plans_without_vertical_descent: 0,
             fallbacks: 0,
             ignition_rule: String::new(),
             engine_saturated: false,
@@ -112,6 +116,7 @@ impl LandingReport {
             max_relaxation_gap: f.max_relaxation_gap,
             thrust_margin: f.thrust_margin,
             full_thrust_plans: f.full_thrust_plans,
+            plans_without_vertical_descent: f.plans_without_vertical_descent,
             fallbacks: f.fallbacks,
             ignition_rule: String::new(),
             engine_saturated: f.engine_saturated,
@@ -148,6 +153,7 @@ pub struct LandingFlight {
     /// See [`LandingReport`].
     pub thrust_margin: f64,
     pub full_thrust_plans: usize,
+    pub plans_without_vertical_descent: usize,
     pub fallbacks: usize,
     pub engine_saturated: bool,
     pub p_comb_command_pa: f64,

@@ -125,6 +125,21 @@ impl MissionConfig {
         let quiet = flight.without_log();
         let mut out = LandingOutcome::not_flown(String::new());
         out.tank_pressure_pa = tank_pressure_pa;
+        if last_phase + 1 < self.phases.len() {
+            // the landing engine is armed in the last phase only: a flight whose staging (or
+            // any earlier trigger) never fired does not light it at entry
+            let ev = tr.events.last();
+            out.reason = format!(
+                "no landing: the flight ended in phase \"{}\" by {} at {:.0} m, {:.1} m/s \
+                 before reaching its last phase \"{}\"",
+                self.phases[last_phase].name,
+                ev.map_or("nothing", |e| e.what.as_str()),
+                tr.last().altitude_m,
+                tr.last().speed_m_s,
+                self.phases[self.phases.len() - 1].name
+            );
+            return Ok(out);
+        }
         let (i, y) = match l.ignition {
             Ignition::Latest => {
                 let candidates: Vec<usize> = (0..tr.samples.len())
@@ -276,6 +291,14 @@ impl MissionConfig {
             Some(of) => m / (1.0 + of),
             None => m,
         };
+        // the prediction plans without the terminal vertical descent: the landing guidance
+        // gives that segment up before the thrust margin ([`crate::landing`]), so a landing
+        // is feasible at the margin exactly when this plan is; the segment's small, nearly
+        // constant propellant cost does not move the propellant minimum
+        let predict = LandingOptions {
+            vertical_descent_fraction: 0.0,
+            ..*opts
+        };
         let mut next_t = f64::NEG_INFINITY;
         let mut screened_ok = false;
         let mut prev_total: Option<f64> = None;
@@ -318,7 +341,7 @@ impl MissionConfig {
                 le,
                 cd_area,
                 0.25 * s.mass_kg,
-                opts,
+                &predict,
                 opts.thrust_margin,
                 None,
             ) {
@@ -333,6 +356,8 @@ impl MissionConfig {
                     return Ok(Ok((i, "feasibility margin")));
                 }
                 Err(TrajError::LandingInfeasible(_)) => {}
+                // an unsettled drag model gives no prediction this cycle; the next one tries again
+                Err(TrajError::DragNotConverged { .. }) => {}
                 Err(e) => return Err(e),
             }
         }
