@@ -12,16 +12,22 @@ def mass(fly):
     t=open(root+fly).read()
     return float(re.search(r'^mass_kg = ([0-9.e+-]+)',t,re.M).group(1))
 specs={
- 'absrp_only':('slender ABSRP-Only','fly_absrp_only.toml',True,False),
- 'rocket_impulsive':('blunt Rocket-Impulsive','fly_rocket_impulsive.toml',True,True),
- 'rocket_only':('blunt Rocket-Only','fly_rocket_only.toml',False,True),
+ 'absrp_only':('slender ABSRP-Only','fly_absrp_only.toml',True,False,True),
+ 'rocket_impulsive':('blunt Rocket-Impulsive','fly_rocket_impulsive.toml',True,True,True),
+ 'rocket_only':('blunt Rocket-Only','fly_rocket_only.toml',False,True,False),
 }
-for k,(what,fly,absrp,rocket) in specs.items():
+for k,(what,fly,absrp,rocket,guided) in specs.items():
     m=mass(fly); dm=0.05*m
+    if guided:
+        entry='the hypersonic phase flown\n# by the entry guidance (bank predictor-corrector with density adaptation, docs/FLIGHT_RULES.md)\n# toward the nominal flight\'s staging altitude'
+        guidance_key='entry_guidance = true\n'
+    else:
+        entry='bank profile open loop\n# (the entry guidance is off: this design\'s constant-thrust descent crashes its nominal\n# when staging moves by ~10 m, docs/FLIGHT_RULES.md)'
+        guidance_key='# entry_guidance = true would fly the bank profile closed loop (see the header)\n'
     t=f'''# Monte Carlo dispersion analysis of the Table 10 {what} design as flown by
 # {fly}: closed loop (phase triggers on the flown state; the landing ignites by the guided
 # flight rule and its guidance is re-solved from the navigated state inside a 20 % thrust
-# reserve, planning on the unperturbed atmosphere model), bank profile open loop. Run with:
+# reserve, planning on the unperturbed atmosphere model), {entry}. Run with:
 #   absrp-sweep mc --config data/config/mc_{k}.toml [--runs N] [--seed S]
 # Every default below is a deviation from the nominal (scale inputs: factor = 1 + x), with its
 # source; where no public default was found the value is an assumption and says why
@@ -31,7 +37,7 @@ name = "mc_{k}"
 mission = "{fly}"
 runs = 200
 seed = 1
-
+{guidance_key}
 [dispersions]
 # entry interface (125 km): 3 sigma 0.25 deg flight-path angle (CDNoyes/EDL-Py FuelOptimal,
 # salbert21/petunia AeroDrop_dispersed.py) and 10 m/s speed (petunia); heading 3 sigma 0.1 deg

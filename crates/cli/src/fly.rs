@@ -53,6 +53,8 @@ struct FlySummary<'a> {
     landed: bool,
     landed_reason: String,
     landing: Option<&'a absrp_traj::mission::LandingOutcome>,
+    /// Per guided phase: (phase index, what the entry guidance did).
+    entry_guidance: &'a [(usize, absrp_traj::entry_guidance::EntryGuidanceReport)],
     steps: usize,
     files: Vec<String>,
 }
@@ -145,6 +147,33 @@ pub fn run_fly(o: FlyOptions) -> Result<(String, bool), CliError> {
             t,
             "  note: {} samples were clamped to the propulsion map's edge",
             tr.samples.iter().filter(|s| s.map_clamped).count()
+        );
+    }
+    for (k, g) in &res.entry_guidance {
+        let target = cfg.phases[*k]
+            .guidance
+            .map_or(f64::NAN, |c| c.target_altitude_m);
+        let staged = tr
+            .samples
+            .iter()
+            .rev()
+            .find(|s| s.phase == *k)
+            .map_or(f64::NAN, |s| s.altitude_m);
+        let _ = writeln!(
+            t,
+            "  entry guidance: phase \"{}\" ended at {staged:.0} m (target {target:.0} m); {} \
+             corrections, {} predictions, final cos-bank shift {:+.3}, sensed density ratio \
+             {:.3}{}",
+            cfg.phases[*k].name,
+            g.corrections,
+            g.predictions,
+            g.final_shift,
+            g.density_ratio,
+            if g.saturated_corrections > 0 {
+                format!(" ({} corrections at the bound)", g.saturated_corrections)
+            } else {
+                String::new()
+            }
         );
     }
     if let Some(im) = &res.impulsive {
@@ -248,6 +277,7 @@ pub fn summary_value(
         landed,
         landed_reason: landed_reason.clone(),
         landing: res.landing.as_ref(),
+        entry_guidance: &res.entry_guidance,
         steps: tr.steps,
         files: files.clone(),
     };

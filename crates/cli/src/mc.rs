@@ -67,8 +67,13 @@ pub fn run_mc(o: McOptions) -> Result<String, CliError> {
         .unwrap_or(Path::new("."))
         .join(&cfg.mission);
     let mission_text = crate::read_text(&mission_path)?;
-    let mission = MissionConfig::from_toml(&mission_text)
+    let mut mission = MissionConfig::from_toml(&mission_text)
         .map_err(|e| CliError::from(e).context(mission_path.display()))?;
+    if cfg.entry_guidance {
+        mission = mission
+            .with_guided_entry()
+            .map_err(|e| CliError::from(e).context(mission_path.display()))?;
+    }
     let map = match mission.engine.as_ref() {
         Some(e) if e.map_file.is_none() => {
             let db = absrp_thermo::ThermoDb::embedded();

@@ -223,3 +223,65 @@ fn the_default_sweep_is_verified_whole_and_its_fly_configs_are_bundled() {
     }
     let _ = std::fs::remove_dir_all(&root);
 }
+
+/// `[vehicle] entry_guidance = "predictor_corrector"`: the verification flight's hypersonic
+/// phase is flown by the entry guidance toward the design's staging altitude, the design
+/// still closes, and the fly config it writes carries the guidance and lands on its own.
+#[test]
+fn the_guided_entry_verification_flight_closes_and_is_written() {
+    let root = std::env::temp_dir().join(format!("absrp-guided-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&root);
+    std::fs::create_dir_all(&root).unwrap();
+    let cfg = std::fs::read_to_string(data("sweep_default.toml"))
+        .unwrap()
+        .replace(
+            "architectures = [\"absrp_only\", \"rocket_impulsive\", \"rocket_only\"]",
+            "architectures = [\"absrp_only\"]",
+        )
+        .replace(
+            "aeroshells = [\"blunt\", \"slender\"]",
+            "aeroshells = [\"slender\"]",
+        )
+        .replace(
+            "landing = \"flown\"",
+            "landing = \"flown\"\nentry_guidance = \"predictor_corrector\"",
+        );
+    assert!(cfg.contains("entry_guidance") && cfg.contains("aeroshells = [\"slender\"]"));
+    let path = root.join("guided.toml");
+    std::fs::write(&path, cfg).unwrap();
+    let out = root.join("out");
+    let o = bin()
+        .args(["run", "--quiet", "--config"])
+        .arg(&path)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let fly = out.join("fly_absrp_only_slender.toml");
+    let m = MissionConfig::from_toml(&std::fs::read_to_string(&fly).unwrap()).unwrap();
+    let g = m.phases[0]
+        .guidance
+        .expect("the hypersonic phase is guided");
+    assert!(
+        (1000.0..20000.0).contains(&g.target_altitude_m),
+        "{}",
+        g.target_altitude_m
+    );
+    let o = bin()
+        .args(["fly", "--config"])
+        .arg(&fly)
+        .arg("--out")
+        .arg(root.join("fly"))
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        o.status.success(),
+        "{text}{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert!(text.contains("LANDED"), "{text}");
+    assert!(text.contains("entry guidance:"), "{text}");
+    let _ = std::fs::remove_dir_all(&root);
+}

@@ -32,10 +32,11 @@ use crate::context::RunContext;
 use crate::design::{AeroshellKind, Architecture, Design};
 use crate::error::Result;
 use crate::evaluate::landing::LandingVerification;
-use crate::evaluate::{shell_of, Evaluation, LandingModel, Staging, ROCKET_ISP_S};
+use crate::evaluate::{shell_of, EntryControl, Evaluation, LandingModel, Staging, ROCKET_ISP_S};
 use crate::mass::{size, FlownVehicle};
 use absrp_propmap::{MapModel, PropMap};
 use absrp_traj::continuity::{check_trajectory, JoinTolerance};
+use absrp_traj::entry_guidance::EntryGuidanceConfig;
 use absrp_traj::mission::{
     EngineConfig, EntryConfig, FlightEnv, Ignition, ImpulsiveConfig, ImpulsiveOutcome,
     LandingConfig, LandingOutcome, MissionConfig, PhaseConfig, PropulsionKind, RocketConfig,
@@ -62,6 +63,9 @@ pub struct FlightPlan {
     pub bank_deg: Vec<f64>,
     /// Propulsion starts when the flown Mach number falls to this.
     pub staging_mach: f64,
+    /// Altitude of the design's staging point, m: the entry guidance's target at
+    /// `staging_mach` ([`crate::evaluate::EntryControl::PredictorCorrector`]).
+    pub staging_altitude_m: f64,
     /// The landing (or impulsive burn) starts when the altitude falls to this, m.
     pub ignition_altitude_m: f64,
 }
@@ -128,9 +132,14 @@ pub fn mission_of(
         isp_s: None,
         of: None,
         inlet_area_m2: None,
+        guidance: None,
     };
+    let guidance = (setup.entry_control == EntryControl::PredictorCorrector
+        && plan.staging_altitude_m.is_finite())
+    .then(|| EntryGuidanceConfig::new(plan.staging_altitude_m));
     let mut phases = vec![PhaseConfig {
         bank_deg: Some(plan.bank_deg.clone()),
+        guidance,
         ..phase(
             "hypersonic",
             PropulsionKind::None,

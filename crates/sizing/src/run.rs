@@ -422,6 +422,7 @@ fn close_point(
     let plan = FlightPlan {
         bank_deg: bank.to_vec(),
         staging_mach: p.mach,
+        staging_altitude_m: p.powered.samples.first().map_or(f64::NAN, |s| s.altitude_m),
         ignition_altitude_m,
     };
     let c = close(

@@ -14,6 +14,8 @@ pub mod atmosphere;
 pub mod continuity;
 /// The ABSRP and impulsive engines.
 pub mod engine;
+/// Closed-loop entry guidance: bank predictor–corrector to the staging target.
+pub mod entry_guidance;
 /// Typed errors.
 pub mod error;
 /// Fuel-optimal landing guidance: lossless convexification, Clarabel SOCP.

@@ -385,7 +385,7 @@ fn terminal_vertical_descent_absorbs_a_velocity_underestimate() {
     );
 }
 
-/// The landing engine is armed in the last phase only: a flight whose staging trigger never
+/// The landing engine is armed once the entry phase has ended: a flight whose staging trigger never
 /// fires (here an altitude below the ground) is not landed by lighting
 /// the engine in the entry phase, with either ignition rule.
 #[test]
@@ -405,8 +405,7 @@ fn no_ignition_before_the_last_phase() {
         let l = r.landing.unwrap();
         assert!(!l.landed, "{ignition:?}");
         assert!(
-            l.reason
-                .contains("before reaching its last phase \"coast\""),
+            l.reason.contains("before staging"),
             "{ignition:?}: {}",
             l.reason
         );

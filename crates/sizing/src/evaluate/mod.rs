@@ -182,6 +182,21 @@ pub enum LandingModel {
     VerticalBurn,
 }
 
+/// How the verification flight flies its hypersonic phase.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum EntryControl {
+    /// The design's bank profile as the reference of the closed-loop predictor–corrector
+    /// ([`absrp_traj::entry_guidance`]), steered to the design's staging altitude at its
+    /// staging Mach.
+    PredictorCorrector,
+    /// The design's bank profile flown open loop on Mach (the thesis's; the default while
+    /// the Rocket-Only descent is a constant-thrust burn that the guided entry's ~10 m
+    /// staging-altitude change already crashes: docs/FLIGHT_RULES.md).
+    #[default]
+    MachTable,
+}
+
 impl LandingModel {
     /// Name in configs and outputs (the instantaneous model is labelled idealized).
     pub fn label(self) -> &'static str {
@@ -234,6 +249,8 @@ pub struct Setup<'a> {
     pub custom_aeroshell: Option<CustomAeroshell>,
     /// Compressor power source, oxidizer store and ingestion hardware ([`crate::subsystems`]).
     pub subsystems: SubsystemsConfig,
+    /// How the verification flight flies its hypersonic phase.
+    pub entry_control: EntryControl,
 }
 
 impl<'a> Setup<'a> {
@@ -267,6 +284,7 @@ impl<'a> Setup<'a> {
                 mode: SubsystemsMode::Thesis,
                 ..SubsystemsConfig::default()
             },
+            entry_control: EntryControl::MachTable,
         }
     }
 }

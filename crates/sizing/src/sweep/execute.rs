@@ -271,6 +271,7 @@ fn run_cases(
             flow_model,
             custom_aeroshell: cfg.custom_aeroshell,
             subsystems: cfg.subsystems,
+            entry_control: cfg.vehicle.entry_guidance,
             ..Setup::thesis(atmosphere)
         },
         grid: cfg.staging.grid()?,

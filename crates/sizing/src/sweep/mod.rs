@@ -194,6 +194,9 @@ pub struct VehicleSettings {
     pub landing: LandingModel,
     /// Settings of the flown landing.
     pub landing_options: LandingOptions,
+    /// The verification flight's hypersonic phase: `"mach_table"` (default) or
+    /// `"predictor_corrector"`.
+    pub entry_guidance: crate::evaluate::EntryControl,
     pub tank_pressure: TankPressure,
     pub mass: MassParams,
     pub t_max_s: f64,
@@ -210,6 +213,7 @@ impl Default for VehicleSettings {
             max_impulsive_mach: None,
             landing: LandingModel::default(),
             landing_options: LandingOptions::default(),
+            entry_guidance: crate::evaluate::EntryControl::MachTable,
             tank_pressure: TankPressure::default(),
             mass: MassParams::default(),
             t_max_s: 3000.0,

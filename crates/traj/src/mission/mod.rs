@@ -10,6 +10,7 @@
 use crate::atmosphere::{Atmosphere, Exponential, LayeredExponential, TableAtmosphere, GAMMA_CO2};
 use crate::continuity::{check_join, DeclaredJump, JoinTolerance};
 use crate::engine::{AbsrpEngine, FlowModel, ImpulsiveEngine};
+use crate::entry_guidance::{fly_guided_phase, EntryGuidanceConfig, EntryGuidanceReport};
 use crate::error::{Result, TrajError};
 use crate::impulsive::{solve_burn_from_start, ImpulsiveBurn};
 use crate::integrator::Settings;
@@ -102,6 +103,11 @@ pub struct PhaseConfig {
     pub of: Option<f64>,
     #[serde(default)]
     pub inlet_area_m2: Option<f64>,
+    /// Closed-loop entry guidance of a lifting phase: the bank profile becomes the
+    /// reference that a predictor–corrector shifts toward a target altitude at the
+    /// staging Mach ([`crate::entry_guidance`]); absent: the profile is flown open loop.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub guidance: Option<EntryGuidanceConfig>,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -394,6 +400,8 @@ pub struct MissionResult {
     pub trajectory: Trajectory,
     pub impulsive: Option<ImpulsiveOutcome>,
     pub landing: Option<LandingOutcome>,
+    /// What the entry guidance did, per guided phase (phase index, report).
+    pub entry_guidance: Vec<(usize, EntryGuidanceReport)>,
 }
 
 mod terminal;
@@ -631,7 +639,9 @@ impl MissionConfig {
             heading_rad: self.entry.heading_deg.to_radians(),
             mass_kg: self.vehicle.mass_kg,
         };
-        let mut trajectory = flight.fly(&ic, &phases, self.max_time_s)?;
+        let guidance_model = env.guidance_atmosphere.unwrap_or(atm);
+        let (mut trajectory, entry_guidance) =
+            self.fly_phases(&flight, guidance_model, &ic, &phases)?;
         let impulsive = self.impulsive_outcome(&flight, &trajectory, engine.as_ref())?;
         let landing = match &self.landing {
             Some(l) => {
@@ -647,6 +657,109 @@ impl MissionConfig {
             trajectory,
             impulsive,
             landing,
+            entry_guidance,
         })
+    }
+
+    /// This mission with its first lifting phase under the entry guidance, targeting the
+    /// altitude at which this mission's own (open-loop) flight of that phase reaches its
+    /// `mach_below` stop: the guidance then steers a dispersed vehicle to the nominal
+    /// staging state. Errors when no lifting phase ends by a Mach stop in the nominal flight.
+    pub fn with_guided_entry(&self) -> Result<MissionConfig> {
+        let k = self
+            .phases
+            .iter()
+            .position(|p| p.bank_deg.is_some())
+            .ok_or_else(|| {
+                bad(
+                    "entry_guidance",
+                    f64::NAN,
+                    "the mission has no lifting phase",
+                )
+            })?;
+        let mut entry = self.clone();
+        entry.phases.truncate(k + 1);
+        entry.phases[k].guidance = None;
+        entry.landing = None;
+        entry.impulsive = ImpulsiveConfig::None;
+        entry.engine = None;
+        entry.rocket = None;
+        let r = entry.run(None)?;
+        let staged = r
+            .trajectory
+            .events
+            .last()
+            .filter(|e| e.phase == k && matches!(e.stop, Some(Stop::MachBelow(_))));
+        if staged.is_none() {
+            return Err(bad(
+                "entry_guidance",
+                f64::NAN,
+                &format!(
+                    "the nominal flight of phase \"{}\" does not end by a mach_below stop",
+                    self.phases[k].name
+                ),
+            ));
+        }
+        let mut out = self.clone();
+        out.phases[k].guidance = Some(EntryGuidanceConfig::new(r.trajectory.last().altitude_m));
+        Ok(out)
+    }
+
+    /// Fly the phases from entry; a phase with `guidance` is flown by the entry guidance on
+    /// the vehicle's atmosphere `model`, the others as configured.
+    fn fly_phases(
+        &self,
+        flight: &Flight,
+        model: &dyn Atmosphere,
+        ic: &Initial,
+        phases: &[Phase],
+    ) -> Result<(Trajectory, Vec<(usize, EntryGuidanceReport)>)> {
+        if self.phases.iter().all(|p| p.guidance.is_none()) {
+            return Ok((flight.fly(ic, phases, self.max_time_s)?, Vec::new()));
+        }
+        let mut reports = Vec::new();
+        let mut out: Option<Trajectory> = None;
+        let (mut y, mut t) = (flight.state_from(ic), 0.0);
+        for (k, (p, cfg)) in phases.iter().zip(&self.phases).enumerate() {
+            let (mut tr, rep) = match &cfg.guidance {
+                Some(g) => {
+                    let (tr, rep) = fly_guided_phase(flight, model, &y, t, p, g, self.max_time_s)?;
+                    (tr, Some(rep))
+                }
+                None => (
+                    flight.fly_state(&y, t, std::slice::from_ref(p), self.max_time_s)?,
+                    None,
+                ),
+            };
+            if let Some(r) = rep {
+                reports.push((k, r));
+            }
+            for s in &mut tr.samples {
+                s.phase = k;
+            }
+            for e in &mut tr.events {
+                e.phase = k;
+            }
+            y = tr.final_state;
+            t = tr.final_time_s;
+            // the ground or the time limit end the flight (a stop ends only the phase)
+            let ended = tr.events.last().is_none_or(|e| e.stop.is_none());
+            match &mut out {
+                None => out = Some(tr),
+                Some(o) => {
+                    o.samples.extend(tr.samples.into_iter().skip(1));
+                    o.events.extend(tr.events);
+                    o.final_state = tr.final_state;
+                    o.final_time_s = tr.final_time_s;
+                    o.steps += tr.steps;
+                    o.rejected += tr.rejected;
+                }
+            }
+            if ended {
+                break;
+            }
+        }
+        let tr = out.ok_or_else(|| bad("phases", 0.0, "at least one phase"))?;
+        Ok((tr, reports))
     }
 }

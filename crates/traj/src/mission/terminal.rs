@@ -125,18 +125,19 @@ impl MissionConfig {
         let quiet = flight.without_log();
         let mut out = LandingOutcome::not_flown(String::new());
         out.tank_pressure_pa = tank_pressure_pa;
-        if last_phase + 1 < self.phases.len() {
-            // the landing engine is armed in the last phase only: a flight whose staging (or
-            // any earlier trigger) never fired does not light it at entry
+        if last_phase == 0 && self.phases.len() > 1 {
+            // the landing engine is armed once the first phase (the entry) has ended: a
+            // flight whose staging never fired does not light it at entry. After staging it
+            // is armed in whichever phase the flight is in (an ingestion that runs short of
+            // altitude ends by the ignition rule)
             let ev = tr.events.last();
             out.reason = format!(
                 "no landing: the flight ended in phase \"{}\" by {} at {:.0} m, {:.1} m/s \
-                 before reaching its last phase \"{}\"",
-                self.phases[last_phase].name,
+                 before staging (the landing is armed once its first phase has ended)",
+                self.phases[0].name,
                 ev.map_or("nothing", |e| e.what.as_str()),
                 tr.last().altitude_m,
                 tr.last().speed_m_s,
-                self.phases[self.phases.len() - 1].name
             );
             return Ok(out);
         }

@@ -802,6 +802,11 @@ pub struct McConfig {
     pub seed: u64,
     #[serde(default)]
     pub dispersions: Dispersions,
+    /// Fly the mission's first lifting phase under the entry guidance toward the nominal
+    /// flight's staging altitude ([`MissionConfig::with_guided_entry`]); false: the mission
+    /// as configured (its bank profile open loop unless it has `[phases.guidance]`).
+    #[serde(default)]
+    pub entry_guidance: bool,
 }
 
 fn default_runs() -> usize {
