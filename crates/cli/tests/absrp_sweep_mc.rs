@@ -265,3 +265,49 @@ fn mc_shards_merge_into_the_unsharded_files() {
     }
     std::fs::remove_dir_all(&d).unwrap();
 }
+
+/// `entry_guidance = true` (the bundled Rocket-Impulsive config) steers the dispersed entries
+/// toward the nominal staging altitude: the runs' staging altitudes scatter less than with the
+/// same draws flown open loop. Only the high side can be corrected: the design's reference
+/// profile already flies nearly full lift up (banks of 0–25°), so a low vehicle stays low
+/// (100 runs: σ 1,430 m open loop, 869 m guided; highest 10,650 m against 7,844 m).
+#[test]
+fn mc_entry_guidance_narrows_the_staging_altitudes() {
+    let d = std::env::temp_dir().join(format!("absrp-mc-guided-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    let text = std::fs::read_to_string(data("mc_rocket_impulsive.toml")).unwrap();
+    assert!(text.contains("\nentry_guidance = true\n"));
+    let open = text
+        .replace("\nentry_guidance = true\n", "\nentry_guidance = false\n")
+        .replace(
+            "mission = \"fly_rocket_impulsive.toml\"",
+            &format!("mission = {:?}", data("fly_rocket_impulsive.toml")),
+        );
+    let open_cfg = d.join("open.toml");
+    std::fs::write(&open_cfg, open).unwrap();
+    let spread = |cfg: &str, out: &Path| -> f64 {
+        let o = mc(out, cfg, &[]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let mut r = csv::Reader::from_path(out.join("runs.csv")).unwrap();
+        let i = r
+            .headers()
+            .unwrap()
+            .iter()
+            .position(|h| h == "staging_altitude_m")
+            .unwrap();
+        let h: Vec<f64> = r
+            .records()
+            .map(|x| x.unwrap()[i].parse().unwrap())
+            .collect();
+        let mean = h.iter().sum::<f64>() / h.len() as f64;
+        (h.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / h.len() as f64).sqrt()
+    };
+    let guided = spread(&data("mc_rocket_impulsive.toml"), &d.join("guided"));
+    let open = spread(open_cfg.to_str().unwrap(), &d.join("open"));
+    assert!(
+        guided < 0.7 * open,
+        "staging altitude σ guided {guided:.0} m, open {open:.0} m"
+    );
+    let _ = std::fs::remove_dir_all(&d);
+}
