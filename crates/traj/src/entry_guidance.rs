@@ -11,7 +11,7 @@
 
 use crate::atmosphere::Atmosphere;
 use crate::error::{Result, TrajError};
-use crate::landing::local_frame;
+use crate::landing::{check, local_frame};
 use crate::sim::{Flight, Phase, State, Stop, Trajectory, VehicleState};
 use crate::vehicle::{Aeroshell, BankProfile};
 use serde::{Deserialize, Serialize};
@@ -85,16 +85,8 @@ impl EntryGuidanceConfig {
 
     /// Check the settings; `stop_mach` is the phase's `mach_below` stop, if any.
     pub fn validate(&self, stop_mach: Option<f64>) -> Result<f64> {
-        let chk = |field: &'static str, v: f64, ok: bool, expected: &str| -> Result<()> {
-            if v.is_finite() && ok {
-                Ok(())
-            } else {
-                Err(TrajError::InvalidInput {
-                    field,
-                    value: v,
-                    expected: expected.into(),
-                })
-            }
+        let chk = |field, v: f64, ok: bool, expected: &str| {
+            check(field, v, v.is_finite() && ok, expected)
         };
         chk(
             "guidance.target_altitude_m",
@@ -148,6 +140,35 @@ impl EntryGuidanceConfig {
         )?;
         Ok(m)
     }
+}
+
+/// Check a guided phase: its settings, its reference bank profile (in whatever form the
+/// caller holds it) and state stops only (a duration would restart each cycle); returns the
+/// target Mach and the reference.
+pub fn validate_phase<'a, T>(
+    cfg: &EntryGuidanceConfig,
+    stops: &[Stop],
+    reference: Option<&'a T>,
+) -> Result<(f64, &'a T)> {
+    let Some(reference) = reference else {
+        return Err(TrajError::InvalidInput {
+            field: "phases.guidance",
+            value: f64::NAN,
+            expected: "entry guidance needs the phase's reference bank profile (bank_deg)".into(),
+        });
+    };
+    if stops.iter().any(|s| matches!(s, Stop::Duration(_))) {
+        return Err(TrajError::InvalidInput {
+            field: "phases.guidance",
+            value: f64::NAN,
+            expected: "a guided phase ends by state stops, not a duration".into(),
+        });
+    }
+    let stop_mach = stops.iter().find_map(|s| match s {
+        Stop::MachBelow(m) => Some(*m),
+        _ => None,
+    });
+    Ok((cfg.validate(stop_mach)?, reference))
 }
 
 /// What the entry guidance did over its phase.
@@ -362,23 +383,7 @@ pub fn fly_guided_phase(
     cfg: &EntryGuidanceConfig,
     t_max_s: f64,
 ) -> Result<(Trajectory, EntryGuidanceReport)> {
-    let stop_mach = phase.stops.iter().find_map(|s| match s {
-        Stop::MachBelow(m) => Some(*m),
-        _ => None,
-    });
-    let target_mach = cfg.validate(stop_mach)?;
-    if phase.stops.iter().any(|s| matches!(s, Stop::Duration(_))) {
-        return Err(TrajError::InvalidInput {
-            field: "guidance",
-            value: f64::NAN,
-            expected: "a guided phase ends by state stops, not a duration".into(),
-        });
-    }
-    let reference = phase.bank.clone().ok_or(TrajError::InvalidInput {
-        field: "guidance",
-        value: f64::NAN,
-        expected: "entry guidance needs the phase's reference bank profile (bank_deg)".into(),
-    })?;
+    let (target_mach, reference) = validate_phase(cfg, &phase.stops, phase.bank.as_ref())?;
     let mut rep = EntryGuidanceReport {
         density_ratio: 1.0,
         ..Default::default()
@@ -425,7 +430,7 @@ pub fn fly_guided_phase(
                     h,
                     v,
                     gamma,
-                    &shifted_profile(&reference, cc),
+                    &shifted_profile(reference, cc),
                     target_mach,
                     cfg.predictor_step_s,
                 )
@@ -450,7 +455,7 @@ pub fn fly_guided_phase(
         let seg = Phase {
             name: phase.name.clone(),
             propulsion: phase.propulsion.clone(),
-            bank: Some(shifted_profile(&reference, c)),
+            bank: Some(shifted_profile(reference, c)),
             stops,
         };
         let tr = flight.fly_state(&y, t, std::slice::from_ref(&seg), t_max_s)?;
@@ -462,14 +467,7 @@ pub fn fly_guided_phase(
             .is_some_and(|e| matches!(e.stop, Some(Stop::Duration(_))));
         match &mut out {
             None => out = Some(tr),
-            Some(o) => {
-                o.samples.extend(tr.samples.into_iter().skip(1));
-                o.events.extend(tr.events);
-                o.final_state = tr.final_state;
-                o.final_time_s = tr.final_time_s;
-                o.steps += tr.steps;
-                o.rejected += tr.rejected;
-            }
+            Some(o) => o.append(tr),
         }
         if !cycle_ended {
             break;

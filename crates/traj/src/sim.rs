@@ -304,6 +304,18 @@ pub struct Trajectory {
 }
 
 impl Trajectory {
+    /// Continue this trajectory with `tr`, flown from its final state: `tr`'s first sample
+    /// (the join, already logged here) is dropped unless this trajectory has none.
+    pub fn append(&mut self, tr: Trajectory) {
+        let skip = usize::from(!self.samples.is_empty());
+        self.samples.extend(tr.samples.into_iter().skip(skip));
+        self.events.extend(tr.events);
+        self.final_state = tr.final_state;
+        self.final_time_s = tr.final_time_s;
+        self.steps += tr.steps;
+        self.rejected += tr.rejected;
+    }
+
     pub fn peak<F: Fn(&Sample) -> f64>(&self, f: F) -> f64 {
         self.samples.iter().map(f).fold(f64::NEG_INFINITY, f64::max)
     }

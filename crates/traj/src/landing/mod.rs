@@ -413,7 +413,7 @@ pub fn fly_landing_with(
                     stops,
                 };
                 let tr = flight.fly_state(&y, t, std::slice::from_ref(&brake), t_max_s)?;
-                append(&mut out.trajectory, tr);
+                out.trajectory.append(tr);
                 y = out.trajectory.final_state;
                 t = out.trajectory.final_time_s;
                 match out
@@ -486,7 +486,7 @@ pub fn fly_landing_with(
             stops,
         };
         let tr = flight.fly_state(&y, t, std::slice::from_ref(&phase), t_max_s)?;
-        append(&mut out.trajectory, tr);
+        out.trajectory.append(tr);
         y = out.trajectory.final_state;
         t = out.trajectory.final_time_s;
         let last_event = out.trajectory.events.last();
@@ -509,7 +509,7 @@ pub fn fly_landing_with(
                     stops: vec![Stop::Duration(opts.terminal_max_s)],
                 };
                 let tr = flight.fly_state(&y, t, std::slice::from_ref(&coast), t_max_s)?;
-                append(&mut out.trajectory, tr);
+                out.trajectory.append(tr);
                 y = out.trajectory.final_state;
                 t = out.trajectory.final_time_s;
                 break;
@@ -564,15 +564,4 @@ pub fn fly_landing_with(
         }
     }
     Ok(out)
-}
-
-/// Append a continuation to a trajectory (its first sample repeats the last one).
-fn append(to: &mut Trajectory, tr: Trajectory) {
-    let skip = usize::from(!to.samples.is_empty());
-    to.samples.extend(tr.samples.into_iter().skip(skip));
-    to.events.extend(tr.events);
-    to.final_state = tr.final_state;
-    to.final_time_s = tr.final_time_s;
-    to.steps += tr.steps;
-    to.rejected += tr.rejected;
 }

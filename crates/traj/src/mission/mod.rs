@@ -746,14 +746,7 @@ impl MissionConfig {
             let ended = tr.events.last().is_none_or(|e| e.stop.is_none());
             match &mut out {
                 None => out = Some(tr),
-                Some(o) => {
-                    o.samples.extend(tr.samples.into_iter().skip(1));
-                    o.events.extend(tr.events);
-                    o.final_state = tr.final_state;
-                    o.final_time_s = tr.final_time_s;
-                    o.steps += tr.steps;
-                    o.rejected += tr.rejected;
-                }
+                Some(o) => o.append(tr),
             }
             if ended {
                 break;

@@ -224,25 +224,7 @@ impl MissionConfig {
                 }
             }
             if let Some(g) = &p.guidance {
-                if p.bank_deg.is_none() {
-                    return Err(bad(
-                        "phases.guidance",
-                        f64::NAN,
-                        "entry guidance needs the phase's reference bank profile (bank_deg)",
-                    ));
-                }
-                if p.stop.iter().any(|s| matches!(s, Stop::Duration(_))) {
-                    return Err(bad(
-                        "phases.guidance",
-                        f64::NAN,
-                        "a guided phase ends by state stops, not a duration",
-                    ));
-                }
-                let stop_mach = p.stop.iter().find_map(|s| match s {
-                    Stop::MachBelow(m) => Some(*m),
-                    _ => None,
-                });
-                g.validate(stop_mach)?;
+                crate::entry_guidance::validate_phase(g, &p.stop, p.bank_deg.as_ref())?;
             }
         }
         Ok(())
