@@ -68,6 +68,12 @@ rocket_isp_scale = { dist = "normal", sigma = 0.0033, min = -0.01, max = 0.01 }
 # class, filter-free, see docs/MONTE_CARLO.md)
 nav_altitude_fraction = { dist = "normal", sigma = 0.0033, min = -0.01, max = 0.01 }
 nav_velocity_fraction = { dist = "normal", sigma = 0.0033, min = -0.01, max = 0.01 }
+# horizontal wind, constant in altitude, unknown to the guidance: components sigma 8.7 m/s,
+# so the speed's 99.73 % point is 30 m/s, the top of the 20-30 m/s that Mars landing systems
+# are designed for (Haberle 1997, Adv. Space Res. 19(8) 1291, from the NASA Ames Mars GCM);
+# Pathfinder's descent reconstruction needed 0-30 m/s (EPSC2021-666)
+wind_east_m_s = { dist = "normal", sigma = 8.7, min = -30.0, max = 30.0 }
+wind_north_m_s = { dist = "normal", sigma = 8.7, min = -30.0, max = 30.0 }
 
 [dispersions.atmosphere]
 # global density scale 3 sigma 15 % (EDL-Py Uncertainty.py); local perturbations growing from

@@ -4,8 +4,8 @@
 use crate::fly::sanitize;
 use crate::{plots, CliError};
 use absrp_traj::montecarlo::{
-    dispersed_inputs, fly_run, sample_inputs, summarize, FailureCause, McConfig, RunInputs,
-    RunOutcome, Summary, INPUT_NAMES, N_INPUTS,
+    dispersed_inputs, fly_run, replay_run, sample_inputs, summarize, FailureCause, McConfig,
+    RunInputs, RunOutcome, Summary, INPUT_NAMES, N_INPUTS,
 };
 use absrp_traj::MissionConfig;
 use indicatif::{ProgressBar, ProgressStyle};
@@ -28,6 +28,8 @@ pub struct McOptions {
     pub maps: Option<PathBuf>,
     /// `--shard I/N` (else the Slurm array task, if any).
     pub shard: Option<String>,
+    /// `--replay K`: fly only run K of the set again and write its whole flight.
+    pub replay: Option<usize>,
 }
 
 /// Kind of an mc shard directory's `shard.json`.
@@ -86,6 +88,9 @@ pub fn run_mc(o: McOptions) -> Result<String, CliError> {
         }
         _ => None,
     };
+    if let Some(k) = o.replay {
+        return replay(&o.out_dir, &cfg, &mission, map, k);
+    }
     let shard = crate::shard::Shard::from_flag_or_env(o.shard.as_deref())?;
     let nominal = fly_run(&mission, map.clone(), &RunInputs::undispersed(), 0)?;
     let inputs: Vec<RunInputs> = (0..cfg.runs)
@@ -131,6 +136,70 @@ pub fn run_mc(o: McOptions) -> Result<String, CliError> {
     }
     let (summary, files) = write_outputs(&o.out_dir, &job, &inputs, &runs)?;
     Ok(summary_text(&cfg, &summary, &nominal, seconds, &files))
+}
+
+/// `--replay K`: run K's inputs, its flight as `run_K.csv` (the trajectory columns of
+/// `absrp-sweep fly`) and its events and landing in words.
+fn replay(
+    out: &Path,
+    cfg: &McConfig,
+    mission: &MissionConfig,
+    map: Option<Arc<absrp_propmap::PropMap>>,
+    k: usize,
+) -> Result<String, CliError> {
+    if k >= cfg.runs {
+        return Err(CliError::input(format!(
+            "--replay: run {k} is not in the set (valid: 0..{} with runs = {})",
+            cfg.runs, cfg.runs
+        )));
+    }
+    let x = sample_inputs(&cfg.dispersions, cfg.seed, k);
+    let outcome = fly_run(mission, map.clone(), &x, k)?;
+    let (_, res) = replay_run(mission, map, &x)?;
+    std::fs::create_dir_all(out)
+        .map_err(|e| CliError::input(format!("cannot create {}: {e}", out.display())))?;
+    let csv = out.join(format!("run_{k}.csv"));
+    crate::fly::write_csv(&csv, &res.trajectory.samples)?;
+    let mut t = String::new();
+    let _ = writeln!(t, "absrp-sweep mc --replay {k} (seed {}):", cfg.seed);
+    for (n, v) in INPUT_NAMES.iter().zip(x.values) {
+        if v != 0.0 {
+            let _ = writeln!(t, "  {n:<28} {v:+.5}");
+        }
+    }
+    for e in &res.trajectory.events {
+        let s = res
+            .trajectory
+            .samples
+            .iter()
+            .rev()
+            .find(|s| s.phase == e.phase)
+            .copied();
+        let _ = match s {
+            Some(s) => writeln!(
+                t,
+                "  phase {} \"{}\" ended at t = {:.1} s by {}: {:.0} m, Mach {:.2}, {:.1} m/s",
+                e.phase, e.phase_name, e.t_s, e.what, s.altitude_m, s.mach, s.speed_m_s
+            ),
+            None => writeln!(t, "  phase {} ended by {}", e.phase, e.what),
+        };
+    }
+    let _ = if outcome.landed {
+        writeln!(
+            t,
+            "  landed: {:.0} kg propellant, touchdown {:.2} m/s",
+            outcome.propellant_kg, outcome.touchdown_speed_m_s
+        )
+    } else {
+        writeln!(
+            t,
+            "  failed ({}): {}",
+            outcome.cause.map_or("-", |c| c.name()),
+            outcome.reason
+        )
+    };
+    let _ = write!(t, "  file: {}", csv.display());
+    Ok(t)
 }
 
 /// Everything an mc job's outputs are made of besides the runs.

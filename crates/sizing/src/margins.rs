@@ -1,5 +1,6 @@
 //! Sizing with Monte Carlo margins: a design sized on the nominal flight is flown again with
-//! dispersed entry state, entry mass, rocket thrust and atmosphere, closed loop, and its
+//! the dispersions of `absrp-sweep mc` (entry state, aerodynamics, mass, engines, atmosphere,
+//! wind, navigation), closed loop, and its
 //! propellant is sized for a landing probability instead of the nominal flight.
 //!
 //! Each run flies the sized vehicle as it is: its verification flight ([`crate::closure`])
@@ -21,9 +22,11 @@ use crate::evaluate::Evaluation;
 use crate::mass::{size, FlownVehicle, MassBreakdown};
 use absrp_propmap::PropMap;
 use absrp_traj::mission::MissionConfig;
-use absrp_traj::mission::{AtmosphereConfig, FlightEnv, ImpulsiveConfig};
+use absrp_traj::mission::{AtmosphereConfig, FlightEnv};
 use absrp_traj::montecarlo::stats::{propellant_for_landing, wilson_interval, Z95};
-use absrp_traj::montecarlo::{perturbed_atmosphere, sample_inputs, Dispersions, RunInputs};
+use absrp_traj::montecarlo::{
+    dispersed_mission, run_atmosphere, sample_inputs, Dispersions, RunInputs,
+};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::sync::Arc;
@@ -43,9 +46,8 @@ pub struct MarginSettings {
     pub runs: usize,
     #[serde(default)]
     pub seed: u64,
-    /// As in `absrp-sweep mc` configs; `cd_scale`, `l_over_d_scale`, `isp_factor` and
-    /// `rocket_isp_scale` are not available here (the sizing flight has fixed aeroshells,
-    /// map I_SP and rocket I_SP).
+    /// As in `absrp-sweep mc` configs (every input, applied by the same
+    /// [`dispersed_mission`] and [`run_atmosphere`]).
     pub dispersions: Dispersions,
 }
 
@@ -70,20 +72,6 @@ impl MarginSettings {
             });
         }
         let d = &self.dispersions;
-        for (name, set) in [
-            ("cd_scale", d.cd_scale.is_some()),
-            ("l_over_d_scale", d.l_over_d_scale.is_some()),
-            ("isp_factor", d.isp_factor.is_some()),
-            ("rocket_isp_scale", d.rocket_isp_scale.is_some()),
-        ] {
-            if set {
-                return Err(SizingError::Config(format!(
-                    "margins.dispersions.{name}: not available in sweep margins (use \
-                     entry_gamma_deg, entry_speed_m_s, entry_heading_deg, mass_kg, \
-                     rocket_thrust_scale, atmosphere; or absrp-sweep mc)"
-                )));
-            }
-        }
         d.validate()
             .map_err(|e| SizingError::Config(format!("margins.dispersions: {e}")))
     }
@@ -139,7 +127,7 @@ pub struct MarginResult {
 }
 
 /// Fly run `x` of the sized design `r`: its verification flight's mission with
-/// the dispersions applied (entry state, entry mass, rocket thrust, atmosphere), flown by
+/// the dispersions applied (as the Monte Carlo applies them), flown by
 /// the same triggers, guidance and landing rule. Every dispersion at zero flies the
 /// verification flight itself.
 pub fn fly_dispersed(
@@ -149,38 +137,23 @@ pub fn fly_dispersed(
     map: Option<Arc<PropMap>>,
     x: &RunInputs,
 ) -> Result<MarginRun> {
-    let nominal = r.mission;
-    let v = &x.values;
-    let perturbed = perturbed_atmosphere(atmosphere, x)?;
-    let mut mission = nominal.clone();
-    mission.entry.gamma_deg += v[0];
-    mission.entry.speed_m_s += v[1];
-    mission.entry.heading_deg += v[2];
-    mission.vehicle.mass_kg += v[5];
-    let thrust = 1.0 + v[7];
-    if let Some(rk) = &mut mission.rocket {
-        rk.thrust_n *= thrust;
-    }
-    if let Some(l) = &mut mission.landing {
-        l.thrust_n = l.thrust_n.map(|t| t * thrust);
-    }
-    if let ImpulsiveConfig::Rocket { thrust_n, .. } = &mut mission.impulsive {
-        *thrust_n *= thrust;
-    }
     let failed = |reason: String| MarginRun {
         landed: false,
         reason,
         propellant_kg: f64::NAN,
     };
+    // the same dispersed mission and true atmosphere as `absrp-sweep mc` flies
+    let mission = dispersed_mission(r.mission, x)?;
     if !(mission.vehicle.mass_kg > 0.0) {
         return Ok(failed(format!(
             "dispersed entry mass {:.0} kg",
             mission.vehicle.mass_kg
         )));
     }
+    let truth = run_atmosphere(atmosphere, x)?;
     let env = FlightEnv {
-        atmosphere: Some(match &perturbed {
-            Some(a) => a,
+        atmosphere: Some(match &truth {
+            Some(a) => a.as_ref(),
             None => ctx.setup.atmosphere,
         }),
         map,

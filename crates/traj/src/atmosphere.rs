@@ -16,9 +16,15 @@ pub struct AtmState {
     pub sound_speed_m_s: f64,
 }
 
-/// An atmosphere: state as a function of altitude (m).
+/// An atmosphere: state as a function of altitude (m), and the horizontal wind.
 pub trait Atmosphere: Send + Sync {
     fn state(&self, h_m: f64) -> AtmState;
+    /// Horizontal wind relative to the rotating planet at altitude `h_m`, m/s, as
+    /// [east, north] components (the direction the air moves to). The mean models are
+    /// still air; a Monte Carlo run adds its drawn wind ([`Windy`]).
+    fn wind_m_s(&self, _h_m: f64) -> [f64; 2] {
+        [0.0, 0.0]
+    }
 }
 
 fn from_rho_t(rho: f64, t: f64) -> AtmState {
@@ -309,6 +315,9 @@ impl PerturbedAtmosphere {
 }
 
 impl Atmosphere for PerturbedAtmosphere {
+    fn wind_m_s(&self, h_m: f64) -> [f64; 2] {
+        self.base.wind_m_s(h_m)
+    }
     fn state(&self, h_m: f64) -> AtmState {
         let b = self.base.state(h_m);
         let (f, dp) = self.at_nodes(h_m);
@@ -330,5 +339,49 @@ impl Atmosphere for PerturbedAtmosphere {
             t_k: b.t_k * tr,
             sound_speed_m_s: b.sound_speed_m_s * tr.sqrt(),
         }
+    }
+}
+
+/// An atmosphere with a horizontal wind that is constant in altitude and time (a Monte Carlo
+/// run's drawn wind; the state is the base atmosphere's). A stated simplification: Mars
+/// winds grow with altitude and shear near the surface, but a vehicle is sensitive to them
+/// only in the slow last kilometres (supersonic ingestion and the landing), where a
+/// constant wind of the drawn magnitude is the load case.
+pub struct Windy {
+    base: Box<dyn Atmosphere>,
+    east_m_s: f64,
+    north_m_s: f64,
+}
+
+impl Windy {
+    pub fn new(base: Box<dyn Atmosphere>, east_m_s: f64, north_m_s: f64) -> Result<Self> {
+        for (field, v) in [("wind east", east_m_s), ("wind north", north_m_s)] {
+            if !(v.is_finite() && v.abs() <= MAX_WIND_M_S) {
+                return Err(TrajError::InvalidInput {
+                    field,
+                    value: v,
+                    expected: format!("a component within +/-{MAX_WIND_M_S} m/s"),
+                });
+            }
+        }
+        Ok(Self {
+            base,
+            east_m_s,
+            north_m_s,
+        })
+    }
+}
+
+/// Largest wind component accepted, m/s (Mars-GRAM jets reach ~150 m/s high up; anything
+/// beyond is an input error).
+pub const MAX_WIND_M_S: f64 = 200.0;
+
+impl Atmosphere for Windy {
+    fn state(&self, h_m: f64) -> AtmState {
+        self.base.state(h_m)
+    }
+    fn wind_m_s(&self, h_m: f64) -> [f64; 2] {
+        let b = self.base.wind_m_s(h_m);
+        [b[0] + self.east_m_s, b[1] + self.north_m_s]
     }
 }

@@ -44,6 +44,7 @@ pub use error::{Result, TrajError};
 // The types one trajectory needs, at the crate root (`use absrp_traj::{Flight, Phase, ...}`).
 pub use atmosphere::{
     AtmState, Atmosphere, Exponential, LayeredExponential, PerturbedAtmosphere, TableAtmosphere,
+    Windy,
 };
 pub use engine::{AbsrpEngine, G0_M_S2};
 pub use guidance::{GuidanceSettings, GuidanceSolution, LandingProblem};

@@ -158,6 +158,14 @@ pub enum Stop {
     },
     /// Phase duration, s.
     Duration(f64),
+    /// An altitude floor armed by Mach: the altitude is below `altitude_m` while the Mach
+    /// number is below `armed_below_mach` (TOML `floor = { altitude_m = 3000.0,
+    /// armed_below_mach = 6.0 }`). A staging safeguard that a lifting entry's hypersonic dip
+    /// below the floor does not fire.
+    Floor {
+        altitude_m: f64,
+        armed_below_mach: f64,
+    },
     /// The altitude left equals what an impulsive burn of this engine needs to stop the
     /// vehicle (plus `margin_m`): the latest impulsive start, which minimises its Δv. While the
     /// burn is infeasible (Δv above the engine's maximum) the phase goes on; if the altitude left
@@ -187,6 +195,13 @@ impl std::fmt::Display for Stop {
                 "engine cut-off (free fall within {vertical_m_s} m/s vertical, {horizontal_m_s} m/s horizontal)"
             ),
             Stop::Duration(x) => write!(f, "after {x:.2} s"),
+            Stop::Floor {
+                altitude_m,
+                armed_below_mach,
+            } => write!(
+                f,
+                "altitude floor {altitude_m} m (armed below Mach {armed_below_mach})"
+            ),
             Stop::ImpulsiveAltitude { margin_m, .. } => {
                 write!(f, "impulsive-burn altitude reached (margin {margin_m} m)")
             }
@@ -337,6 +352,19 @@ pub fn burn_altitude_needed(
         .map(|b| b.altitude_needed_m)
 }
 
+/// The atmosphere's wind at position `r` (altitude `h`) as a planet-fixed vector, m/s.
+pub fn wind_vector(atmosphere: &dyn Atmosphere, r: &Vector3<f64>, h: f64) -> Vector3<f64> {
+    let [we, wn] = atmosphere.wind_m_s(h);
+    if we == 0.0 && wn == 0.0 {
+        return Vector3::zeros();
+    }
+    let up = r / r.norm();
+    let lon = r.y.atan2(r.x);
+    let east = Vector3::new(-lon.sin(), lon.cos(), 0.0);
+    let north = up.cross(&east);
+    east * we + north * wn
+}
+
 /// Everything the right-hand side needs.
 pub struct Flight<'a> {
     pub planet: Planet,
@@ -391,7 +419,9 @@ impl<'a> Flight<'a> {
         let rn = r.norm();
         let h = rn - self.planet.radius_m;
         let atm: AtmState = self.atmosphere.state(h);
-        let speed = v.norm();
+        // aerodynamics and the inlets see the velocity relative to the air
+        let va = v - wind_vector(self.atmosphere, &r, h);
+        let speed = va.norm();
         let mach = speed / atm.sound_speed_m_s;
         let qdyn = 0.5 * atm.rho_kg_m3 * speed * speed;
         let a = &self.aeroshell;
@@ -466,7 +496,12 @@ impl<'a> Flight<'a> {
             Propulsion::Rocket { thrust_n, isp_s } => {
                 thrust = *thrust_n;
                 isp = *isp_s;
-                prop_force = *thrust_n;
+                // a steered engine: retrograde to the (ground-relative) velocity, so a
+                // descent to rest comes to rest over the ground in a wind; the air-breathing
+                // engines below act along the airflow their inlet swallows
+                let vg = v.norm();
+                let dir = if vg > 1e-6 { -v / vg } else { r / rn };
+                thrust_vec = Some(dir * *thrust_n);
                 dm = -thrust_n / (G0_M_S2 * isp_s);
                 dfuel = -dm;
             }
@@ -486,7 +521,7 @@ impl<'a> Flight<'a> {
                 let up = r / rn;
                 let (_, t_max) = l.engine.thrust_range(atm.p_pa);
                 let cmd = match &l.steering {
-                    Steering::Retrograde(f) if speed > 1e-6 => -v * (f * t_max / speed),
+                    Steering::Retrograde(f) if v.norm() > 1e-6 => -v * (f * t_max / v.norm()),
                     Steering::Retrograde(f) => up * (f * t_max),
                     Steering::Plan {
                         t0_s,
@@ -566,12 +601,12 @@ impl<'a> Flight<'a> {
             non_grav_vec += tv / m;
         }
         if speed > 1e-6 {
-            let vh = v / speed;
+            let vh = va / speed;
             acc -= vh * ((drag + prop_force) / m);
             non_grav_vec -= vh * ((drag + prop_force) / m);
             if let Some(bank) = &p.bank {
                 lift = a.l_over_d * drag;
-                let hv = r.cross(&v);
+                let hv = r.cross(&va);
                 let hn = hv.norm();
                 if hn > 1e-9 * rn * speed {
                     let hhat = hv / hn;
@@ -592,8 +627,9 @@ impl<'a> Flight<'a> {
         // flight-path quantities for the log
         let up = r / rn;
         let vr = v.dot(&up);
-        let gamma = if speed > 0.0 {
-            (vr / speed).clamp(-1.0, 1.0).asin()
+        let ground_speed = v.norm();
+        let gamma = if ground_speed > 0.0 {
+            (vr / ground_speed).clamp(-1.0, 1.0).asin()
         } else {
             0.0
         };
@@ -609,7 +645,7 @@ impl<'a> Flight<'a> {
             altitude_m: h,
             latitude_deg: lat.to_degrees(),
             longitude_deg: lon.to_degrees(),
-            speed_m_s: speed,
+            speed_m_s: ground_speed,
             gamma_deg: gamma.to_degrees(),
             heading_deg: heading.to_degrees(),
             mach,
@@ -683,11 +719,20 @@ impl<'a> Flight<'a> {
             let ev = |tt: f64, s: &State, out: &mut [f64]| {
                 let r = s.position_m();
                 let h = r.norm() - planet.radius_m;
+                let air_mach = |s: &State| {
+                    let va = s.velocity_m_s() - wind_vector(atm, &r, h);
+                    va.norm() / atm.state(h).sound_speed_m_s
+                };
                 let speed = s.velocity_m_s().norm();
                 out[0] = h; // ground
                 for (i, st) in p.stops.iter().enumerate() {
                     out[i + 1] = match *st {
-                        Stop::MachBelow(mm) => speed / atm.state(h).sound_speed_m_s - mm,
+                        Stop::MachBelow(mm) => air_mach(s) - mm,
+                        // both conditions hold when the larger margin turns negative
+                        Stop::Floor {
+                            altitude_m,
+                            armed_below_mach,
+                        } => (h - altitude_m).max(air_mach(s) - armed_below_mach),
                         Stop::AltitudeBelow(hh) => h - hh,
                         Stop::SpeedBelow(vv) => speed - vv,
                         Stop::MassBelow(mm) => s.mass_kg() - mm,

@@ -419,3 +419,61 @@ fn no_ignition_before_the_last_phase() {
     let l = ok.landing.unwrap();
     assert!(l.landed, "{}", l.reason);
 }
+
+#[test]
+fn an_altitude_floor_fires_only_once_armed_by_mach() {
+    use absrp_traj::sim::{Phase, Propulsion, Stop};
+    let atm = LayeredExponential::mars_mean();
+    let f = flight(&atm);
+    let ic = Initial {
+        altitude_m: 20e3,
+        latitude_rad: 0.2,
+        longitude_rad: 0.4,
+        speed_m_s: 1500.0,
+        gamma_rad: (-30f64).to_radians(),
+        heading_rad: 1.3,
+        // β ≈ 40 kg/m²: slows through Mach 2 below 8 km
+        mass_kg: 5e3,
+    };
+    let fly = |stop: Stop| {
+        let phases = [Phase {
+            name: "entry".into(),
+            propulsion: Propulsion::None,
+            bank: None,
+            stops: vec![stop],
+        }];
+        f.fly(&ic, &phases, 2000.0).unwrap()
+    };
+    // the same steep ballistic entry: a plain floor fires at 8 km whatever the Mach number
+    let plain = fly(Stop::AltitudeBelow(8000.0));
+    let at_plain = plain.last();
+    assert!((at_plain.altitude_m - 8000.0).abs() < 1.0);
+    assert!(at_plain.mach > 2.0, "Mach {}", at_plain.mach);
+    // armed below Mach 2: it passes 8 km supersonic and fires once the Mach number falls to 2
+    let armed = fly(Stop::Floor {
+        altitude_m: 8000.0,
+        armed_below_mach: 2.0,
+    });
+    let e = armed.last();
+    println!("{:?} at {} m Mach {}", armed.events, e.altitude_m, e.mach);
+    assert_eq!(
+        armed
+            .events
+            .last()
+            .and_then(|r| r.stop)
+            .map(|s| s.to_string()),
+        Some("altitude floor 8000 m (armed below Mach 2)".to_string())
+    );
+    assert!(
+        e.altitude_m < 8000.0 && (e.mach - 2.0).abs() < 1e-3,
+        "{} m Mach {}",
+        e.altitude_m,
+        e.mach
+    );
+    // armed far above the flown Mach numbers it is the plain floor
+    let always = fly(Stop::Floor {
+        altitude_m: 8000.0,
+        armed_below_mach: 50.0,
+    });
+    assert!((always.last().t_s - at_plain.t_s).abs() < 1e-6);
+}

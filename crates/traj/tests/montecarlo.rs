@@ -62,6 +62,8 @@ fn zero_dispersions_reproduce_the_nominal_flight_bit_for_bit() {
         }),
         nav_altitude_fraction: zero(0.0),
         nav_velocity_fraction: zero(0.0),
+        wind_east_m_s: zero(0.0),
+        wind_north_m_s: zero(0.0),
     };
     d.validate().unwrap();
     let reference = nominal.run(None).unwrap();

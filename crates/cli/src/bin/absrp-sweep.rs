@@ -80,6 +80,10 @@ enum Command {
         /// Output directory for runs.csv, mc_summary.json, mc.mcap and the PNGs.
         #[arg(long, default_value = "out/mc")]
         out: PathBuf,
+        /// Fly only run K of the set again (same inputs, same flight) and write its whole
+        /// trajectory as <out>/run_K.csv, with its events and failure in words.
+        #[arg(long, value_name = "K")]
+        replay: Option<usize>,
         #[command(flatten)]
         job: JobArgs,
     },
@@ -188,6 +192,7 @@ fn main() {
             runs,
             seed,
             out,
+            replay,
             job,
         }) => run_mc(McOptions {
             config,
@@ -198,6 +203,7 @@ fn main() {
             quiet: job.quiet,
             maps: job.maps,
             shard: job.shard,
+            replay,
         }),
         Some(Command::Explore { config, out, job }) => {
             absrp_cli::explore::run_explore(absrp_cli::explore::ExploreOptions {

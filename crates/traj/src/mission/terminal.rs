@@ -42,7 +42,8 @@ impl MissionConfig {
             }
         };
         let a = atmosphere.state(s.altitude_m);
-        let sh = normal_shock(s.mach, a.p_pa, a.t_k, s.speed_m_s, GAMMA_CO2);
+        // the inlet sees the airspeed (Mach × sound speed), not the ground speed
+        let sh = normal_shock(s.mach, a.p_pa, a.t_k, s.mach * a.sound_speed_m_s, GAMMA_CO2);
         Some(sh.p_stag_pa * pressure_ratio)
     }
 

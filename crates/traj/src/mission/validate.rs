@@ -197,6 +197,10 @@ impl MissionConfig {
                     | Stop::OxidizerStoredBelow(x)
                     | Stop::Duration(x) => x,
                     Stop::AltitudeBelow(x) => x.abs(),
+                    Stop::Floor {
+                        altitude_m,
+                        armed_below_mach,
+                    } => altitude_m.abs().min(armed_below_mach),
                     Stop::SoftFallWithin {
                         vertical_m_s,
                         horizontal_m_s,

@@ -10,7 +10,7 @@ pub mod taxonomy;
 
 pub use taxonomy::{CauseCount, FailureCause};
 
-use crate::atmosphere::{Atmosphere, PerturbedAtmosphere};
+use crate::atmosphere::{Atmosphere, PerturbedAtmosphere, Windy};
 use crate::error::{Result, TrajError};
 use crate::landing::NavigationError;
 use crate::mission::{AtmosphereConfig, FlightEnv, MissionConfig};
@@ -78,6 +78,22 @@ impl Dist {
             }
         }
         Ok(())
+    }
+
+    /// The range of its draws: the bounds, an unbounded normal judged by mean ± 6σ.
+    fn six_sigma_range(&self) -> (f64, f64) {
+        match *self {
+            Dist::Normal {
+                mean,
+                sigma,
+                min,
+                max,
+            } => (
+                min.unwrap_or(mean - 6.0 * sigma),
+                max.unwrap_or(mean + 6.0 * sigma),
+            ),
+            Dist::Uniform { min, max } => (min, max),
+        }
     }
 
     fn sample(&self, rng: &mut Stream) -> f64 {
@@ -182,14 +198,21 @@ pub struct Dispersions {
     /// Relative error of the navigated velocity (every local component scaled by 1 + x).
     #[serde(default)]
     pub nav_velocity_fraction: Option<Dist>,
+    /// Horizontal wind, east and north components, m/s: constant in altitude over the run
+    /// ([`crate::atmosphere::Windy`]); the guidance does not know it.
+    #[serde(default)]
+    pub wind_east_m_s: Option<Dist>,
+    #[serde(default)]
+    pub wind_north_m_s: Option<Dist>,
 }
 
 /// Number of scalar inputs of a run ([`INPUT_NAMES`]).
-pub const N_INPUTS: usize = 14;
+pub const N_INPUTS: usize = 16;
 
 /// Names of the scalar dispersed inputs, in `runs.csv` column order (the atmosphere adds
-/// `density_scale` and the perturbation at 10 and 40 km; the navigation errors are drawn
-/// after the atmosphere, so adding them leaves every earlier draw of a seed unchanged).
+/// `density_scale` and the perturbation at 10 and 40 km; the navigation errors, then the
+/// wind, are drawn after the atmosphere, so adding them left every earlier draw of a seed
+/// unchanged).
 pub const INPUT_NAMES: [&str; N_INPUTS] = [
     "entry_gamma_deg",
     "entry_speed_m_s",
@@ -205,6 +228,8 @@ pub const INPUT_NAMES: [&str; N_INPUTS] = [
     "density_perturbation_40km",
     "nav_altitude_fraction",
     "nav_velocity_fraction",
+    "wind_east_m_s",
+    "wind_north_m_s",
 ];
 
 impl Dispersions {
@@ -243,19 +268,7 @@ impl Dispersions {
         ] {
             if let Some(d) = d {
                 d.validate(field)?;
-                let (lo, hi) = match *d {
-                    // an unbounded normal is judged by its 6-sigma range
-                    Dist::Normal {
-                        mean,
-                        sigma,
-                        min,
-                        max,
-                    } => (
-                        min.unwrap_or(mean - 6.0 * sigma),
-                        max.unwrap_or(mean + 6.0 * sigma),
-                    ),
-                    Dist::Uniform { min, max } => (min, max),
-                };
+                let (lo, hi) = d.six_sigma_range();
                 if !(lo >= -0.5 && hi <= 0.5) {
                     return Err(TrajError::InvalidInput {
                         field,
@@ -263,6 +276,25 @@ impl Dispersions {
                         expected:
                             "bounds (or mean -/+ 6 sigma) within [-0.5, 0.5] (a relative error)"
                                 .into(),
+                    });
+                }
+            }
+        }
+        for (d, field) in [
+            (&self.wind_east_m_s, "dispersions.wind_east_m_s"),
+            (&self.wind_north_m_s, "dispersions.wind_north_m_s"),
+        ] {
+            if let Some(d) = d {
+                d.validate(field)?;
+                let (lo, hi) = d.six_sigma_range();
+                let lim = crate::atmosphere::MAX_WIND_M_S;
+                if !(lo >= -lim && hi <= lim) {
+                    return Err(TrajError::InvalidInput {
+                        field,
+                        value: if lo < -lim { lo } else { hi },
+                        expected: format!(
+                            "bounds (or mean -/+ 6 sigma) within [-{lim}, {lim}] m/s"
+                        ),
                     });
                 }
             }
@@ -364,6 +396,11 @@ impl RunInputs {
         }
     }
 
+    /// The run's wind, [east, north] m/s.
+    pub fn wind_m_s(&self) -> [f64; 2] {
+        [self.values[14], self.values[15]]
+    }
+
     /// The navigation error of the run.
     pub fn navigation(&self) -> NavigationError {
         NavigationError {
@@ -405,6 +442,8 @@ pub fn sample_inputs(d: &Dispersions, seed: u64, run: usize) -> RunInputs {
     }
     values[12] = d.nav_altitude_fraction.map_or(0.0, |x| x.sample(&mut rng));
     values[13] = d.nav_velocity_fraction.map_or(0.0, |x| x.sample(&mut rng));
+    values[14] = d.wind_east_m_s.map_or(0.0, |x| x.sample(&mut rng));
+    values[15] = d.wind_north_m_s.map_or(0.0, |x| x.sample(&mut rng));
     RunInputs {
         values,
         density_factor,
@@ -500,6 +539,61 @@ pub fn perturbed_atmosphere(
     }
 }
 
+/// The true atmosphere of run `x`: the one `config` names with the run's density
+/// perturbation and wind (None: the run flies the undisturbed atmosphere).
+pub fn run_atmosphere(
+    config: &AtmosphereConfig,
+    x: &RunInputs,
+) -> Result<Option<Box<dyn Atmosphere>>> {
+    let perturbed: Option<Box<dyn Atmosphere>> = match perturbed_atmosphere(config, x)? {
+        Some(a) => Some(Box::new(a)),
+        None => None,
+    };
+    let [we, wn] = x.wind_m_s();
+    if we == 0.0 && wn == 0.0 {
+        return Ok(perturbed);
+    }
+    let base = match perturbed {
+        Some(a) => a,
+        None => config.build()?,
+    };
+    Ok(Some(Box::new(Windy::new(base, we, wn)?)))
+}
+
+/// Fly the dispersed mission `m` of run `x` in its true atmosphere `truth` (None: the
+/// mission's own), the guidance planning on the unperturbed, still model of the atmosphere
+/// from the navigated state.
+fn fly_dispersed_mission(
+    m: &MissionConfig,
+    truth: Option<&dyn Atmosphere>,
+    map: Option<Arc<PropMap>>,
+    x: &RunInputs,
+) -> Result<crate::mission::MissionResult> {
+    let model = m.atmosphere.build()?;
+    let env = FlightEnv {
+        atmosphere: truth,
+        map,
+        guidance_atmosphere: Some(model.as_ref()),
+        navigation: x.navigation(),
+        ..FlightEnv::default()
+    };
+    m.fly_in(&env)
+}
+
+/// Fly run `x` again and return the whole flight (trajectory, events, landing report): the
+/// replay of one run of a set, e.g. to see why it failed. Same inputs, same flight as
+/// [`fly_run`].
+pub fn replay_run(
+    nominal: &MissionConfig,
+    map: Option<Arc<PropMap>>,
+    x: &RunInputs,
+) -> Result<(MissionConfig, crate::mission::MissionResult)> {
+    let m = dispersed_mission(nominal, x)?;
+    let atm = run_atmosphere(&m.atmosphere, x)?;
+    let r = fly_dispersed_mission(&m, atm.as_deref(), map, x)?;
+    Ok((m, r))
+}
+
 /// Fly run `run`: the dispersed mission in its perturbed atmosphere. A flight that fails
 /// (e.g. its landing guidance finds no landing) is an outcome, not an error.
 pub fn fly_run(
@@ -509,10 +603,7 @@ pub fn fly_run(
     run: usize,
 ) -> Result<RunOutcome> {
     let m = dispersed_mission(nominal, x)?;
-    let atm: Option<Box<dyn Atmosphere>> = match perturbed_atmosphere(&m.atmosphere, x)? {
-        Some(a) => Some(Box::new(a)),
-        None => None,
-    };
+    let atm = run_atmosphere(&m.atmosphere, x)?;
     let mut out = RunOutcome {
         run,
         landed: false,
@@ -532,16 +623,7 @@ pub fn fly_run(
         full_thrust_plans: 0,
         fallbacks: 0,
     };
-    // the guidance plans on the unperturbed model of the atmosphere, from the navigated state
-    let model = m.atmosphere.build()?;
-    let env = FlightEnv {
-        atmosphere: atm.as_deref(),
-        map,
-        guidance_atmosphere: Some(model.as_ref()),
-        navigation: x.navigation(),
-        ..FlightEnv::default()
-    };
-    let res = match m.fly_in(&env) {
+    let res = match fly_dispersed_mission(&m, atm.as_deref(), map, x) {
         Ok(r) => r,
         Err(e @ (TrajError::InvalidInput { .. } | TrajError::Config(_))) => {
             // the dispersed vehicle itself is invalid (e.g. a mass pushed below zero): a
