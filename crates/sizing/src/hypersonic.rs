@@ -256,7 +256,7 @@ pub fn fly_member(
 ) -> Result<MemberResult> {
     let (_, shape) = shell_of(setup, kind)?;
     let mut prop = 0.05 * setup.dry_mass_kg;
-    let mut best = MemberResult {
+    let infeasible = MemberResult {
         bank_deg: bank_deg.to_vec(),
         feasible: false,
         payload_fraction: f64::NEG_INFINITY,
@@ -269,6 +269,7 @@ pub fn fly_member(
         staging_t_s: f64::NAN,
         alternatives: vec![],
     };
+    let mut best = infeasible.clone();
     for _ in 0..mass_iterations.max(1) {
         let m_entry = setup.entry_mass_kg.unwrap_or(setup.dry_mass_kg + prop);
         let tr = fly_entry(setup, kind, entry, bank_deg, m_entry)?;
@@ -287,7 +288,14 @@ pub fn fly_member(
         };
         let mut cands: Vec<(MemberResult, f64)> = Vec::new();
         let mut nearest = f64::INFINITY;
+        // the entry path floor: no staging after the path has dipped below it
+        let floor = setup.min_entry_altitude_m;
+        let mut lowest = f64::INFINITY;
         for s in &tr.samples {
+            lowest = lowest.min(s.altitude_m);
+            if floor > 0.0 && lowest < floor {
+                break;
+            }
             q_max = q_max.max(s.dynamic_pressure_pa);
             let gamma = s.gamma_deg.to_radians();
             let (Some(p), Some(absrp_thrust_n)) = (
@@ -328,7 +336,12 @@ pub fn fly_member(
         if cands.is_empty() {
             // no staging point on this entry: rank by how close it passes to one (in grid
             // cells), so the GA has a slope towards the feasible corridor
-            best.payload_fraction = INFEASIBLE_FITNESS - nearest;
+            // cells), and by how far it dipped below the path floor (km)
+            // (a previous mass iteration's staging is not this one's: drop it)
+            best = MemberResult {
+                payload_fraction: INFEASIBLE_FITNESS - nearest - (floor - lowest).max(0.0) / 1e3,
+                ..infeasible
+            };
             break;
         }
         // best first (stable: earlier samples win ties)

@@ -320,3 +320,95 @@ fn fixed_entry_mass_and_subsonic_impulsive_limit() {
     );
     assert!(ev.impulsive_altitude_needed_m > 0.0 && ev.impulsive_altitude_needed_m.is_finite());
 }
+
+/// The entry path floor: a staging point after the path dipped below
+/// `min_entry_altitude_m` is not a design. The sized Rocket-Only blunt profile dips to ~2.8 km
+/// at Mach 8.3 and climbs back to stage at ~5.3 km; with a 4 km floor it keeps no candidate
+/// (it passes no staging state before the dip) and no staging state of an earlier mass
+/// iteration either.
+#[test]
+fn entry_path_floor_excludes_staging_after_a_dip() {
+    use absrp_sizing::hypersonic::{fly_entry, fly_member, EntryState};
+    use absrp_sizing::staging::{StagingGrid, StagingMap};
+    let atm = LayeredExponential::mars_mean();
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../data/config/fly_rocket_only.toml"
+    ))
+    .unwrap();
+    let bank = absrp_traj::MissionConfig::from_toml(&text).unwrap().phases[0]
+        .bank_deg
+        .clone()
+        .unwrap();
+    let d = Design::thesis_table10(Architecture::RocketOnly, AeroshellKind::Blunt);
+    let grid = StagingGrid {
+        altitude_m: vec![2e3, 5e3, 8e3, 11e3, 14e3],
+        speed_m_s: vec![300.0, 700.0, 1100.0, 1500.0, 1900.0],
+        gamma_rad: [-40.0f64, -20.0, 0.0, 10.0].map(f64::to_radians).to_vec(),
+    };
+    let base = Setup::flown(&atm);
+    let sm = StagingMap::build(
+        &base,
+        Architecture::RocketOnly,
+        AeroshellKind::Blunt,
+        &d,
+        None,
+        grid,
+        std::f64::consts::FRAC_PI_2,
+    )
+    .unwrap();
+    let thrusts = [d.descent_thrust_n, d.impulsive_thrust_n];
+    let member = |floor: f64| {
+        let setup = Setup {
+            min_entry_altitude_m: floor,
+            ..base.clone()
+        };
+        fly_member(
+            &setup,
+            AeroshellKind::Blunt,
+            &sm,
+            &EntryState::thesis(),
+            &bank,
+            &thrusts,
+            3,
+        )
+        .unwrap()
+    };
+    let free = member(0.0);
+    let tr = fly_entry(
+        &base,
+        AeroshellKind::Blunt,
+        &EntryState::thesis(),
+        &bank,
+        88e3,
+    )
+    .unwrap();
+    // the lowest point before the free design's staging
+    let dip = tr
+        .samples
+        .iter()
+        .filter(|s| s.t_s < free.staging_t_s)
+        .min_by(|a, b| a.altitude_m.total_cmp(&b.altitude_m))
+        .unwrap();
+    println!(
+        "dip {:.0} m at Mach {:.2}, t = {:.1} s; free staging {:.0} m at t = {:.1} s",
+        dip.altitude_m, dip.mach, dip.t_s, free.staging_altitude_m, free.staging_t_s
+    );
+    assert!(dip.altitude_m < 4000.0, "the profile dips below the floor");
+    assert!(
+        free.feasible && free.staging_t_s > dip.t_s,
+        "without a floor it stages after the dip"
+    );
+    let floored = member(4000.0);
+    let times: Vec<f64> = std::iter::once(floored.staging_t_s)
+        .chain(floored.alternatives.iter().map(|a| a.staging_t_s))
+        .filter(|t| t.is_finite())
+        .collect();
+    println!(
+        "with the 4 km floor: {:?}, payload {:.3}",
+        times, floored.payload_fraction
+    );
+    assert!(times.is_empty(), "{times:?}");
+    assert!(!floored.feasible && floored.staging.is_none());
+    assert!(floored.payload_fraction < free.payload_fraction);
+}

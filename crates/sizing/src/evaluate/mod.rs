@@ -251,7 +251,17 @@ pub struct Setup<'a> {
     pub subsystems: SubsystemsConfig,
     /// How the verification flight flies its hypersonic phase.
     pub entry_control: EntryControl,
+    /// Lowest altitude the hypersonic path may reach before staging, m: a staging point
+    /// after a dip below it is not a design (0: no floor, the thesis's GA).
+    pub min_entry_altitude_m: f64,
 }
+
+/// A robust entry path floor, m, recommended where a design must keep ground clearance
+/// under dispersions (an assumption in line with the 3 km lowest powered-descent ignition of
+/// Noyes & Mease's SRP Monte Carlo, robust-edl notes). Not the default yet: with it the
+/// default sweep's slender ABSRP-Only design, whose path dips to 1.2 km at Mach 5.9 before
+/// climbing back to stage at 6.2 km, no longer closes (docs/FLIGHT_RULES.md).
+pub const ROBUST_MIN_ENTRY_ALTITUDE_M: f64 = 3000.0;
 
 impl<'a> Setup<'a> {
     /// This toolkit's default study: the thesis's vehicle ([`Setup::thesis`]) landing by the
@@ -285,6 +295,7 @@ impl<'a> Setup<'a> {
                 ..SubsystemsConfig::default()
             },
             entry_control: EntryControl::MachTable,
+            min_entry_altitude_m: 0.0,
         }
     }
 }

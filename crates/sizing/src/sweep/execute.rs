@@ -272,6 +272,7 @@ fn run_cases(
             custom_aeroshell: cfg.custom_aeroshell,
             subsystems: cfg.subsystems,
             entry_control: cfg.vehicle.entry_guidance,
+            min_entry_altitude_m: cfg.vehicle.min_entry_altitude_m,
             ..Setup::thesis(atmosphere)
         },
         grid: cfg.staging.grid()?,

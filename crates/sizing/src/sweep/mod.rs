@@ -197,6 +197,10 @@ pub struct VehicleSettings {
     /// The verification flight's hypersonic phase: `"mach_table"` (default) or
     /// `"predictor_corrector"`.
     pub entry_guidance: crate::evaluate::EntryControl,
+    /// Lowest altitude the hypersonic path may dip to before staging, m (default 0: none,
+    /// as the thesis's GA; [`crate::evaluate::ROBUST_MIN_ENTRY_ALTITUDE_M`] = 3000 keeps
+    /// ground clearance).
+    pub min_entry_altitude_m: f64,
     pub tank_pressure: TankPressure,
     pub mass: MassParams,
     pub t_max_s: f64,
@@ -214,6 +218,7 @@ impl Default for VehicleSettings {
             landing: LandingModel::default(),
             landing_options: LandingOptions::default(),
             entry_guidance: crate::evaluate::EntryControl::MachTable,
+            min_entry_altitude_m: 0.0,
             tank_pressure: TankPressure::default(),
             mass: MassParams::default(),
             t_max_s: 3000.0,
@@ -349,6 +354,14 @@ impl SweepConfig {
                 "vehicle.dry_mass_kg",
                 self.vehicle.dry_mass_kg,
                 "must be > 0",
+            );
+        }
+        let floor = self.vehicle.min_entry_altitude_m;
+        if !(0.0..=20_000.0).contains(&floor) {
+            return bad(
+                "vehicle.min_entry_altitude_m",
+                floor,
+                "must be in 0..=20000 m (0: no entry path floor)",
             );
         }
         self.vehicle
