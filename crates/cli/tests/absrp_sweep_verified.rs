@@ -71,6 +71,9 @@ fn body(toml: &str) -> String {
         .join("\n")
 }
 
+/// I_SP of the sized designs' descent rocket (the fly configs' `[rocket] isp_s`), s.
+const DESCENT_ISP_S: f64 = 370.0;
+
 #[test]
 fn the_default_sweep_is_verified_whole_and_its_fly_configs_are_bundled() {
     let root = std::env::temp_dir().join(format!("absrp-verified-{}", std::process::id()));
@@ -152,18 +155,20 @@ fn the_default_sweep_is_verified_whole_and_its_fly_configs_are_bundled() {
             "{key}: parts {sum} t vs entry {m0} t"
         );
         // the verification flight burns at most the sized propellant (less margins) plus
-        // 1 kg; a loop closed at the surplus end of its bracket (the 1 s ignition cycle makes
-        // the propellant jump: Rocket-Only's descent rocket burns ~0.4 t/s) carries less than
-        // 2 % more than it burns
+        // 1 kg; a loop closed at the surplus end of its bracket carries less than 2 % more
+        // than it burns, plus what the descent rocket burns in one 1 s ignition cycle (the
+        // cycle makes the propellant jump: Rocket-Only slender's 1,020 kN at I_SP 370 s burns
+        // 281 kg/s, 2.4 % of its 11.6 t)
         let burned = num(&r, "verified_propellant_t");
         let sized = num(&r, "propellant_t");
+        let cycle_t = num(&r, "descent_thrust_kn") / (9.80665 * DESCENT_ISP_S);
         assert!(
-            burned * 1e3 < sized * 1e3 + 1.0 && sized - burned < 0.02 * sized,
+            burned * 1e3 < sized * 1e3 + 1.0 && sized - burned < 0.02 * sized + cycle_t,
             "{key}: flew {burned} t, sized {sized} t"
         );
         let residual = num(&r, "closure_residual_kg");
         assert!(
-            residual < 1.0 && -residual < 20.0 * sized,
+            residual < 1.0 && -residual < 20.0 * sized + 1e3 * cycle_t,
             "{key}: {residual} kg"
         );
         // the staging state is on the design's own entry: the last entry sample of the

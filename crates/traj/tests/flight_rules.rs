@@ -477,3 +477,26 @@ fn an_altitude_floor_fires_only_once_armed_by_mach() {
     });
     assert!((always.last().t_s - at_plain.t_s).abs() < 1e-6);
 }
+
+/// A staging below the last phase's floor: the last phase ends where it begins, before it logs
+/// a sample. The landing is armed (staging did fire) and ignites at the handover state, never
+/// back in the entry and never as "before staging".
+#[test]
+fn a_last_phase_that_ends_at_once_ignites_at_the_handover() {
+    let cfg = MISSION
+        .replace(
+            "[[phases]]\nname = \"coast\"",
+            "[[phases]]\nname = \"entry\"\npropulsion = \"none\"\n[[phases.stop]]\n\
+             altitude_below = 6000.0\n[[phases]]\nname = \"coast\"",
+        )
+        .replace("altitude_below = 200.0", "altitude_below = 7000.0");
+    let r = MissionConfig::from_toml(&cfg).unwrap().run(None).unwrap();
+    let l = r.landing.unwrap();
+    assert!(!l.reason.contains("before staging"), "{}", l.reason);
+    assert!(
+        (l.start_altitude_m - 6000.0).abs() < 1.0,
+        "ignited at {} m",
+        l.start_altitude_m
+    );
+    assert!(l.landed, "{}", l.reason);
+}

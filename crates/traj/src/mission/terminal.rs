@@ -122,10 +122,26 @@ impl MissionConfig {
                 })
             }
         };
-        let last_phase = tr.last().phase;
         let quiet = flight.without_log();
         let mut out = LandingOutcome::not_flown(String::new());
         out.tank_pressure_pa = tank_pressure_pa;
+        // the phase the flight had reached: a phase that ended by a stop hands over to the
+        // next one even when that one ends at once, before it logs a sample (a staging below
+        // the descent's ignition floor)
+        let reached = tr
+            .events
+            .iter()
+            // a stop of the phase's own config (not an entry-guidance cycle's segment end)
+            .filter(|e| {
+                e.stop.is_some_and(|st| {
+                    self.phases
+                        .get(e.phase)
+                        .is_some_and(|p| p.stop.contains(&st))
+                })
+            })
+            .map(|e| (e.phase + 1).min(self.phases.len() - 1))
+            .fold(tr.last().phase, usize::max);
+        let last_phase = reached;
         if last_phase == 0 && self.phases.len() > 1 {
             // the landing engine is armed once the first phase (the entry) has ended: a
             // flight whose staging never fired does not light it at entry. After staging it
@@ -180,21 +196,23 @@ impl MissionConfig {
                 out.ignition_rule = "latest screen".into();
                 (i, state_of_sample(flight, &tr.samples[i]))
             }
-            Ignition::Guided => match self.guided_ignition(flight, know, tr, &le, &l.options)? {
-                Ok((i, rule)) => {
-                    out.ignition_rule = rule.into();
-                    let y = if i == tr.samples.len() - 1 {
-                        tr.final_state
-                    } else {
-                        state_of_sample(flight, &tr.samples[i])
-                    };
-                    (i, y)
+            Ignition::Guided => {
+                match self.guided_ignition(flight, know, tr, last_phase, &le, &l.options)? {
+                    Ok((i, rule)) => {
+                        out.ignition_rule = rule.into();
+                        let y = if i == tr.samples.len() - 1 {
+                            tr.final_state
+                        } else {
+                            state_of_sample(flight, &tr.samples[i])
+                        };
+                        (i, y)
+                    }
+                    Err(reason) => {
+                        out.reason = reason;
+                        return Ok(out);
+                    }
                 }
-                Err(reason) => {
-                    out.reason = reason;
-                    return Ok(out);
-                }
-            },
+            }
             Ignition::EndOfPhase => {
                 let ev = tr.events.last();
                 let triggered = ev.is_some_and(|e| {
@@ -278,17 +296,22 @@ impl MissionConfig {
         flight: &Flight,
         know: &Knowledge,
         tr: &Trajectory,
+        last_phase: usize,
         le: &LandingEngine,
         opts: &LandingOptions,
     ) -> Result<std::result::Result<(usize, &'static str), String>> {
-        let last_phase = tr.last().phase;
         let model = Flight {
             atmosphere: know.atmosphere.unwrap_or(flight.atmosphere),
             ..flight.without_log()
         };
-        let idx: Vec<usize> = (0..tr.samples.len())
+        let mut idx: Vec<usize> = (0..tr.samples.len())
             .filter(|&i| tr.samples[i].phase == last_phase && tr.samples[i].altitude_m >= 0.0)
             .collect();
+        if idx.is_empty() && tr.last().altitude_m >= 0.0 {
+            // the last phase ended where it began (its floor already passed at the
+            // handover): the one decision is at the handover state
+            idx.push(tr.samples.len() - 1);
+        }
         let carried_share = |m: f64| match le.of() {
             Some(of) => m / (1.0 + of),
             None => m,
