@@ -76,3 +76,53 @@ fn gravity_turn_from_too_low_reaches_the_ground() {
     assert!(high.is_some_and(|(h, _)| h > 0.0));
     assert!(low.is_none());
 }
+
+/// Re-solves that keep the time to go between final-time searches (`full_search_every`) land
+/// the same flights with fewer SOCPs and within 0.5 % of the propellant of searching every
+/// time.
+#[test]
+fn held_time_to_go_re_solves_land_with_fewer_socps() {
+    let atm = LayeredExponential::mars_mean();
+    let f = flight(&atm);
+    let engine = LandingEngine::rocket(1.2e6, 370.0, 0.4).unwrap();
+    let y = f.state_from(&Initial {
+        altitude_m: 6000.0,
+        latitude_rad: 0.3,
+        longitude_rad: 1.0,
+        speed_m_s: 450.0,
+        gamma_rad: f64::to_radians(-25.0),
+        heading_rad: 1.2,
+        mass_kg: 80e3,
+    });
+    let fly = |every: usize| {
+        let opts = LandingOptions {
+            full_search_every: every,
+            ..LandingOptions::default()
+        };
+        fly_landing(&f, &y, 0.0, &engine, 20e3, &opts, 3000.0).unwrap()
+    };
+    let each = fly(1);
+    let held = fly(4);
+    println!(
+        "search every re-solve: {} SOCPs, {:.1} kg; every 4th: {} SOCPs, {:.1} kg",
+        each.socp_solves, each.propellant_kg, held.socp_solves, held.propellant_kg
+    );
+    assert!(
+        each.landed && held.landed,
+        "{} / {}",
+        each.reason,
+        held.reason
+    );
+    assert!(held.socp_solves < each.socp_solves);
+    assert!((held.propellant_kg - each.propellant_kg).abs() < 5e-3 * each.propellant_kg);
+    // out of range is refused with the field
+    let bad = LandingOptions {
+        full_search_every: 0,
+        ..LandingOptions::default()
+    };
+    assert!(bad
+        .validate()
+        .unwrap_err()
+        .to_string()
+        .contains("landing.full_search_every"));
+}

@@ -118,6 +118,9 @@ pub struct GuidanceSettings {
     /// optimum (the coarse optimum can sit up to a few ‰ of propellant off the full model's,
     /// most near the infeasibility edge). Not for hinted solves (closed-loop re-solves).
     pub refine_final_time: bool,
+    /// A hinted solve first tries the hint itself as the final time (one full-resolution
+    /// solve, drag converged) and searches only when that finds no landing.
+    pub hold_final_time: bool,
 }
 
 impl Default for GuidanceSettings {
@@ -131,6 +134,7 @@ impl Default for GuidanceSettings {
             search_drag_iterations: 2,
             max_solver_iterations: 200,
             refine_final_time: true,
+            hold_final_time: false,
         }
     }
 }

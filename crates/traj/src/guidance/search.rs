@@ -293,6 +293,17 @@ impl<'p, 'a> Search<'p, 'a> {
 /// with [`TrajError::LandingInfeasible`] when no final time gives a landing.
 pub fn solve(p: &LandingProblem, settings: &GuidanceSettings) -> Result<GuidanceSolution> {
     validate(p, settings)?;
+    if let (true, Some(t)) = (settings.hold_final_time, p.t_f_hint_s) {
+        // keep the time to go: one full-resolution solve at the hint
+        let mut held = Search::new(p, settings, settings.nodes);
+        if t > 0.0 && t.is_finite() {
+            if let Some(tr) = held.trial(t, settings.max_drag_iterations)? {
+                if p.drag.is_none() || tr.drag_residual <= settings.drag_tol_m_s2 {
+                    return Ok(assemble(p, &held, t, tr));
+                }
+            }
+        }
+    }
     let mut se = Search::new(p, settings, settings.nodes.min(SEARCH_NODES));
     se.tol = SEARCH_TOL;
     // first guess: stop the speed and the fall at the spare thrust

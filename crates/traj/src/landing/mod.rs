@@ -30,7 +30,7 @@ pub use report::{LandingFlight, LandingReport};
 
 use crate::atmosphere::Atmosphere;
 use crate::error::{Result, TrajError};
-use crate::guidance::{self, GuidanceDrag, GuidanceSolution, LandingProblem};
+use crate::guidance::{self, GuidanceDrag, GuidanceSettings, GuidanceSolution, LandingProblem};
 use crate::sim::{
     ix, Flight, Initial, LandingThrust, Phase, Propulsion, Sample, State, Steering, Stop,
     Trajectory, VehicleState,
@@ -184,6 +184,35 @@ pub fn plan_with(
     thrust_fraction: f64,
     t_f_hint_s: Option<f64>,
 ) -> Result<GuidanceSolution> {
+    replan_with(
+        flight,
+        k,
+        y,
+        engine,
+        cd_area_m2,
+        carried_min_mass_kg,
+        opts,
+        thrust_fraction,
+        t_f_hint_s,
+        false,
+    )
+}
+
+/// [`plan_with`] for a closed-loop re-solve: `hold` keeps the hinted time to go when it
+/// still lands (no final-time search).
+#[allow(clippy::too_many_arguments)]
+fn replan_with(
+    flight: &Flight,
+    k: &Knowledge,
+    y: &State,
+    engine: &LandingEngine,
+    cd_area_m2: f64,
+    carried_min_mass_kg: f64,
+    opts: &LandingOptions,
+    thrust_fraction: f64,
+    t_f_hint_s: Option<f64>,
+    hold: bool,
+) -> Result<GuidanceSolution> {
     let min_mass = min_mass_at(y, engine, carried_min_mass_kg);
     if !(min_mass < y.mass_kg()) {
         return Err(TrajError::LandingInfeasible(
@@ -201,7 +230,11 @@ pub fn plan_with(
         thrust_fraction,
     );
     p.t_f_hint_s = t_f_hint_s;
-    guidance::solve(&p, &opts.guidance_settings())
+    let settings = GuidanceSettings {
+        hold_final_time: hold,
+        ..opts.guidance_settings()
+    };
+    guidance::solve(&p, &settings)
 }
 
 /// The guidance's drag model for a landing from `y`: C_D at that Mach number times the
@@ -325,11 +358,11 @@ pub fn fly_landing_with(
             variants.push((1.0, &without_vertical));
         }
     }
-    let plan_at = |y: &State, hint: Option<f64>| -> Result<CyclePlan> {
+    let plan_at = |y: &State, hint: Option<f64>, hold: bool| -> Result<CyclePlan> {
         let mut first_why = None;
         for (i, &(frac, o)) in variants.iter().enumerate() {
             let h = if i == 0 { hint } else { None };
-            match plan_with(
+            match replan_with(
                 flight,
                 k,
                 y,
@@ -339,6 +372,7 @@ pub fn fly_landing_with(
                 o,
                 frac,
                 h,
+                hold && i == 0,
             ) {
                 Ok(p) => {
                     let vertical = o.vertical_descent_fraction == opts.vertical_descent_fraction;
@@ -360,8 +394,12 @@ pub fn fly_landing_with(
         }
         Ok(CyclePlan::Infeasible(first_why.unwrap_or_default()))
     };
+    // re-solves since the last final-time search
+    let mut since_search = 0usize;
     loop {
-        let cycle = plan_at(&y, hint)?;
+        let hold = hint.is_some() && since_search + 1 < opts.full_search_every;
+        let cycle = plan_at(&y, hint, hold)?;
+        since_search = if hold { since_search + 1 } else { 0 };
         if let CyclePlan::Margin(_, false) | CyclePlan::FullThrust(_, false) = cycle {
             out.plans_without_vertical_descent += 1;
         }

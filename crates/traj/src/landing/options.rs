@@ -63,6 +63,10 @@ pub struct LandingOptions {
     /// speed (limit `touchdown_vertical_m_s`) instead of horizontal. 0: the fuel-optimal
     /// plan arrives along its path.
     pub vertical_descent_fraction: f64,
+    /// Closed-loop re-solves per final-time search: between searches a re-solve keeps the
+    /// previous plan's time to go (one full-resolution solve, drag converged) and searches
+    /// only when that is infeasible. 1: every re-solve searches.
+    pub full_search_every: usize,
 }
 
 impl Default for LandingOptions {
@@ -87,6 +91,7 @@ impl Default for LandingOptions {
             tracking_bandwidth_rad_s: 2.0,
             glide_slope_deg: None,
             vertical_descent_fraction: 0.1,
+            full_search_every: 1,
         }
     }
 }
@@ -155,6 +160,12 @@ impl LandingOptions {
             self.thrust_margin,
             self.thrust_margin >= 0.3 && self.thrust_margin <= 1.0,
             "must be in [0.3, 1] (the fraction of the maximum thrust the guidance plans with)",
+        )?;
+        chk(
+            "landing.full_search_every",
+            self.full_search_every as f64,
+            (1..=100).contains(&self.full_search_every),
+            "must be in 1..=100 (re-solves per final-time search)",
         )?;
         chk(
             "landing.ignition_cycle_s",
