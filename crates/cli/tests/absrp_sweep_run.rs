@@ -323,11 +323,14 @@ fn margins_size_the_propellant_for_a_landing_probability() {
             d["reason"]
         );
     }
-    // refused: a dispersion the sizing flight cannot apply, a probability of 1
+    // refused: a wind beyond ±200 m/s (6 sigma of 40 m/s), a probability of 1
     for (edit, needle) in [
         (
-            zero.replace("entry_gamma_deg", "cd_scale"),
-            "margins.dispersions.cd_scale",
+            zero.replace(
+                "entry_gamma_deg = { dist = \"normal\", sigma = 0.0 }",
+                "wind_east_m_s = { dist = \"normal\", sigma = 40.0 }",
+            ),
+            "dispersions.wind_east_m_s",
         ),
         (
             zero.replace("= 0.99", "= 1.0"),

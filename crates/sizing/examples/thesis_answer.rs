@@ -1,6 +1,8 @@
-//! The thesis's answer (Tables 10–12) with this toolkit, in four columns: the flown landing
+//! The thesis's answer (Tables 10–12) with this toolkit, in five columns: the flown landing
 //! (default: guided ignition and fuel-optimal guided landing flown closed loop to touchdown,
-//! planned inside a 20 % thrust reserve), the same with no reserve (the guidance plans to full
+//! planned inside a 20 % thrust reserve), the same with the engine's subsystems charged
+//! (`[subsystems] mode = "enforce"`: compressor power source, oxidizer store, ingestion
+//! hardware, docs/SUBSYSTEMS.md), the flown landing with no reserve (the guidance plans to full
 //! thrust), the thesis's instantaneous impulsive maneuver (idealized), all in the default
 //! Mars-GRAM mean atmosphere, and the thesis. Each favourable Table 10 design gets its staging map (600 states), a GA over
 //! the bank profile and verifying flights:
@@ -8,11 +10,12 @@
 use absrp_sizing::sweep::{Sweep, SweepConfig, SweepResult};
 use std::time::Instant;
 
-fn run(landing: &str, thrust_margin: f64) -> (SweepResult, f64) {
+fn run(landing: &str, thrust_margin: f64, subsystems: &str) -> (SweepResult, f64) {
     let db = absrp_thermo::ThermoDb::embedded();
     let cfg = SweepConfig::from_toml(&format!(
         "name = \"table10\"\n[vehicle]\nlanding = \"{landing}\"\n\
-         [vehicle.landing_options]\nthrust_margin = {thrust_margin}"
+         [vehicle.landing_options]\nthrust_margin = {thrust_margin}\n\
+         [subsystems]\nmode = \"{subsystems}\""
     ))
     .unwrap();
     let t0 = Instant::now();
@@ -21,9 +24,10 @@ fn run(landing: &str, thrust_margin: f64) -> (SweepResult, f64) {
 }
 
 fn main() {
-    let (flown, t_flown) = run("flown", 0.8);
-    let (bare, t_bare) = run("flown", 1.0);
-    let (inst, t_inst) = run("instantaneous", 1.0);
+    let (flown, t_flown) = run("flown", 0.8, "report");
+    let (sub, t_sub) = run("flown", 0.8, "enforce");
+    let (bare, t_bare) = run("flown", 1.0, "report");
+    let (inst, t_inst) = run("instantaneous", 1.0, "report");
     // thesis Tables 10-12: payload %, propellant, engine, structure, backshell, TPS (t)
     let thesis = |a: usize, k: usize| -> [f64; 6] {
         [
@@ -42,10 +46,16 @@ fn main() {
         ][a][k]
     };
     println!(
-        "{:<26} {:>8} {:>11} {:>15} {:>8}   landing (flown)",
-        "payload fraction %", "flown", "no reserve", "instantaneous*", "thesis"
+        "{:<26} {:>8} {:>13} {:>11} {:>15} {:>8}   landing (flown)",
+        "payload fraction %", "flown", "+ subsystems", "no reserve", "instantaneous*", "thesis"
     );
-    for ((f, i), b) in flown.results.iter().zip(&inst.results).zip(&bare.results) {
+    for (((f, i), b), e) in flown
+        .results
+        .iter()
+        .zip(&inst.results)
+        .zip(&bare.results)
+        .zip(&sub.results)
+    {
         let t = thesis(f.architecture as usize, f.aeroshell as usize);
         let cell = |r: &absrp_sizing::sweep::DesignResult| {
             if r.feasible {
@@ -66,9 +76,10 @@ fn main() {
             None => f.reason.clone(),
         };
         println!(
-            "{:<26} {:>8} {:>11} {:>15} {:>8}   {landing}",
+            "{:<26} {:>8} {:>13} {:>11} {:>15} {:>8}   {landing}",
             format!("{:?} {:?}", f.architecture, f.aeroshell),
             cell(f),
+            cell(e),
             cell(b),
             cell(i),
             t[0],
@@ -90,7 +101,16 @@ fn main() {
             );
         }
     }
+    println!("\nflown + subsystems: what does not close, and why");
+    for e in sub.results.iter().filter(|r| !r.feasible) {
+        println!(
+            "  {:<24} {}",
+            format!("{:?} {:?}", e.architecture, e.aeroshell),
+            e.reason
+        );
+    }
     println!(
-        "\nwall time: flown {t_flown:.1} s, no reserve {t_bare:.1} s, instantaneous {t_inst:.1} s"
+        "\nwall time: flown {t_flown:.1} s, + subsystems {t_sub:.1} s, no reserve {t_bare:.1} s, \
+         instantaneous {t_inst:.1} s"
     );
 }

@@ -2,26 +2,11 @@
 //! result is consistent with the mass model.
 
 mod common;
+use common::coarse_map as map;
 
 use absrp_sizing::design::*;
 use absrp_sizing::evaluate::*;
 use absrp_traj::atmosphere::{Atmosphere, LayeredExponential};
-use std::sync::Arc;
-
-fn map(of: f64) -> Arc<absrp_propmap::PropMap> {
-    let db = absrp_thermo::ThermoDb::embedded();
-    let mut mc = absrp_propmap::MapConfig::default();
-    mc.propellant.of = vec![of];
-    mc.propellant.models = vec![absrp_propmap::MapModel::Mean];
-    mc.grid.n_p_comb = 28;
-    mc.grid.n_p_exp = 32;
-    mc.grid.n_mdot = 48;
-    Arc::new(
-        absrp_propmap::generate(&db, &mc, &|_, _| {})
-            .unwrap()
-            .remove(0),
-    )
-}
 
 use common::staging;
 

@@ -64,12 +64,16 @@ fn table10_designs_land_when_flown() {
             assert!(ev.landing_model == "flown");
             // the reported propellant covers what the verification flight burned (within the
             // design loop's tolerance; a loop closed at the surplus end of its bracket, where
-            // the 1 s ignition cycle makes the propellant jump, carries < 2 % more), and that
-            // flight is the design's own (verified)
+            // the 1 s ignition cycle makes the propellant jump, carries < 2 % more plus one
+            // cycle of the descent rocket's flow), and that flight is the design's own
+            // (verified)
             let tol = absrp_sizing::closure::CLOSURE_TOLERANCE_KG;
             let surplus = ev.propellant_kg - l.total_propellant_kg;
+            let cycle_kg = f.design.descent_thrust_n
+                / (absrp_traj::G0_M_S2 * absrp_sizing::evaluate::ROCKET_ISP_S)
+                * LandingOptions::default().ignition_cycle_s;
             assert!(
-                surplus > -tol && surplus < tol.max(0.02 * ev.propellant_kg),
+                surplus > -tol && surplus < tol.max(0.02 * ev.propellant_kg) + cycle_kg,
                 "{:?} {:?}: sized {} kg, burned {} kg",
                 f.architecture,
                 f.aeroshell,

@@ -2,6 +2,7 @@
 //! hardware): the models against independent calculations, and their place in the mass model.
 
 mod common;
+use common::coarse_map as map;
 
 use absrp_sizing::design::*;
 use absrp_sizing::evaluate::*;
@@ -11,7 +12,6 @@ use absrp_sizing::subsystems::storage::*;
 use absrp_sizing::subsystems::*;
 use absrp_traj::atmosphere::LayeredExponential;
 use proptest::prelude::*;
-use std::sync::Arc;
 
 /// Ideal-gas isentropic compression work of CO2 with the NASA Glenn polynomials (the thermo
 /// crate's CO2, cp varying with T): T2 from s°(T2) − s°(T1) = R ln PR, w = h(T2) − h(T1).
@@ -213,21 +213,6 @@ fn bad_inputs_name_their_field() {
     // a sweep config's [subsystems] is parsed with unknown keys refused
     let bad: Result<SubsystemsConfig, _> = toml::from_str("mode = \"enforce\"\nefficiency = 1");
     assert!(bad.is_err());
-}
-
-fn map(of: f64) -> Arc<absrp_propmap::PropMap> {
-    let db = absrp_thermo::ThermoDb::embedded();
-    let mut mc = absrp_propmap::MapConfig::default();
-    mc.propellant.of = vec![of];
-    mc.propellant.models = vec![absrp_propmap::MapModel::Mean];
-    mc.grid.n_p_comb = 28;
-    mc.grid.n_p_exp = 32;
-    mc.grid.n_mdot = 48;
-    Arc::new(
-        absrp_propmap::generate(&db, &mc, &|_, _| {})
-            .unwrap()
-            .remove(0),
-    )
 }
 
 /// ABSRP-Only slender (Table 10) from a Mach 4.6 staging state in each mode: thesis and report

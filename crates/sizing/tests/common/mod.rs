@@ -1,6 +1,25 @@
 //! Shared fixtures of the sizing tests.
 
 use absrp_sizing::evaluate::Staging;
+use std::sync::Arc;
+
+/// A coarse mean-model propulsion map at one O/F (28 × 32 × 48 grid: seconds to generate,
+/// fine enough for the sizing tests' trajectories).
+#[allow(dead_code)] // not every test file that includes `common` flies an ABSRP engine
+pub fn coarse_map(of: f64) -> Arc<absrp_propmap::PropMap> {
+    let db = absrp_thermo::ThermoDb::embedded();
+    let mut mc = absrp_propmap::MapConfig::default();
+    mc.propellant.of = vec![of];
+    mc.propellant.models = vec![absrp_propmap::MapModel::Mean];
+    mc.grid.n_p_comb = 28;
+    mc.grid.n_p_exp = 32;
+    mc.grid.n_mdot = 48;
+    Arc::new(
+        absrp_propmap::generate(&db, &mc, &|_, _| {})
+            .unwrap()
+            .remove(0),
+    )
+}
 
 /// A Mach 5 staging state of the blunt 70 t vehicle flown lift-up from 125 km, 4 km/s, −14.5°
 /// (this toolkit's entry, rounded).
