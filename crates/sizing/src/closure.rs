@@ -32,7 +32,9 @@ use crate::context::RunContext;
 use crate::design::{AeroshellKind, Architecture, Design};
 use crate::error::Result;
 use crate::evaluate::landing::LandingVerification;
-use crate::evaluate::{shell_of, EntryControl, Evaluation, LandingModel, Staging, ROCKET_ISP_S};
+use crate::evaluate::{
+    shell_of, EntryControl, Evaluation, LandingModel, RocketOnlyDescent, Staging, ROCKET_ISP_S,
+};
 use crate::mass::{size, FlownVehicle};
 use absrp_propmap::{MapModel, PropMap};
 use absrp_traj::continuity::{check_trajectory, JoinTolerance};
@@ -119,6 +121,9 @@ pub fn mission_of(
 ) -> Result<MissionConfig> {
     let setup = &ctx.setup;
     let (shell, _) = shell_of(setup, kind)?;
+    let guided_rocket_descent = arch == Architecture::RocketOnly
+        && setup.landing == LandingModel::Flown
+        && setup.rocket_only_descent == RocketOnlyDescent::Guided;
     let descent_stops = vec![
         Stop::AltitudeBelow(plan.ignition_altitude_m),
         Stop::SpeedBelow(DESCENT_REST_SPEED_M_S),
@@ -158,6 +163,11 @@ pub fn mission_of(
         Architecture::RocketImpulsive => {
             phases.push(phase("absrp_descent", PropulsionKind::Absrp, descent_stops))
         }
+        Architecture::RocketOnly if guided_rocket_descent => {
+            // coast from staging; the guided ignition rule lights the combined engine, the
+            // design's ignition altitude stays the floor
+            phases.push(phase("descent", PropulsionKind::None, descent_stops))
+        }
         Architecture::RocketOnly => phases.push(phase(
             "rocket_descent",
             PropulsionKind::Rocket,
@@ -175,10 +185,11 @@ pub fn mission_of(
         isp_factor: 1.0,
         tank_pressure: setup.tank_pressure,
     });
-    let rocket = (arch == Architecture::RocketOnly).then_some(RocketConfig {
-        thrust_n: d.descent_thrust_n,
-        isp_s: ROCKET_ISP_S,
-    });
+    let rocket =
+        (arch == Architecture::RocketOnly && !guided_rocket_descent).then_some(RocketConfig {
+            thrust_n: d.descent_thrust_n,
+            isp_s: ROCKET_ISP_S,
+        });
     let (landing, impulsive) = match (setup.landing, arch) {
         (LandingModel::Flown, Architecture::AbsrpOnly) => (
             Some(LandingConfig {
@@ -195,7 +206,12 @@ pub fn mission_of(
         (LandingModel::Flown, _) => (
             Some(LandingConfig {
                 engine: "rocket".into(),
-                thrust_n: Some(d.impulsive_thrust_n),
+                // the guided Rocket-Only descent throttles both rockets together
+                thrust_n: Some(if guided_rocket_descent {
+                    d.descent_thrust_n + d.impulsive_thrust_n
+                } else {
+                    d.impulsive_thrust_n
+                }),
                 isp_s: ROCKET_ISP_S,
                 impulsive_pressure_ratio: None,
                 min_mass_kg: None,

@@ -197,6 +197,21 @@ pub enum EntryControl {
     MachTable,
 }
 
+/// How a Rocket-Only verification flight with the flown landing makes its powered descent.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RocketOnlyDescent {
+    /// One guided powered descent: the descent and landing rockets throttled together as the
+    /// landing engine (thrust = descent + impulsive thrust), coasting from staging until the
+    /// guided ignition rule lights it (docs/FLIGHT_RULES.md). A dispersed vehicle's descent is
+    /// then planned from its own state.
+    #[default]
+    Guided,
+    /// The thesis's sequence: the descent rocket at constant thrust from staging to the
+    /// ignition floor, then the landing rocket alone.
+    ConstantThrust,
+}
+
 impl LandingModel {
     /// Name in configs and outputs (the instantaneous model is labelled idealized).
     pub fn label(self) -> &'static str {
@@ -254,6 +269,8 @@ pub struct Setup<'a> {
     /// Lowest altitude the hypersonic path may reach before staging, m: a staging point
     /// after a dip below it is not a design (0: no floor, the thesis's GA).
     pub min_entry_altitude_m: f64,
+    /// The Rocket-Only verification flight's powered descent (flown landing only).
+    pub rocket_only_descent: RocketOnlyDescent,
 }
 
 /// A robust entry path floor, m, recommended where a design must keep ground clearance
@@ -270,6 +287,7 @@ impl<'a> Setup<'a> {
         Self {
             landing: LandingModel::Flown,
             subsystems: SubsystemsConfig::default(),
+            rocket_only_descent: RocketOnlyDescent::Guided,
             ..Self::thesis(atmosphere)
         }
     }
@@ -296,6 +314,7 @@ impl<'a> Setup<'a> {
             },
             entry_control: EntryControl::MachTable,
             min_entry_altitude_m: 0.0,
+            rocket_only_descent: RocketOnlyDescent::ConstantThrust,
         }
     }
 }

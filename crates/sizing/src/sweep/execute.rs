@@ -273,6 +273,7 @@ fn run_cases(
             subsystems: cfg.subsystems,
             entry_control: cfg.vehicle.entry_guidance,
             min_entry_altitude_m: cfg.vehicle.min_entry_altitude_m,
+            rocket_only_descent: cfg.vehicle.rocket_only_descent,
             ..Setup::thesis(atmosphere)
         },
         grid: cfg.staging.grid()?,

@@ -201,6 +201,10 @@ pub struct VehicleSettings {
     /// as the thesis's GA; [`crate::evaluate::ROBUST_MIN_ENTRY_ALTITUDE_M`] = 3000 keeps
     /// ground clearance).
     pub min_entry_altitude_m: f64,
+    /// Rocket-Only's powered descent with the flown landing: `"guided"` (default: descent
+    /// and landing rockets as one guided landing engine) or `"constant_thrust"` (the thesis's
+    /// sequence).
+    pub rocket_only_descent: crate::evaluate::RocketOnlyDescent,
     pub tank_pressure: TankPressure,
     pub mass: MassParams,
     pub t_max_s: f64,
@@ -219,6 +223,7 @@ impl Default for VehicleSettings {
             landing_options: LandingOptions::default(),
             entry_guidance: crate::evaluate::EntryControl::MachTable,
             min_entry_altitude_m: 0.0,
+            rocket_only_descent: crate::evaluate::RocketOnlyDescent::Guided,
             tank_pressure: TankPressure::default(),
             mass: MassParams::default(),
             t_max_s: 3000.0,
