@@ -121,7 +121,7 @@ fn fly_that_does_not_land_exits_1_with_the_reason() {
     std::fs::create_dir_all(&d).unwrap();
     // a landing rocket too weak to stop the vehicle from anywhere on the coast
     let good = std::fs::read_to_string(data("fly_rocket_only.toml")).unwrap();
-    let text = set_line(&good, "thrust_n = 656000.0", "thrust_n = 1.0e5");
+    let text = set_line(&good, "thrust_n = 1656000.0", "thrust_n = 1.0e5");
     assert_ne!(text, good);
     let p = d.join("noland.toml");
     std::fs::write(&p, text).unwrap();
@@ -179,7 +179,7 @@ fn fly_bad_input() {
         ),
         (good.replace("[vehicle]", "[vehicle\n"), "malformed TOML"),
         (
-            good.replace("propulsion = \"rocket\"", "propulsion = \"warp\""),
+            good.replace("propulsion = \"none\"", "propulsion = \"warp\""),
             "warp",
         ),
     ] {
