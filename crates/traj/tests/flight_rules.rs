@@ -3,29 +3,16 @@
 //! from the current state only; the navigation error and the guidance's own atmosphere enter
 //! what the vehicle plans, never what it flies.
 
-use absrp_traj::atmosphere::{Atmosphere, LayeredExponential, PerturbedAtmosphere};
-use absrp_traj::integrator::Settings;
+mod common;
+use absrp_traj::atmosphere::{LayeredExponential, PerturbedAtmosphere};
 use absrp_traj::landing::{
     fly_landing, fly_landing_with, guidance_cd_area, navigated_state, plan_from, Knowledge,
     LandingEngine, LandingOptions, NavigationError,
 };
 use absrp_traj::mission::{Ignition, MissionConfig};
 use absrp_traj::montecarlo::FailureCause;
-use absrp_traj::planet::Planet;
 use absrp_traj::sim::{Flight, Initial, State, VehicleState};
-use absrp_traj::vehicle::Aeroshell;
-
-fn flight(atm: &dyn Atmosphere) -> Flight<'_> {
-    Flight {
-        planet: Planet::mars(),
-        atmosphere: atm,
-        aeroshell: Aeroshell::blunt_10m(),
-        settings: Settings {
-            log_interval_s: 0.5,
-            ..Settings::default()
-        },
-    }
-}
+use common::flight;
 
 fn state(f: &Flight, h: f64, v: f64, gamma_deg: f64) -> State {
     f.state_from(&Initial {

@@ -1,24 +1,11 @@
 //! The flown landing in the 3DOF simulation: closed-loop guidance lands from supersonic
 //! states, the gravity-turn ignition search, and the engines' throttle models.
 
+mod common;
 use absrp_traj::atmosphere::LayeredExponential;
-use absrp_traj::integrator::Settings;
 use absrp_traj::landing::{fly_landing, gravity_turn_burn, LandingEngine, LandingOptions};
-use absrp_traj::planet::Planet;
-use absrp_traj::sim::{Flight, Initial};
-use absrp_traj::vehicle::Aeroshell;
-
-fn flight(atm: &LayeredExponential) -> Flight<'_> {
-    Flight {
-        planet: Planet::mars(),
-        atmosphere: atm,
-        aeroshell: Aeroshell::blunt_10m(),
-        settings: Settings {
-            log_interval_s: 0.5,
-            ..Settings::default()
-        },
-    }
-}
+use absrp_traj::sim::Initial;
+use common::flight;
 
 #[test]
 fn closed_loop_rocket_landing_touches_down_softly() {

@@ -2,25 +2,13 @@
 //! velocity, a still wind changes nothing, a light body drifts with the wind, and the closed-loop
 //! landing, whose guidance does not know the wind, still lands in a 30 m/s crosswind.
 
+mod common;
 use absrp_traj::atmosphere::{Atmosphere, LayeredExponential, Windy};
-use absrp_traj::integrator::Settings;
 use absrp_traj::landing::{fly_landing, LandingEngine, LandingOptions};
 use absrp_traj::montecarlo::{sample_inputs, Dispersions, Dist};
-use absrp_traj::planet::Planet;
-use absrp_traj::sim::{Flight, Initial, Phase, Propulsion, Sample};
+use absrp_traj::sim::{Initial, Phase, Propulsion, Sample};
 use absrp_traj::vehicle::Aeroshell;
-
-fn flight(atm: &dyn Atmosphere) -> Flight<'_> {
-    Flight {
-        planet: Planet::mars(),
-        atmosphere: atm,
-        aeroshell: Aeroshell::blunt_10m(),
-        settings: Settings {
-            log_interval_s: 0.5,
-            ..Settings::default()
-        },
-    }
-}
+use common::flight;
 
 fn coast() -> Vec<Phase> {
     vec![Phase {
