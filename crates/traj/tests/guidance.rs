@@ -352,4 +352,25 @@ fn hinted_resolve_finds_a_narrow_window() {
         s.t_f_s, s.propellant_kg, s.socp_solves
     );
     assert!(s.t_f_s > 39.9 && s.t_f_s < 45.0);
+    // a hint is searched near itself only: from half the time to go no landing is found
+    // there, and the unhinted search (the closed loop's second pass) still finds it
+    let far = LandingProblem {
+        t_f_hint_s: Some(0.5 * 39.9),
+        ..p
+    };
+    match solve(&far, &set) {
+        Err(absrp_traj::TrajError::LandingInfeasible(why)) => {
+            assert!(why.contains("every final time"), "{why}")
+        }
+        other => panic!("a hint far from every landing must report none, got {other:?}"),
+    }
+    let unhinted = solve(
+        &LandingProblem {
+            t_f_hint_s: None,
+            ..far
+        },
+        &set,
+    )
+    .unwrap();
+    assert!((unhinted.propellant_kg - s.propellant_kg).abs() < 1e-3 * s.propellant_kg);
 }

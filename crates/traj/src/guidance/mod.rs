@@ -93,7 +93,8 @@ pub struct LandingProblem<'a> {
     /// none).
     pub vertical_descent_fraction: f64,
     /// A final time near the optimum (e.g. the previous plan's time to go), s: the search
-    /// then brackets tightly around it.
+    /// then brackets tightly around it and looks for a feasible final time only within a
+    /// factor 1.4 of it (a hinted solve that finds none there reports no landing).
     pub t_f_hint_s: Option<f64>,
 }
 

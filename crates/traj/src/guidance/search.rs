@@ -1,6 +1,6 @@
 //! The final-time search and the drag fixed-point around [`super::socp::solve_fixed_tf`].
 
-use super::socp::{solve_fixed_tf, FixedTf, Solved};
+use super::socp::{solve_fixed_tf, FixedTf, Solved, SolverCache};
 use super::{GuidanceSettings, GuidanceSolution, LandingProblem, PlanNode};
 use crate::error::{Result, TrajError};
 
@@ -57,6 +57,11 @@ const FEASIBILITY_SCAN: [f64; 21] = [
 
 /// The same around a hinted final time.
 const HINTED_BRACKET_STEP: f64 = 1.05;
+/// Factors of [`FEASIBILITY_SCAN`] tried around a hinted final time (1/1.4 to 1.4): a hint is
+/// the time to go of a plan one guidance cycle old, so a landing that exists lies near it. A
+/// hinted solve that finds none there reports no landing; its caller decides whether to search
+/// the whole range ([`crate::landing`] does before it falls back to braking).
+const HINTED_SCAN_LEN: usize = 9;
 /// Factors on the best final time tried by the final solve, in order.
 const FINAL_NEIGHBOURS: [f64; 9] = [
     1.0,
@@ -205,6 +210,7 @@ struct Search<'p, 'a> {
     /// Solver tolerance of the current trials.
     tol: f64,
     last_status: String,
+    solvers: SolverCache,
 }
 
 impl<'p, 'a> Search<'p, 'a> {
@@ -216,6 +222,7 @@ impl<'p, 'a> Search<'p, 'a> {
             solver_iterations: 0,
             drag_guess: vec![[0.0; 3]; settings.nodes + 1],
             last_status: String::new(),
+            solvers: SolverCache::default(),
             nodes,
             tol: FINAL_TOL,
         }
@@ -231,6 +238,7 @@ impl<'p, 'a> Search<'p, 'a> {
         while it < iterations.max(1) {
             it += 1;
             let r = solve_fixed_tf(
+                &mut self.solvers,
                 self.p,
                 self.nodes,
                 t_f,
@@ -448,7 +456,12 @@ fn minimise(se: &mut Search, settings: &GuidanceSettings, t_guess: f64, step: f6
     // shortest feasible time, or a landing short of propellant)
     let mut first: Option<Point> = None;
     let mut infeasible = Vec::new();
-    for f in FEASIBILITY_SCAN {
+    let scan = if se.p.t_f_hint_s.is_some() {
+        &FEASIBILITY_SCAN[..HINTED_SCAN_LEN]
+    } else {
+        &FEASIBILITY_SCAN[..]
+    };
+    for &f in scan {
         let t = t_guess * f;
         let pt = se.fuel(t)?;
         if pt.f.is_finite() {
@@ -461,12 +474,8 @@ fn minimise(se: &mut Search, settings: &GuidanceSettings, t_guess: f64, step: f6
         return Err(TrajError::LandingInfeasible(format!(
             "no landing exists from here: every final time from {:.1} s to {:.1} s is infeasible \
              ({} SOCPs, last status {})",
-            t_guess
-                * FEASIBILITY_SCAN
-                    .iter()
-                    .copied()
-                    .fold(f64::INFINITY, f64::min),
-            t_guess * FEASIBILITY_SCAN.iter().copied().fold(0.0, f64::max),
+            t_guess * scan.iter().copied().fold(f64::INFINITY, f64::min),
+            t_guess * scan.iter().copied().fold(0.0, f64::max),
             se.socp_solves,
             se.last_status
         )));

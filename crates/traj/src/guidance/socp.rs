@@ -373,9 +373,109 @@ fn assemble(p: &LandingProblem, lay: &Layout, n: usize, t_f_s: f64, drag: &[[f64
 /// Relative step of the central difference of the program data in t_f.
 const TF_STEP: f64 = 1e-4;
 
+/// Largest factor between a solve's final time and the one its reused solver was set up at:
+/// a reused solver keeps the equilibration of its first data, which suits final times near
+/// that one only.
+const REUSE_TF_FACTOR: f64 = 1.5;
+
+/// Clarabel solvers kept between the solves of one search. At a given node count the program
+/// has the same sparsity at every final time and drag, so a later solve overwrites the data
+/// of a kept solver ([`DefaultSolver::update_A`], `update_b`) instead of setting one up again
+/// (ordering, symbolic factorisation, allocation: about an eighth of a solve).
+#[derive(Default)]
+pub(super) struct SolverCache {
+    slots: Vec<Slot>,
+    /// Solves that reused a kept solver.
+    pub reused: usize,
+}
+
+struct Slot {
+    n: usize,
+    tol: f64,
+    max_iter: u32,
+    t_f_s: f64,
+    cones: Vec<(u8, usize)>,
+    solver: DefaultSolver<f64>,
+}
+
+/// The cones as (kind, dimension), to compare two programs' layouts.
+fn cone_signature(cones: &[SupportedConeT<f64>]) -> Vec<(u8, usize)> {
+    cones
+        .iter()
+        .map(|c| match c {
+            SupportedConeT::ZeroConeT(d) => (0, *d),
+            SupportedConeT::NonnegativeConeT(d) => (1, *d),
+            SupportedConeT::SecondOrderConeT(d) => (2, *d),
+            _ => (255, 0),
+        })
+        .collect()
+}
+
+impl SolverCache {
+    /// A solver holding program (`a`, `b`, `cones`) at final time `t_f_s`: a kept one whose
+    /// data could be overwritten, else a new one (which is kept).
+    #[allow(clippy::too_many_arguments)]
+    fn solver_for(
+        &mut self,
+        n: usize,
+        tol: f64,
+        max_iter: u32,
+        t_f_s: f64,
+        a: &CscMatrix<f64>,
+        b: &[f64],
+        q: &[f64],
+        cones: &[SupportedConeT<f64>],
+    ) -> Result<&mut DefaultSolver<f64>> {
+        let sig = cone_signature(cones);
+        let found = self.slots.iter().position(|s| {
+            s.n == n
+                && s.tol == tol
+                && s.max_iter == max_iter
+                && (t_f_s / s.t_f_s).max(s.t_f_s / t_f_s) <= REUSE_TF_FACTOR
+                && s.cones == sig
+        });
+        if let Some(i) = found {
+            let slot = &mut self.slots[i];
+            if slot.solver.update_A(a).is_ok() && slot.solver.update_b(&b.to_vec()).is_ok() {
+                self.reused += 1;
+                return Ok(&mut self.slots[i].solver);
+            }
+            self.slots.swap_remove(i);
+        }
+        let settings = DefaultSettingsBuilder::default()
+            .verbose(false)
+            .max_iter(max_iter)
+            .tol_gap_rel(tol)
+            .tol_feas(tol)
+            // the KKT system is small and well scaled (unit-scaled variables): refinement
+            // steps cost more than they gain at the default tolerances
+            .iterative_refinement_enable(false)
+            // data updates need the program as given (nothing presolved away)
+            .presolve_enable(false)
+            .build()
+            .map_err(|e| TrajError::Guidance(format!("solver settings: {e}")))?;
+        let pm = CscMatrix::zeros((a.n, a.n));
+        let solver = DefaultSolver::new(&pm, q, a, b, cones, settings)
+            .map_err(|e| TrajError::Guidance(format!("SOCP set-up: {e:?}")))?;
+        // one kept solver per node count and tolerance
+        self.slots
+            .retain(|s| !(s.n == n && s.tol == tol && s.max_iter == max_iter));
+        self.slots.push(Slot {
+            n,
+            tol,
+            max_iter,
+            t_f_s,
+            cones: sig,
+            solver,
+        });
+        Ok(&mut self.slots.last_mut().expect("just pushed").solver)
+    }
+}
+
 /// Solve the landing at final time `t_f_s` with the drag accelerations `drag` (m/s², one per
 /// node; zeros without drag). `tol` is the solver's relative gap and feasibility tolerance.
 pub(super) fn solve_fixed_tf(
+    cache: &mut SolverCache,
     p: &LandingProblem,
     n: usize,
     t_f_s: f64,
@@ -401,21 +501,9 @@ pub(super) fn solve_fixed_tf(
         prog.rows.j.clone(),
         prog.rows.v.clone(),
     );
-    let pm = CscMatrix::zeros((prog.nx, prog.nx));
     let mut q = vec![0.0; prog.nx];
     q[prog.z_final] = -1.0;
-    let settings = DefaultSettingsBuilder::default()
-        .verbose(false)
-        .max_iter(max_iter)
-        .tol_gap_rel(tol)
-        .tol_feas(tol)
-        // the KKT system is small and well scaled (unit-scaled variables): refinement steps
-        // cost more than they gain at the default tolerances
-        .iterative_refinement_enable(false)
-        .build()
-        .map_err(|e| TrajError::Guidance(format!("solver settings: {e}")))?;
-    let mut solver = DefaultSolver::new(&pm, &q, &a, &prog.rows.b, &prog.cones, settings)
-        .map_err(|e| TrajError::Guidance(format!("SOCP set-up: {e:?}")))?;
+    let solver = cache.solver_for(n, tol, max_iter, t_f_s, &a, &prog.rows.b, &q, &prog.cones)?;
     solver.solve();
     let sol = &solver.solution;
     match sol.status {

@@ -358,10 +358,19 @@ pub fn fly_landing_with(
             variants.push((1.0, &without_vertical));
         }
     }
+    // the first variant is solved near the previous plan's time to go (a narrow feasibility
+    // scan), the others over the whole range, as is the first again when none of them lands
+    // (fallback variants stay unhinted: a shorter hinted reserve plan can steer a marginal
+    // state into the ground, see `an_infeasible_plan_inside_the_margin_falls_back_and_lands`)
     let plan_at = |y: &State, hint: Option<f64>, hold: bool| -> Result<CyclePlan> {
         let mut first_why = None;
-        for (i, &(frac, o)) in variants.iter().enumerate() {
-            let h = if i == 0 { hint } else { None };
+        let mut attempts: Vec<(usize, Option<f64>)> = vec![(0, hint)];
+        attempts.extend((1..variants.len()).map(|i| (i, None)));
+        if hint.is_some() {
+            attempts.push((0, None));
+        }
+        for (i, h) in attempts {
+            let (frac, o) = variants[i];
             match replan_with(
                 flight,
                 k,
@@ -372,7 +381,7 @@ pub fn fly_landing_with(
                 o,
                 frac,
                 h,
-                hold && i == 0,
+                hold && h.is_some(),
             ) {
                 Ok(p) => {
                     let vertical = o.vertical_descent_fraction == opts.vertical_descent_fraction;
@@ -382,13 +391,15 @@ pub fn fly_landing_with(
                         CyclePlan::FullThrust(p, vertical)
                     });
                 }
-                Err(TrajError::LandingInfeasible(why)) => {
+                // the reason reported is that of a whole-range search
+                Err(TrajError::LandingInfeasible(why)) if h.is_none() => {
                     first_why.get_or_insert(why);
                 }
                 // a plan whose drag model does not settle is not flown: the next variant is
-                Err(e @ TrajError::DragNotConverged { .. }) => {
+                Err(e @ TrajError::DragNotConverged { .. }) if h.is_none() => {
                     first_why.get_or_insert(e.to_string());
                 }
+                Err(TrajError::LandingInfeasible(_) | TrajError::DragNotConverged { .. }) => {}
                 Err(e) => return Err(e),
             }
         }

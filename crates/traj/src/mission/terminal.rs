@@ -327,6 +327,8 @@ impl MissionConfig {
         let mut next_t = f64::NEG_INFINITY;
         let mut screened_ok = false;
         let mut prev_total: Option<f64> = None;
+        // (time, time to go) of the last prediction that landed: the next one searches near it
+        let mut prev_plan: Option<(f64, f64)> = None;
         for &i in &idx {
             let s = &tr.samples[i];
             if s.t_s + 1e-9 < next_t {
@@ -359,18 +361,35 @@ impl MissionConfig {
                 continue;
             }
             let cd_area = crate::landing::guidance_cd_area(flight, know, &y);
-            match plan_with(
-                flight,
-                know,
-                &y,
-                le,
-                cd_area,
-                0.25 * s.mass_kg,
-                &predict,
-                opts.thrust_margin,
-                None,
-            ) {
+            let predict_from = |hint: Option<f64>| {
+                plan_with(
+                    flight,
+                    know,
+                    &y,
+                    le,
+                    cd_area,
+                    0.25 * s.mass_kg,
+                    &predict,
+                    opts.thrust_margin,
+                    hint,
+                )
+            };
+            let hint = prev_plan
+                .map(|(t0, tf)| tf - (s.t_s - t0))
+                .filter(|&t| t > 0.0);
+            // a hinted prediction that finds no landing near the hint searches the whole
+            // range before it counts as infeasible
+            let prediction = match predict_from(hint) {
+                Err(TrajError::LandingInfeasible(_) | TrajError::DragNotConverged { .. })
+                    if hint.is_some() =>
+                {
+                    predict_from(None)
+                }
+                r => r,
+            };
+            match prediction {
                 Ok(p) => {
+                    prev_plan = Some((s.t_s, p.t_f_s));
                     let total = s.fuel_used_kg + carried_share(p.propellant_kg);
                     if prev_total.is_some_and(|q| total > q) {
                         return Ok(Ok((i, "propellant minimum")));
