@@ -476,7 +476,7 @@ fn write_shard(
 
 /// `absrp-sweep merge` of explore shards: the files one unsharded study writes.
 pub fn merge_explore(dirs: &[PathBuf], out: &Path) -> Result<String, CliError> {
-    let shards = read_shards(dirs, EXPLORE_SHARD)?;
+    let shards = read_shards(dirs, EXPLORE_SHARD, out)?;
     let text = shards[0]
         .1
         .inputs

@@ -210,7 +210,7 @@ fn write_maps_shard(
 /// `absrp-map merge`: the map set, plots, summaries and manifest one unsharded run writes
 /// (`seconds_generate`/`seconds_total` are 0: the shards' wall clocks are not summed).
 pub fn run_merge(dirs: &[PathBuf], out: &Path) -> Result<String, CliError> {
-    let shards = crate::shard::read_shards(dirs, MAPS_SHARD)?;
+    let shards = crate::shard::read_shards(dirs, MAPS_SHARD, out)?;
     let info = &shards[0].1;
     let mut cfg: MapConfig = serde_json::from_str(info.inputs.get("config").map_or("", |s| s))
         .map_err(|e| CliError::input(format!("shard config: {e}")))?;

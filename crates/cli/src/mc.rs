@@ -71,6 +71,9 @@ pub fn run_mc(o: McOptions) -> Result<String, CliError> {
     let mission_text = crate::read_text(&mission_path)?;
     let mut mission = MissionConfig::from_toml(&mission_text)
         .map_err(|e| CliError::from(e).context(mission_path.display()))?;
+    cfg.dispersions
+        .validate_for(&mission, true)
+        .map_err(|e| CliError::from(e).context(o.config.display()))?;
     if cfg.entry_guidance {
         mission = mission
             .with_guided_entry()
@@ -303,7 +306,7 @@ fn write_shard(
 
 /// `absrp-sweep merge` of mc shards: the files one unsharded run writes.
 pub fn merge_mc(dirs: &[PathBuf], out: &Path) -> Result<String, CliError> {
-    let shards = crate::shard::read_shards(dirs, MC_SHARD)?;
+    let shards = crate::shard::read_shards(dirs, MC_SHARD, out)?;
     let info = &shards[0].1;
     let text = info.inputs.get("config").cloned().unwrap_or_default();
     let mission_text = info.inputs.get("mission").cloned().unwrap_or_default();

@@ -92,6 +92,9 @@ struct Inputs<'a> {
     expansion: Expansion,
 }
 
+/// Highest combustion pressure evaluated, Pa (1000 bar; the propulsion map's grid ceiling).
+const P_COMB_MAX_PA: f64 = 1e8;
+
 fn positive(field: &str, v: f64, what: &str) -> Result<(), CliError> {
     if v.is_finite() && v > 0.0 {
         Ok(())
@@ -140,6 +143,13 @@ fn compute(a: &PointArgs, as_value: bool) -> Result<Computed, CliError> {
         )));
     }
     positive("--p-comb", a.p_comb, "combustion pressure (Pa)")?;
+    // the same ceiling as a propulsion map's grid (`grid.p_comb_max_pa`)
+    if a.p_comb > P_COMB_MAX_PA {
+        return Err(CliError::input(format!(
+            "invalid --p-comb = {} Pa: the combustion pressure must be in (0, {P_COMB_MAX_PA:e}] Pa",
+            absrp_thermo::display_number(a.p_comb)
+        )));
+    }
     positive("--p-exp", a.p_exp, "expansion pressure (Pa)")?;
     positive("--t-fuel", a.t_fuel, "fuel temperature (K)")?;
     positive("--t-ox", a.t_ox, "oxidizer temperature (K)")?;

@@ -121,18 +121,37 @@ pub fn inputs_hash(texts: &[&str]) -> String {
     format!("{:016x}", absrp_thermo::db::fnv1a64(&all))
 }
 
+/// Most work items a shard file may describe (a corrupt `total` must not allocate without
+/// bound).
+pub const MAX_ITEMS: usize = 100_000_000;
+
 /// Read the shard directories' `shard.json` and check that they are one complete job of
-/// `kind`: same tool version, inputs, seed and shard count, every item exactly once. The
-/// error lists what is missing or duplicated.
+/// `kind`: same tool version, inputs, seed and shard count, every item exactly once, each
+/// shard's index and count in range, and the merge's output `merged_out` none of the shard
+/// directories (it would overwrite a shard's data). The error lists what is missing or
+/// duplicated.
 pub fn read_shards(
     dirs: &[std::path::PathBuf],
     kind: &str,
+    merged_out: &std::path::Path,
 ) -> Result<Vec<(std::path::PathBuf, ShardInfo)>, CliError> {
     if dirs.is_empty() {
         return Err(CliError::input("merge needs at least one shard directory"));
     }
+    let same_dir =
+        |a: &std::path::Path, b: &std::path::Path| match (a.canonicalize(), b.canonicalize()) {
+            (Ok(a), Ok(b)) => a == b,
+            _ => a == b,
+        };
     let mut out = Vec::new();
     for d in dirs {
+        if same_dir(d, merged_out) {
+            return Err(CliError::input(format!(
+                "--out {} is one of the shard directories: the merge would overwrite that \
+                 shard's data; write it elsewhere",
+                merged_out.display()
+            )));
+        }
         let p = d.join(SHARD_FILE);
         let text = crate::read_text(&p)?;
         let info: ShardInfo = serde_json::from_str(&text)
@@ -142,6 +161,18 @@ pub fn read_shards(
                 "{}: a {} shard, not {kind}",
                 p.display(),
                 info.kind
+            )));
+        }
+        Shard::new(
+            info.shard.index,
+            info.shard.count,
+            &format!("{}: shard", p.display()),
+        )?;
+        if info.total > MAX_ITEMS {
+            return Err(CliError::input(format!(
+                "{}: total = {} work items: needs <= {MAX_ITEMS} (a corrupt shard file)",
+                p.display(),
+                info.total
             )));
         }
         out.push((d.clone(), info));
@@ -233,6 +264,68 @@ mod tests {
             }
             assert!(seen.iter().all(|&c| c == 1), "{total}: {seen:?}");
         }
+    }
+
+    /// A shard set of `count` in a fresh directory under the system temp dir, the first
+    /// shard's file edited by `edit`.
+    fn shard_set(
+        name: &str,
+        count: usize,
+        edit: impl Fn(&mut ShardInfo),
+    ) -> Vec<std::path::PathBuf> {
+        let root = std::env::temp_dir().join(format!("absrp-shard-{name}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&root);
+        (1..=count)
+            .map(|i| {
+                let d = root.join(format!("s{i}"));
+                std::fs::create_dir_all(&d).unwrap();
+                let shard = Shard { index: i, count };
+                let mut info = ShardInfo {
+                    kind: "absrp.mc.shard".into(),
+                    tool_version: "1".into(),
+                    config_hash: "0".into(),
+                    seed: 1,
+                    shard,
+                    total: 6,
+                    covers: (0..6).filter(|&k| shard.owns(k)).collect(),
+                    inputs: Default::default(),
+                    extra: Default::default(),
+                };
+                if i == 1 {
+                    edit(&mut info);
+                }
+                std::fs::write(d.join(SHARD_FILE), serde_json::to_string(&info).unwrap()).unwrap();
+                d
+            })
+            .collect()
+    }
+
+    #[test]
+    fn corrupt_shard_files_and_an_output_over_a_shard_are_refused() {
+        let out = std::env::temp_dir().join("absrp-shard-merged-nowhere");
+        let dirs = shard_set("ok", 3, |_| {});
+        assert_eq!(read_shards(&dirs, "absrp.mc.shard", &out).unwrap().len(), 3);
+        // each of these used to index out of bounds (exit 101)
+        for (name, index, count) in [("over", 4, 3), ("zero", 0, 3), ("nocount", 1, 0)] {
+            let dirs = shard_set(name, 3, |i| i.shard = Shard { index, count });
+            let e = read_shards(&dirs, "absrp.mc.shard", &out)
+                .unwrap_err()
+                .message;
+            assert!(
+                e.contains(&format!("shard = {index}/{count}")) && e.contains("1 <= I <= N"),
+                "{e}"
+            );
+        }
+        let dirs = shard_set("huge", 3, |i| i.total = usize::MAX);
+        let e = read_shards(&dirs, "absrp.mc.shard", &out)
+            .unwrap_err()
+            .message;
+        assert!(e.contains("total"), "{e}");
+        let dirs = shard_set("self", 3, |_| {});
+        let e = read_shards(&dirs, "absrp.mc.shard", &dirs[1])
+            .unwrap_err()
+            .message;
+        assert!(e.contains("one of the shard directories"), "{e}");
     }
 
     #[test]

@@ -117,7 +117,7 @@ pub fn write_shard(
 
 /// `absrp-sweep merge` of sweep shards: the files one unsharded `absrp-sweep run` writes.
 pub fn merge_sweep(dirs: &[PathBuf], out: &Path) -> Result<String, CliError> {
-    let shards = read_shards(dirs, SWEEP_SHARD)?;
+    let shards = read_shards(dirs, SWEEP_SHARD, out)?;
     let info = &shards[0].1;
     let text = info.inputs.get("config").cloned().unwrap_or_default();
     let cfg =

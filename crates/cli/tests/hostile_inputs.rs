@@ -442,6 +442,7 @@ fn flag_cases(out: &mut Vec<Case>) {
         ("--p-comb", "0"),
         ("--p-comb", "-1e6"),
         ("--p-comb", "nan"),
+        ("--p-comb", "1e300"),
         ("--p-exp", "2e6"),
         ("--p-exp", "-1"),
         ("--p-exp", "inf"),
@@ -673,6 +674,39 @@ fn data_file_cases(out: &mut Vec<Case>) {
     });
 }
 
+/// Dispersions of impossible vehicles: refused before the first run (they used to fly and die
+/// late, leaving partial outputs), and an engine dispersion for an engine the mission lacks.
+fn mc_dispersion_cases(out: &mut Vec<Case>) {
+    let text = std::fs::read_to_string(data("config/mc_rocket_only.toml")).unwrap();
+    let mission = std::fs::read(data("config/fly_rocket_only.toml")).unwrap();
+    for (key, value) in [
+        ("cd_scale", "dist = 'uniform'\nmin = -3.0\nmax = -2.0"),
+        ("cd_scale", "dist = 'uniform'\nmin = -1.5\nmax = 0.0"),
+        ("mass_kg", "dist = 'uniform'\nmin = -1e6\nmax = 0.0"),
+        ("entry_speed_m_s", "dist = 'uniform'\nmin = -1e5\nmax = 1e5"),
+        (
+            "entry_gamma_deg",
+            "dist = 'uniform'\nmin = 0.0\nmax = 165.0",
+        ),
+        ("l_over_d_scale", "dist = 'normal'\nsigma = 1e300"),
+        ("isp_factor", "dist = 'normal'\nsigma = 0.01"),
+    ] {
+        let mut v: toml::Table = text.parse().unwrap();
+        let d = v["dispersions"].as_table_mut().unwrap();
+        d.insert(key.into(), toml::Value::Table(value.parse().unwrap()));
+        out.push(Case {
+            label: format!("mc_rocket_only.toml: dispersions.{key} = {value:?}"),
+            bin: SWEEP,
+            args: ["mc", "--quiet", "--config", "{config}", "--out", "{out}"]
+                .map(String::from)
+                .to_vec(),
+            config: Some(toml::to_string(&v).unwrap()),
+            files: vec![("fly_rocket_only.toml".into(), mission.clone())],
+            expect: 2,
+        });
+    }
+}
+
 fn run_case(root: &Path, k: usize, c: &Case) -> Result<(), String> {
     let dir = root.join(format!("case{k}"));
     let out_dir = dir.join("out");
@@ -842,6 +876,7 @@ fn every_hostile_input_is_one_line_and_a_clean_exit() {
         &["fly_rocket_only.toml"],
         &mut cases,
     );
+    mc_dispersion_cases(&mut cases);
     map_cases(&root, &mut cases);
     flag_cases(&mut cases);
     data_file_cases(&mut cases);

@@ -311,14 +311,19 @@ pub fn toml_error_message(text: &str, e: &toml::de::Error) -> String {
     let line = e
         .span()
         .map(|s| {
-            let no = text[..s.start.min(text.len())].matches('\n').count() + 1;
+            let start = s.start.min(text.len());
+            let start = (0..=start)
+                .rev()
+                .find(|&i| text.is_char_boundary(i))
+                .unwrap_or(0);
+            let no = text[..start].matches('\n').count() + 1;
             format!(
                 " (line {no}: `{}`)",
-                text.lines().nth(no - 1).unwrap_or("").trim()
+                clip(text.lines().nth(no - 1).unwrap_or("").trim())
             )
         })
         .unwrap_or_default();
-    let m = e.message();
+    let m = clip_quoted(e.message());
     // a schema error (typo, wrong type, missing key) in well-formed TOML is not "malformed"
     let schema = [
         "unknown field",
@@ -335,6 +340,37 @@ pub fn toml_error_message(text: &str, e: &toml::de::Error) -> String {
         "malformed TOML"
     };
     format!("{what}{line}: {m}")
+}
+
+/// Longest quoted text (a config line, or the parser's message, which repeats an unknown key)
+/// an error keeps: a 10 MB key must not make a 20 MB error line.
+const MAX_QUOTED: usize = 200;
+
+fn clip(s: &str) -> String {
+    if s.len() <= MAX_QUOTED {
+        return s.to_string();
+    }
+    let end = (0..=MAX_QUOTED)
+        .rev()
+        .find(|&i| s.is_char_boundary(i))
+        .unwrap_or(0);
+    format!("{}… ({} characters)", &s[..end], s.chars().count())
+}
+
+/// The parser's message with every backtick-quoted token (an unknown key, a bad value)
+/// clipped to [`MAX_QUOTED`]; the rest (e.g. the list of valid keys) is kept whole.
+fn clip_quoted(m: &str) -> String {
+    m.split('`')
+        .enumerate()
+        .map(|(i, part)| {
+            if i % 2 == 1 {
+                clip(part)
+            } else {
+                part.to_string()
+            }
+        })
+        .collect::<Vec<_>>()
+        .join("`")
 }
 
 /// Parse a TOML config: a syntax or schema error (unknown key, wrong type) as one line with
@@ -366,5 +402,32 @@ fn first_non_finite(v: &toml::Value, path: String) -> Option<(String, f64)> {
             .enumerate()
             .find_map(|(i, v)| first_non_finite(v, format!("{path}[{i}]"))),
         _ => None,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[derive(Debug, serde::Deserialize)]
+    #[serde(deny_unknown_fields)]
+    #[allow(dead_code)]
+    struct Small {
+        speed_m_s: f64,
+    }
+
+    #[test]
+    fn a_huge_unknown_key_gives_a_short_error_that_still_lists_the_valid_keys() {
+        let key = "k".repeat(10_000_000);
+        let e = parse_toml::<Small>(&format!("{key} = 1.0\n")).unwrap_err();
+        assert!(e.len() < 1_000, "{} characters", e.len());
+        assert!(
+            e.contains("unknown field") && e.contains("speed_m_s"),
+            "{e}"
+        );
+        assert!(e.contains("10000000 characters"), "{e}");
+        assert!(!e.contains('\n'));
+        let e = parse_toml::<Small>("sped_m_s = 1.0\n").unwrap_err();
+        assert!(e.contains("`sped_m_s`") && e.contains("speed_m_s"), "{e}");
     }
 }

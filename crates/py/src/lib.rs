@@ -69,8 +69,24 @@ fn to_py(py: Python<'_>, v: &serde_json::Value) -> PyResult<PyObject> {
     })
 }
 
+/// Deepest nesting of dicts and lists a config may have (the deepest bundled config has 4):
+/// a dict that contains itself, or one nested 100k deep, is refused instead of overflowing
+/// the stack.
+const MAX_CONFIG_DEPTH: usize = 32;
+
 /// A Python dict/list/str/bool/int/float as a TOML value.
 fn to_toml(obj: &Bound<'_, PyAny>, at: &str) -> PyResult<toml::Value> {
+    to_toml_at(obj, at, 0)
+}
+
+fn to_toml_at(obj: &Bound<'_, PyAny>, at: &str, depth: usize) -> PyResult<toml::Value> {
+    if depth > MAX_CONFIG_DEPTH {
+        return Err(bad(format!(
+            "config{at}: nested deeper than {MAX_CONFIG_DEPTH} levels (a dict or list that \
+             contains itself?)"
+        )));
+    }
+    let to_toml = |v: &Bound<'_, PyAny>, sub: &str| to_toml_at(v, sub, depth + 1);
     if let Ok(d) = obj.downcast::<PyDict>() {
         let mut t = toml::map::Map::new();
         for (k, v) in d.iter() {

@@ -231,6 +231,19 @@ def test_bad_configs_and_files_raise_one_line(tmp_path):
         absrp.Map.open(junk)
     with pytest.raises(absrp.AbsrpError, match="needs p_pa"):
         absrp.equilibrium("tp", 4.0, t_k=3000.0)
+    # a config that contains itself, or is nested 100k deep, used to overflow the stack
+    loop = {"vehicle": {}}
+    loop["vehicle"]["self"] = loop
+    with pytest.raises(absrp.AbsrpError, match="nested deeper than"):
+        absrp.fly(loop)
+    deep = {}
+    d = deep
+    for _ in range(100_000):
+        d["x"] = {}
+        d = d["x"]
+    with pytest.raises(absrp.AbsrpError, match="nested deeper than") as e:
+        absrp.fly(deep)
+    assert len(str(e.value)) < 1000
 
 
 def test_the_example_reproduces_its_thesis_figure(tmp_path):

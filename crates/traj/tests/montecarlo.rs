@@ -255,6 +255,60 @@ fn bad_dispersions_are_refused_with_the_field() {
     }
 }
 
+/// Dispersions that would fly impossible vehicles are refused before any run, naming the
+/// field: C_D scaled through zero, a σ of 1e300, a mass, speed or flight-path angle past
+/// physical bounds, and an engine dispersion the mission has no engine for.
+#[test]
+fn dispersions_of_impossible_vehicles_are_refused_up_front() {
+    let nominal = MissionConfig::from_toml(ROCKET_ONLY).unwrap();
+    let m = nominal.vehicle.mass_kg;
+    for (text, field) in [
+        (
+            "cd_scale = { dist = \"uniform\", min = -3.0, max = -2.0 }",
+            "dispersions.cd_scale",
+        ),
+        (
+            "cd_scale = { dist = \"uniform\", min = -1.5, max = 0.0 }",
+            "dispersions.cd_scale",
+        ),
+        (
+            "l_over_d_scale = { dist = \"normal\", sigma = 1e300 }",
+            "dispersions.l_over_d_scale",
+        ),
+        (
+            &format!(
+                "mass_kg = {{ dist = \"uniform\", min = {}, max = 0.0 }}",
+                -1.01 * m
+            ),
+            "dispersions.mass_kg",
+        ),
+        (
+            "entry_speed_m_s = { dist = \"uniform\", min = -1e5, max = 1e5 }",
+            "dispersions.entry_speed_m_s",
+        ),
+        (
+            "entry_gamma_deg = { dist = \"uniform\", min = 0.0, max = 165.0 }",
+            "dispersions.entry_gamma_deg",
+        ),
+        (
+            "isp_factor = { dist = \"normal\", sigma = 0.01, min = -0.03, max = 0.03 }",
+            "dispersions.isp_factor",
+        ),
+    ] {
+        let toml = format!("name = \"x\"\nmission = \"m.toml\"\n[dispersions]\n{text}\n");
+        let e = McConfig::from_toml(&toml)
+            .and_then(|c| c.dispersions.validate_for(&nominal, true))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains(field), "{field}: {e}");
+        assert!(!e.contains('\n'), "{e}");
+    }
+    // the bundled Rocket-Only set passes; its isp_factor-free table is what the check wants
+    let bundled =
+        McConfig::from_toml(include_str!("../../../data/config/mc_rocket_only.toml")).unwrap();
+    bundled.dispersions.validate_for(&nominal, true).unwrap();
+}
+
 /// The exact lower bound against its closed forms (k = n: p^n = α; k = 1: 1 − (1 − p)^n = α)
 /// and its coverage on synthetic Bernoulli sets (it must hold p at least 95 % of the time).
 #[test]

@@ -239,6 +239,23 @@ impl Dispersions {
                 d.validate(field_name(name))?;
             }
         }
+        // the relative deviations scale a positive quantity by 1 + x
+        for (i, d) in self.scalars().iter().enumerate() {
+            let (Some(d), true) = (d, RELATIVE_INPUTS.contains(&i)) else {
+                continue;
+            };
+            let (lo, hi) = d.six_sigma_range();
+            if !(lo > -1.0 && hi <= MAX_RELATIVE_DEVIATION) {
+                return Err(TrajError::InvalidInput {
+                    field: field_name(INPUT_NAMES[i]),
+                    value: if lo <= -1.0 { lo } else { hi },
+                    expected: format!(
+                        "bounds (or mean -/+ 6 sigma) in (-1, {MAX_RELATIVE_DEVIATION}]: a \
+                         relative deviation, the factor 1 + x must stay positive"
+                    ),
+                });
+            }
+        }
         for (d, field) in [
             (
                 &self.nav_altitude_fraction,
@@ -318,6 +335,102 @@ impl Dispersions {
                 a.correlation_length_m >= 100.0 && a.correlation_length_m <= 1e6,
                 "a length in [100 m, 1000 km]",
             )?;
+        }
+        Ok(())
+    }
+}
+
+/// Indices in [`INPUT_NAMES`] of the relative deviations (factor 1 + x): C_D, L/D, the ABSRP
+/// I_SP, the rocket's thrust and I_SP, the density scale.
+const RELATIVE_INPUTS: [usize; 6] = [3, 4, 6, 7, 8, 9];
+/// Largest relative deviation accepted (a factor of 3).
+pub const MAX_RELATIVE_DEVIATION: f64 = 2.0;
+
+impl Dispersions {
+    /// Checks against the nominal mission: the dispersed entry mass and speed stay positive,
+    /// the flight-path angle within (−90°, 90°); with `require_effect`, an engine
+    /// dispersion the mission has no engine for is refused (a Monte Carlo of one mission;
+    /// a sweep's margins disperse every architecture with one table and pass false).
+    pub fn validate_for(
+        &self,
+        nominal: &crate::mission::MissionConfig,
+        require_effect: bool,
+    ) -> Result<()> {
+        let range = |d: &Option<Dist>| d.as_ref().map(|d| d.six_sigma_range());
+        let bad = |field: &'static str, value: f64, expected: String| TrajError::InvalidInput {
+            field,
+            value,
+            expected,
+        };
+        if let Some((lo, _)) = range(&self.mass_kg) {
+            let m = nominal.vehicle.mass_kg;
+            if !(m + lo > 0.0) {
+                return Err(bad(
+                    "dispersions.mass_kg",
+                    lo,
+                    format!("a lower bound (or mean - 6 sigma) above -{m:.1} kg, the nominal entry mass"),
+                ));
+            }
+        }
+        if let Some((lo, _)) = range(&self.entry_speed_m_s) {
+            let v = nominal.entry.speed_m_s;
+            if !(v + lo > 0.0) {
+                return Err(bad(
+                    "dispersions.entry_speed_m_s",
+                    lo,
+                    format!("a lower bound (or mean - 6 sigma) above -{v:.1} m/s, the nominal entry speed"),
+                ));
+            }
+        }
+        if let Some((lo, hi)) = range(&self.entry_gamma_deg) {
+            let g = nominal.entry.gamma_deg;
+            if !(g + lo > -90.0 && g + hi < 90.0) {
+                return Err(bad(
+                    "dispersions.entry_gamma_deg",
+                    if g + lo <= -90.0 { lo } else { hi },
+                    format!(
+                        "bounds (or mean -/+ 6 sigma) in ({:.2}, {:.2}) deg: the dispersed \
+                         flight-path angle (nominal {g:.2} deg) must stay within (-90, 90) deg",
+                        -90.0 - g,
+                        90.0 - g
+                    ),
+                ));
+            }
+        }
+        if require_effect {
+            let has_rocket = nominal.rocket.is_some()
+                || nominal
+                    .landing
+                    .as_ref()
+                    .is_some_and(|l| l.engine == "rocket")
+                || matches!(
+                    nominal.impulsive,
+                    crate::mission::ImpulsiveConfig::Rocket { .. }
+                );
+            let unused = [
+                (
+                    self.isp_factor.is_some() && nominal.engine.is_none(),
+                    "dispersions.isp_factor",
+                    "an ABSRP [engine]",
+                ),
+                (
+                    self.rocket_thrust_scale.is_some() && !has_rocket,
+                    "dispersions.rocket_thrust_scale",
+                    "a rocket",
+                ),
+                (
+                    self.rocket_isp_scale.is_some() && !has_rocket,
+                    "dispersions.rocket_isp_scale",
+                    "a rocket",
+                ),
+            ];
+            if let Some((_, field, what)) = unused.iter().find(|u| u.0) {
+                return Err(bad(
+                    field,
+                    f64::NAN,
+                    format!("no dispersion here: the mission has no {what} for it to act on (remove the key)"),
+                ));
+            }
         }
         Ok(())
     }
