@@ -98,7 +98,8 @@ pub fn run_fly(o: FlyOptions) -> Result<(String, bool), CliError> {
     let mcap_path = o.out_dir.join(format!("{stem}.mcap"));
     write_mcap(&mcap_path, &text, &res)?;
     files.push(mcap_path.display().to_string());
-    for p in trajectory_plots(&o.out_dir, &stem, &res.trajectory)? {
+    let names: Vec<String> = cfg.phases.iter().map(|p| p.name.clone()).collect();
+    for p in trajectory_plots(&o.out_dir, &stem, &cfg.name, &names, &res.trajectory)? {
         files.push(p.display().to_string());
     }
     let summary = summary_value(&cfg, &res, files.clone())?;
@@ -284,7 +285,26 @@ pub fn summary_value(
     serde_json::to_value(&summary).map_err(|e| CliError::failed(e.to_string()))
 }
 
+/// Longest file stem made from a config's name: file names are limited to 255 bytes on
+/// common file systems and the outputs add suffixes such as `_altitude_mach.png`.
+const MAX_STEM: usize = 96;
+
+/// A config's name as a file stem: ASCII letters, digits, `-` and `_` (others become `_`); a
+/// name longer than [`MAX_STEM`] keeps its first 79 characters and a hash of the whole name,
+/// so two long names that share a beginning still get different files.
 pub(crate) fn sanitize(s: &str) -> String {
+    let x = sanitize_chars(s);
+    if x.len() <= MAX_STEM {
+        return x;
+    }
+    format!(
+        "{}_{:016x}",
+        &x[..79],
+        absrp_thermo::db::fnv1a64(s.as_bytes())
+    )
+}
+
+fn sanitize_chars(s: &str) -> String {
     let x: String = s
         .chars()
         .map(|c| {
@@ -409,110 +429,6 @@ pub(crate) fn sample_parts(s: &Sample) -> [serde_json::Value; 3] {
     ]
 }
 
-/// The JSON schema of a channel, inferred over every message it carries: objects with their
-/// properties, arrays with their items, numbers, booleans, strings and nulls, with a field's
-/// types united over the messages (a field that is sometimes null is `["number", "null"]`).
-/// Foxglove plots from these types, so they must describe the messages exactly; the tests
-/// validate every message of the written files against its channel's schema.
-pub(crate) fn json_schema_of_all<'a>(
-    msgs: impl IntoIterator<Item = &'a serde_json::Value>,
-) -> String {
-    let mut schema = serde_json::Value::Null;
-    for m in msgs {
-        let s = infer_schema(m);
-        schema = if schema.is_null() {
-            s
-        } else {
-            merge_schema(schema, s)
-        };
-    }
-    schema.to_string()
-}
-
-fn infer_schema(v: &serde_json::Value) -> serde_json::Value {
-    use serde_json::{json, Value};
-    match v {
-        Value::Null => json!({ "type": "null" }),
-        Value::Bool(_) => json!({ "type": "boolean" }),
-        Value::Number(_) => json!({ "type": "number" }),
-        Value::String(_) => json!({ "type": "string" }),
-        Value::Array(a) => {
-            let mut items = Value::Null;
-            for x in a {
-                let s = infer_schema(x);
-                items = if items.is_null() {
-                    s
-                } else {
-                    merge_schema(items, s)
-                };
-            }
-            if items.is_null() {
-                json!({ "type": "array" })
-            } else {
-                json!({ "type": "array", "items": items })
-            }
-        }
-        Value::Object(o) => {
-            let props: serde_json::Map<String, Value> = o
-                .iter()
-                .map(|(k, x)| (k.clone(), infer_schema(x)))
-                .collect();
-            json!({ "type": "object", "properties": props })
-        }
-    }
-}
-
-fn schema_types(s: &serde_json::Value) -> Vec<String> {
-    match &s["type"] {
-        serde_json::Value::String(t) => vec![t.clone()],
-        serde_json::Value::Array(a) => a
-            .iter()
-            .filter_map(|t| t.as_str().map(String::from))
-            .collect(),
-        _ => Vec::new(),
-    }
-}
-
-fn merge_schema(a: serde_json::Value, b: serde_json::Value) -> serde_json::Value {
-    let mut types = schema_types(&a);
-    for t in schema_types(&b) {
-        if !types.contains(&t) {
-            types.push(t);
-        }
-    }
-    let mut out = serde_json::Map::new();
-    out.insert(
-        "type".into(),
-        if types.len() == 1 {
-            types[0].clone().into()
-        } else {
-            types.into_iter().map(serde_json::Value::from).collect()
-        },
-    );
-    let (pa, pb) = (a.get("properties").cloned(), b.get("properties").cloned());
-    if pa.is_some() || pb.is_some() {
-        let mut props = pa.and_then(|p| p.as_object().cloned()).unwrap_or_default();
-        for (k, v) in pb.and_then(|p| p.as_object().cloned()).unwrap_or_default() {
-            let merged = match props.remove(&k) {
-                Some(old) => merge_schema(old, v),
-                None => v,
-            };
-            props.insert(k, merged);
-        }
-        out.insert("properties".into(), props.into());
-    }
-    match (a.get("items").cloned(), b.get("items").cloned()) {
-        (Some(x), Some(y)) => {
-            out.insert("items".into(), merge_schema(x, y));
-        }
-        (Some(x), None) | (None, Some(x)) => {
-            out.insert("items".into(), x);
-        }
-        (None, None) => {}
-    }
-    out.into()
-}
-
 /// One marker per phase end (the event that ended it), placed at the last sample of the
 /// phase in the plot's coordinates `at`.
 fn event_markers(
@@ -536,9 +452,13 @@ fn event_markers(
 /// Altitude vs Mach and forces vs Mach (thesis Figs 49–54).
 /// The altitude–Mach curve has one colour per flight phase (named in the legend: the
 /// landing burn stands out from the descent before it).
+/// `title`: what flew (the config's name or the sweep's design), in every plot's title;
+/// `phase_names`: the mission's phases, naming the phases that logged no event.
 pub(crate) fn trajectory_plots(
     dir: &Path,
     stem: &str,
+    title: &str,
+    phase_names: &[String],
     tr: &absrp_traj::Trajectory,
 ) -> Result<Vec<PathBuf>, CliError> {
     let s = &tr.samples[..];
@@ -546,7 +466,9 @@ pub(crate) fn trajectory_plots(
         tr.events
             .iter()
             .find(|e| e.phase == k)
-            .map_or_else(|| format!("phase {k}"), |e| e.phase_name.clone())
+            .map(|e| e.phase_name.clone())
+            .or_else(|| phase_names.get(k).cloned())
+            .unwrap_or_else(|| format!("phase {k}"))
     };
     // consecutive samples of one phase form one series; a phase boundary sample starts the
     // next series so the curve stays continuous
@@ -575,7 +497,7 @@ pub(crate) fn trajectory_plots(
     plots::line_plot(
         &p1,
         &plots::Lines::new(
-            "altitude vs Mach, by phase",
+            &format!("{title}: altitude vs Mach, by phase"),
             "Mach",
             "altitude (km)",
             series,
@@ -600,7 +522,7 @@ pub(crate) fn trajectory_plots(
     plots::line_plot(
         &p2,
         &plots::Lines::new(
-            "decelerating forces vs Mach",
+            &format!("{title}: decelerating forces vs Mach"),
             "Mach",
             "force (kN)",
             vec![
@@ -676,4 +598,20 @@ fn landing_rules(l: &absrp_traj::landing::LandingReport) -> String {
         ));
     }
     t
+}
+
+#[cfg(test)]
+mod tests {
+    use super::sanitize;
+
+    #[test]
+    fn long_names_make_short_distinct_file_stems() {
+        assert_eq!(sanitize("fly rocket/only"), "fly_rocket_only");
+        assert_eq!(sanitize(""), "trajectory");
+        let a = sanitize(&"a".repeat(300));
+        let b = sanitize(&format!("{}b", "a".repeat(299)));
+        assert!(a.len() <= 96 && b.len() <= 96, "{a}");
+        assert_ne!(a, b);
+        assert!(a.starts_with(&"a".repeat(79)));
+    }
 }

@@ -517,7 +517,12 @@ pub(crate) fn write_outputs(
             let csv_path = dir.join(format!("{stem}.csv"));
             write_csv(&csv_path, &tr.samples)?;
             files.push(csv_path.display().to_string());
-            for p in trajectory_plots(dir, &stem, tr)? {
+            let names: Vec<String> = rs[0]
+                .mission
+                .as_ref()
+                .map(|m| m.phases.iter().map(|p| p.name.clone()).collect())
+                .unwrap_or_default();
+            for p in trajectory_plots(dir, &stem, &key, &names, tr)? {
                 files.push(p.display().to_string());
             }
             let sub = rs[0]
@@ -600,7 +605,7 @@ pub fn fly_toml(m: &absrp_traj::mission::MissionConfig) -> Result<String, CliErr
 }
 
 /// MCAP: config as metadata; /sweep/design (one message per design, log time = index µs),
-/// /sweep/convergence, and /best/<configuration>/{state,forces,engine} for every kept
+/// /sweep/convergence, and /best/<configuration>/{state,forces,engine,events} for every kept
 /// trajectory (log time = trajectory time).
 fn mcap_bytes(config_text: &str, res: &SweepResult) -> Result<Vec<u8>, CliError> {
     let mut meta = BTreeMap::new();
@@ -643,6 +648,18 @@ fn mcap_bytes(config_text: &str, res: &SweepResult) -> Result<Vec<u8>, CliError>
                 .collect();
             m.channel(schema, &format!("/best/{key}/{part}"), &msgs)?;
         }
+        // the same events channel as `fly` writes
+        let events: Vec<(u64, serde_json::Value)> = tr
+            .events
+            .iter()
+            .map(|e| {
+                (
+                    (e.t_s * 1e9).max(0.0) as u64,
+                    serde_json::to_value(e).unwrap_or_default(),
+                )
+            })
+            .collect();
+        m.channel("absrp.Event", &format!("/best/{key}/events"), &events)?;
     }
     m.finish()
 }

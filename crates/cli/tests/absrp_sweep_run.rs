@@ -115,6 +115,7 @@ fn sweep_writes_outputs_and_is_thread_count_independent() {
         "/sweep/design",
         "/sweep/convergence",
         "/best/rocket_only_blunt/state",
+        "/best/rocket_only_blunt/events",
     ] {
         assert!(topics.iter().any(|x| x == t), "{t} in {topics:?}");
     }

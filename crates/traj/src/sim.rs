@@ -177,16 +177,31 @@ pub enum Stop {
     },
 }
 
+/// A stop's threshold for people: four significant digits, integers above 1000 (a sized
+/// threshold such as 24255.160280372613 kg reads 24255 kg; the exact value is in the config).
+fn short(x: f64) -> String {
+    if !x.is_finite() || x == 0.0 {
+        return format!("{x}");
+    }
+    let digits = (3 - x.abs().log10().floor() as i32).clamp(0, 6) as usize;
+    let t = format!("{x:.digits$}");
+    if t.contains('.') {
+        t.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        t
+    }
+}
+
 impl std::fmt::Display for Stop {
-    /// The condition in words (event logs and printouts).
+    /// The condition in words (event logs, plot labels and printouts).
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match *self {
-            Stop::MachBelow(x) => write!(f, "Mach below {x}"),
-            Stop::AltitudeBelow(x) => write!(f, "altitude below {x} m"),
-            Stop::SpeedBelow(x) => write!(f, "speed below {x} m/s"),
-            Stop::MassBelow(x) => write!(f, "mass below {x} kg"),
-            Stop::OxidizerStoredAbove(x) => write!(f, "stored oxidizer above {x} kg"),
-            Stop::OxidizerStoredBelow(x) => write!(f, "stored oxidizer below {x} kg"),
+            Stop::MachBelow(x) => write!(f, "Mach below {}", short(x)),
+            Stop::AltitudeBelow(x) => write!(f, "altitude below {} m", short(x)),
+            Stop::SpeedBelow(x) => write!(f, "speed below {} m/s", short(x)),
+            Stop::MassBelow(x) => write!(f, "mass below {} kg", short(x)),
+            Stop::OxidizerStoredAbove(x) => write!(f, "stored oxidizer above {} kg", short(x)),
+            Stop::OxidizerStoredBelow(x) => write!(f, "stored oxidizer below {} kg", short(x)),
             Stop::SoftFallWithin {
                 vertical_m_s,
                 horizontal_m_s,
@@ -200,7 +215,9 @@ impl std::fmt::Display for Stop {
                 armed_below_mach,
             } => write!(
                 f,
-                "altitude floor {altitude_m} m (armed below Mach {armed_below_mach})"
+                "altitude floor {} m (armed below Mach {})",
+                short(altitude_m),
+                short(armed_below_mach)
             ),
             Stop::ImpulsiveAltitude { margin_m, .. } => {
                 write!(f, "impulsive-burn altitude reached (margin {margin_m} m)")

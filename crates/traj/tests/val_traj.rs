@@ -584,3 +584,21 @@ fn stop_met_at_phase_start_ends_the_phase() {
     let h = tr.samples.last().unwrap().altitude_m;
     assert!((h - 5e3).abs() < 1.0, "coast phase flew to 5 km: {h}");
 }
+
+/// Stop thresholds read as people write them: four significant digits, integers from 1000
+/// (a sized stop is an exact float such as 24255.160280372613 kg).
+#[test]
+fn stops_describe_their_thresholds_in_four_digits() {
+    for (stop, want) in [
+        (
+            Stop::OxidizerStoredAbove(24255.160280372613),
+            "stored oxidizer above 24255 kg",
+        ),
+        (Stop::MachBelow(3.5815876562050524), "Mach below 3.582"),
+        (Stop::SpeedBelow(1.0), "speed below 1 m/s"),
+        (Stop::AltitudeBelow(0.5), "altitude below 0.5 m"),
+        (Stop::MassBelow(0.0), "mass below 0 kg"),
+    ] {
+        assert_eq!(stop.to_string(), want);
+    }
+}
