@@ -68,7 +68,21 @@ pub fn fly_mission(
 ) -> Result<(MissionConfig, absrp_traj::mission::MissionResult), CliError> {
     let cfg = MissionConfig::from_toml(text).map_err(|e| CliError::from(e).context(source))?;
     let map = match (map, cfg.engine.as_ref()) {
-        (Some(p), _) => Some(Arc::new(PropMap::open(p)?)),
+        (Some(p), engine) => {
+            let m = PropMap::open(p)?;
+            // a map given by hand must be made with this build's thermo data (its O/F and
+            // model are checked against the engine when the mission is flown)
+            let want = format!("{:016x}", absrp_thermo::ThermoDb::embedded().source_hash());
+            if engine.is_some() && m.header.thermo_hash != want {
+                return Err(CliError::input(format!(
+                    "--map {}: made with other thermo data (thermo_hash {}, this build's is \
+                     {want}): regenerate it with absrp-map generate",
+                    p.display(),
+                    m.header.thermo_hash
+                )));
+            }
+            Some(Arc::new(m))
+        }
         (None, Some(e)) if e.map_file.is_none() => {
             // the engine's map on the default grid, from the content-addressed cache
             let db = absrp_thermo::ThermoDb::embedded();

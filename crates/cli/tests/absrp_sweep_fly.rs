@@ -236,12 +236,19 @@ fn fly_refuses_a_map_made_for_another_engine() {
     let map = dir.join("maps").join("mg_co2_of4_mean.map");
     let good = std::fs::read_to_string(data("fly_absrp_only.toml")).unwrap();
     assert!(good.contains("of = 12.0") && good.contains("model = \"mean\""));
-    for (text, needle) in [
+    // the engine's own map, but made with other thermo data
+    let foreign = dir.join("foreign.map");
+    let mut m = absrp_propmap::map::PropMap::open(&map).unwrap();
+    m.header.thermo_hash = "0123456789abcdef".into();
+    m.save_as(&foreign, true).unwrap();
+    let of4 = good.replace("of = 12.0", "of = 4.0");
+    for (text, map, needle) in [
         // the bundled engine is O/F 12; the map is for O/F 4
-        (good.clone(), "engine.of"),
+        (good.clone(), &map, "engine.of"),
+        (of4.clone(), &foreign, "thermo_hash"),
         (
-            good.replace("of = 12.0", "of = 4.0")
-                .replace("model = \"mean\"", "model = \"cp\""),
+            of4.replace("model = \"mean\"", "model = \"cp\""),
+            &map,
             "engine.model",
         ),
     ] {
@@ -251,7 +258,7 @@ fn fly_refuses_a_map_made_for_another_engine() {
             .args(["fly", "--config"])
             .arg(&cfg)
             .arg("--map")
-            .arg(&map)
+            .arg(map)
             .arg("--out")
             .arg(dir.join("out"))
             .output()

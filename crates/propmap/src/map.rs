@@ -244,8 +244,25 @@ pub const ARRAYS: [(&str, &str); 9] = [
     ("p_exp_inv_pa", "Pa"),
 ];
 
+/// Physical range of each payload array (in [`ARRAYS`] order), checked on every load:
+/// pressures 1 µPa–1 GPa (the grid spans 1 kPa–100 MPa chambers expanded to 1e-4 of the
+/// throat pressure), temperatures 50–10,000 K, I_SP up to 1,000 s (above any chemical
+/// propellant), mass fluxes up to 1e6 kg/(m² s) (a 100 MPa chamber chokes near 1e5), the flux
+/// coordinate w_max 0–1e6.
+pub const PHYSICAL_RANGE: [(f64, f64); 9] = [
+    (1e-6, 1e9),
+    (1e-6, 1e9),
+    (50.0, 1e4),
+    (50.0, 1e4),
+    (1e-9, 1e6),
+    (1.0, 1000.0),
+    (1e-12, 1e6),
+    (0.0, 1e6),
+    (1e-6, 1e9),
+];
+
 impl PropMap {
-    /// Assemble a map from its tables (lengths checked).
+    /// Assemble a map from its tables (lengths and physical ranges checked).
     pub fn from_tables(header: MapHeader, tables: [Vec<f64>; 9]) -> Result<Self> {
         header
             .check_meaning()
@@ -284,6 +301,20 @@ impl PropMap {
                 return Err(PropMapError::Format {
                     path: String::new(),
                     message: format!("array {name} holds {v}: values must be positive (NaN marks a missing point)"),
+                });
+            }
+        }
+        // a map whose checksum holds can still carry impossible numbers (every pressure
+        // 1e-300 Pa, I_SP 1e300 s): each table must lie in its physical range
+        for (k, t) in tables.iter().enumerate() {
+            let (name, units) = ARRAYS[k];
+            let (lo, hi) = PHYSICAL_RANGE[k];
+            if let Some(v) = t.iter().find(|v| v.is_finite() && !(lo..=hi).contains(*v)) {
+                return Err(PropMapError::Format {
+                    path: String::new(),
+                    message: format!(
+                        "array {name} holds {v} {units}: outside its physical range {lo:e}..={hi:e} {units}"
+                    ),
                 });
             }
         }

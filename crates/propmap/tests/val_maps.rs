@@ -293,6 +293,45 @@ fn file_roundtrip_and_corruption() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
+/// Tables a valid checksum cannot vouch for: every inverted expansion pressure 1e-300 Pa (a
+/// design used to "land" on it), I_SP 1e300 s, a chamber at 1e-300 K. Each is refused with its
+/// array and range named, and the map as generated lies inside every range.
+#[test]
+fn absurd_tables_are_refused_with_their_array() {
+    let m = map(MapModel::Mean);
+    let t = m.tables();
+    for (k, (lo, hi)) in absrp_propmap::map::PHYSICAL_RANGE.iter().enumerate() {
+        assert!(
+            t[k].iter()
+                .filter(|v| v.is_finite())
+                .all(|v| (lo..=hi).contains(&v)),
+            "generated {} outside {lo}..={hi}",
+            absrp_propmap::map::ARRAYS[k].0
+        );
+    }
+    for (name, value) in [
+        ("p_exp_inv_pa", 1e-300),
+        ("isp_s", 1e300),
+        ("t_chamber_k", 1e-300),
+    ] {
+        let k = absrp_propmap::map::ARRAYS
+            .iter()
+            .position(|a| a.0 == name)
+            .unwrap();
+        let mut tables: [Vec<f64>; 9] = std::array::from_fn(|i| t[i].to_vec());
+        for v in tables[k].iter_mut().filter(|v| v.is_finite()) {
+            *v = value;
+        }
+        let e = PropMap::from_tables(m.header.clone(), tables)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains(name) && e.contains("physical range"),
+            "{name}: {e}"
+        );
+    }
+}
+
 /// docs/map-format.md's Python reader (numpy) reads a map; skipped cleanly without Python.
 #[test]
 fn python_reader_snippet() {
