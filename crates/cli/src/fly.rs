@@ -541,7 +541,11 @@ pub(crate) fn trajectory_plots(
             "force (kN)",
             vec![
                 ("aero drag", f(|x| x.drag_n)),
-                ("thrust", f(|x| x.thrust_n)),
+                // the landing's thrust jumps where each closed-loop re-solve starts a new plan
+                (
+                    "thrust (steps at each guidance re-solve)",
+                    f(|x| x.thrust_n),
+                ),
                 ("ram drag", f(|x| x.ram_drag_n)),
                 ("inlet pressure", f(|x| x.inlet_pressure_n)),
                 ("exit pressure", f(|x| x.exit_pressure_n)),

@@ -89,6 +89,17 @@ fn log_label(v: f64) -> String {
     }
 }
 
+/// Tick label of a linear axis: the shortest decimal of the tick to 6 decimals ("20", not
+/// "20.0"; "0.25").
+fn lin_label(v: f64) -> String {
+    let r = (v * 1e6).round() / 1e6;
+    if r == 0.0 {
+        "0".into()
+    } else {
+        format!("{r}")
+    }
+}
+
 /// Axis range of the finite values `v` (positive ones on a log axis), padded.
 fn axis_range(v: impl Iterator<Item = f64>, log: bool) -> Option<(f64, f64)> {
     let (lo, hi) = v
@@ -186,9 +197,13 @@ fn draw_lines(path: &Path, l: &Lines, x_log: bool, y_log: bool) -> Result<(), Cl
                 .label_style(("sans-serif", 14));
             if x_log {
                 mesh.x_label_formatter(&|v| log_label(*v));
+            } else {
+                mesh.x_label_formatter(&|v| lin_label(*v));
             }
             if y_log {
                 mesh.y_label_formatter(&|v| log_label(*v));
+            } else {
+                mesh.y_label_formatter(&|v| lin_label(*v));
             }
             mesh.draw().map_err(perr)?;
             for (k, (name, v)) in l.series.iter().enumerate() {
@@ -319,4 +334,20 @@ pub fn scatter(
             .draw()
             .map_err(perr)?;
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{lin_label, log_label};
+
+    #[test]
+    fn tick_labels_are_the_shortest_decimal() {
+        assert_eq!(lin_label(20.0), "20");
+        assert_eq!(lin_label(0.25), "0.25");
+        assert_eq!(lin_label(0.1 + 0.2), "0.3");
+        assert_eq!(lin_label(-0.0), "0");
+        assert_eq!(lin_label(-2.5), "-2.5");
+        assert_eq!(log_label(1e6), "1e6");
+        assert_eq!(log_label(0.5), "0.5");
+    }
 }
