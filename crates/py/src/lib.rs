@@ -256,6 +256,13 @@ fn equilibrium(
     let need = |name: &str, v: Option<f64>| {
         v.ok_or_else(|| bad(format!("equilibrium \"{problem}\" needs {name}")))
     };
+    // a NaN threshold compares false with every fraction and returned no species at all
+    if !(0.0..1.0).contains(&threshold) {
+        return Err(bad(format!(
+            "invalid threshold = {}: the smallest mole fraction listed must be in [0, 1)",
+            absrp_thermo::display_number(threshold)
+        )));
+    }
     if !(absrp_thermo::OF_MIN..=absrp_thermo::OF_MAX).contains(&of) {
         return Err(bad(format!(
             "invalid of = {}: the oxidizer-to-fuel mass ratio must be in {}..={}",

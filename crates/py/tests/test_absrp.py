@@ -231,6 +231,9 @@ def test_bad_configs_and_files_raise_one_line(tmp_path):
         absrp.Map.open(junk)
     with pytest.raises(absrp.AbsrpError, match="needs p_pa"):
         absrp.equilibrium("tp", 4.0, t_k=3000.0)
+    for t in [float("nan"), -1e-6, 1.0]:
+        with pytest.raises(absrp.AbsrpError, match="threshold"):
+            absrp.equilibrium("tp", 4.0, t_k=3000.0, p_pa=1e6, threshold=t)
     # a config that contains itself, or is nested 100k deep, used to overflow the stack
     loop = {"vehicle": {}}
     loop["vehicle"]["self"] = loop
