@@ -619,9 +619,13 @@ fn compressor_power(
     pressure_ratio: f64,
     efficiency: f64,
 ) -> PyResult<PyObject> {
-    let c = absrp_sizing::subsystems::compressor_point(mdot_kg_s, t_in_k, pressure_ratio, efficiency)
-        .map_err(sizing_err)?;
-    to_py(py, &serde_json::to_value(c).map_err(|e| bad(e.to_string()))?)
+    let c =
+        absrp_sizing::subsystems::compressor_point(mdot_kg_s, t_in_k, pressure_ratio, efficiency)
+            .map_err(sizing_err)?;
+    to_py(
+        py,
+        &serde_json::to_value(c).map_err(|e| bad(e.to_string()))?,
+    )
 }
 
 /// The tank that stores `mass_kg` of CO2: `state` "liquid" (saturated at `temperature_k`) or
@@ -646,9 +650,12 @@ fn oxidizer_tank(
         temperature_k,
         ..StorageConfig::default()
     };
-    let t = absrp_sizing::subsystems::oxidizer_tank(&cfg, mass_kg, pressure_pa)
-        .map_err(sizing_err)?;
-    to_py(py, &serde_json::to_value(t).map_err(|e| bad(e.to_string()))?)
+    let t =
+        absrp_sizing::subsystems::oxidizer_tank(&cfg, mass_kg, pressure_pa).map_err(sizing_err)?;
+    to_py(
+        py,
+        &serde_json::to_value(t).map_err(|e| bad(e.to_string()))?,
+    )
 }
 
 #[pymodule]
