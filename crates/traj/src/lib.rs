@@ -36,6 +36,8 @@ pub mod planet;
 pub mod shock;
 /// Equations of motion, phases, trajectories.
 pub mod sim;
+/// Phase stops (re-exported as `sim::Stop`).
+pub mod stop;
 /// Aeroshells, heating, bank profile.
 pub mod vehicle;
 

@@ -362,26 +362,30 @@ impl Dispersions {
             value,
             expected,
         };
-        if let Some((lo, _)) = range(&self.mass_kg) {
-            let m = nominal.vehicle.mass_kg;
-            if !(m + lo > 0.0) {
-                return Err(bad(
-                    "dispersions.mass_kg",
+        // a deviation that must leave a positive nominal quantity positive
+        let keeps_positive =
+            |d: &Option<Dist>, field: &'static str, nominal: f64, what: &str| match range(d) {
+                Some((lo, _)) if !(nominal + lo > 0.0) => Err(bad(
+                    field,
                     lo,
-                    format!("a lower bound (or mean - 6 sigma) above -{m:.1} kg, the nominal entry mass"),
-                ));
-            }
-        }
-        if let Some((lo, _)) = range(&self.entry_speed_m_s) {
-            let v = nominal.entry.speed_m_s;
-            if !(v + lo > 0.0) {
-                return Err(bad(
-                    "dispersions.entry_speed_m_s",
-                    lo,
-                    format!("a lower bound (or mean - 6 sigma) above -{v:.1} m/s, the nominal entry speed"),
-                ));
-            }
-        }
+                    format!(
+                        "a lower bound (or mean - 6 sigma) above -{nominal:.1}, the nominal {what}"
+                    ),
+                )),
+                _ => Ok(()),
+            };
+        keeps_positive(
+            &self.mass_kg,
+            "dispersions.mass_kg",
+            nominal.vehicle.mass_kg,
+            "entry mass (kg)",
+        )?;
+        keeps_positive(
+            &self.entry_speed_m_s,
+            "dispersions.entry_speed_m_s",
+            nominal.entry.speed_m_s,
+            "entry speed (m/s)",
+        )?;
         if let Some((lo, hi)) = range(&self.entry_gamma_deg) {
             let g = nominal.entry.gamma_deg;
             if !(g + lo > -90.0 && g + hi < 90.0) {
