@@ -102,6 +102,21 @@ pub fn run_design(
     case: &Case,
     map: Option<Arc<PropMap>>,
 ) -> Result<DesignResult> {
+    let mut v = run_design_candidates(ctx, index, case, map, Alternatives::NONE)?;
+    Ok(v.swap_remove(0))
+}
+
+/// [`run_design`] and, when it closes feasibly, up to `alternatives` more closed designs of the
+/// same case that stage earlier along the same entry (see [`earlier_stagings`]): the
+/// candidates a sizing to a landing probability chooses from ([`crate::margins`]). The first
+/// element is always [`run_design`]'s result.
+pub fn run_design_candidates(
+    ctx: &RunContext,
+    index: usize,
+    case: &Case,
+    map: Option<Arc<PropMap>>,
+    alternatives: Alternatives,
+) -> Result<Vec<DesignResult>> {
     let (arch, kind, d) = (case.architecture, case.aeroshell, &case.design);
     let sm = StagingMap::build(
         &ctx.setup,
@@ -154,7 +169,7 @@ pub fn run_design(
             sm.grid.len(),
             most_common(&sm.reasons)
         );
-        return Ok(res);
+        return Ok(vec![res]);
     }
     let ga = optimise(&ctx.setup, kind, &sm, &ctx.entry, &rockets, &ctx.ga)?;
     res.ga_evaluations = ga.evaluations;
@@ -280,55 +295,36 @@ pub fn run_design(
         points.extend(ga_point);
     }
     let mut closure_failure: Option<(String, Evaluation)> = None;
-    for p in points.into_iter().take(CLOSURE_CANDIDATES) {
-        let attempt = close_point(ctx, case, map.clone(), bank, &p)?;
+    let mut closed_at = None;
+    for (k, p) in points.iter().enumerate().take(CLOSURE_CANDIDATES) {
+        let attempt = close_point(ctx, case, map.clone(), bank, p)?;
         let Some((ev, closure, landing)) = attempt.closed else {
             if closure_failure.is_none() {
-                closure_failure = Some((attempt.reason, p.ev));
+                closure_failure = Some((attempt.reason, p.ev.clone()));
             }
             continue;
         };
-        res.entry_flight_mass_kg = closure.entry_mass_kg;
-        res.closure_iterations = closure.iterations;
-        res.closure_residual_kg = closure.residual_kg;
-        res.verified_propellant_kg = closure.flight.fuel_kg;
-        res.verified_touchdown_m_s = ev.touchdown_speed_m_s;
-        res.verified = closure.converged && closure.flight.landed;
-        res.mission = Some(closure.flight.mission.clone());
-        let tr = closure.flight.trajectory;
-        if let Some((st, _)) = crate::closure::staging_of(&tr) {
-            res.staging = Some(st);
-        }
-        res.staging_mach = p.mach;
-        res.impulsive_mach = ev.landing_start_mach;
-        res.bank_deg = bank.to_vec();
-        res.landing = landing;
-        res.compressor = crate::compressor::worst(&tr, ctx.compressor.model);
-        res.mass = Some(ev.mass);
-        res.trajectory = Some(tr);
-        if !ev.feasible {
-            // verified flights that do not close (e.g. a negative payload) are reported as
-            // such; a failed landing tries the next point
-            if closure_failure.is_none() {
-                closure_failure = Some((ev.reason.clone(), ev.clone()));
+        match fill_closed(ctx, &mut res, bank, p, ev, closure, landing) {
+            Filled::Feasible | Filled::VerifiedInfeasible => {
+                closed_at = Some(k);
+                break;
             }
-            if res.verified {
-                res.reason = ev.reason.clone();
-                res.evaluation = Some(ev);
-                return Ok(res);
+            Filled::Failed(why, ev) => {
+                // verified flights that do not close (e.g. a negative payload) are reported
+                // as such; a failed landing tries the next point
+                if closure_failure.is_none() {
+                    closure_failure = Some((why, *ev));
+                }
             }
-            res.evaluation = Some(ev);
-            continue;
         }
-        res.feasible = true;
-        res.reason.clear();
-        if let Some(why) = ctx.compressor.violation(res.compressor.as_ref()) {
-            res.feasible = false;
-            res.reason = why;
+    }
+    if let Some(k) = closed_at {
+        let mut out = vec![res];
+        if alternatives.count > 0 && out[0].feasible {
+            let more = earlier_stagings(ctx, case, map, bank, &points, k, alternatives, &out[0])?;
+            out.extend(more);
         }
-        res.payload_fraction = ev.mass.payload_fraction;
-        res.evaluation = Some(ev);
-        return Ok(res);
+        return Ok(out);
     }
     if let Some((why, ev)) = closure_failure {
         res.reason = format!("not closed: {why}");
@@ -336,7 +332,7 @@ pub fn run_design(
             res.mass = Some(ev.mass);
             res.evaluation = Some(ev);
         }
-        return Ok(res);
+        return Ok(vec![res]);
     }
     res.reason = match first_failure {
         Some((r, ev)) => {
@@ -350,7 +346,7 @@ pub fn run_design(
             sm.grid.len()
         ),
     };
-    Ok(res)
+    Ok(vec![res])
 }
 
 /// Keep the first failure of a design's screened points, unless a later one flew to the end
@@ -442,6 +438,135 @@ fn close_point(
         closed: Some((ev, c, landing)),
         reason: String::new(),
     })
+}
+
+/// How a closed design loop came out: feasible, verified but not closing (e.g. a negative
+/// payload; reported as it is), or failed (the next point is tried).
+enum Filled {
+    Feasible,
+    VerifiedInfeasible,
+    Failed(String, Box<Evaluation>),
+}
+
+/// Write the closed design loop of point `p` into `res` (every field a closure sets).
+fn fill_closed(
+    ctx: &RunContext,
+    res: &mut DesignResult,
+    bank: &[f64],
+    p: &FlownPoint,
+    ev: Evaluation,
+    closure: Closure,
+    landing: Option<LandingVerification>,
+) -> Filled {
+    res.entry_flight_mass_kg = closure.entry_mass_kg;
+    res.closure_iterations = closure.iterations;
+    res.closure_residual_kg = closure.residual_kg;
+    res.verified_propellant_kg = closure.flight.fuel_kg;
+    res.verified_touchdown_m_s = ev.touchdown_speed_m_s;
+    res.verified = closure.converged && closure.flight.landed;
+    res.mission = Some(closure.flight.mission.clone());
+    let tr = closure.flight.trajectory;
+    if let Some((st, _)) = crate::closure::staging_of(&tr) {
+        res.staging = Some(st);
+    }
+    res.staging_mach = p.mach;
+    res.impulsive_mach = ev.landing_start_mach;
+    res.bank_deg = bank.to_vec();
+    res.landing = landing;
+    res.compressor = crate::compressor::worst(&tr, ctx.compressor.model);
+    res.mass = Some(ev.mass);
+    res.trajectory = Some(tr);
+    if !ev.feasible {
+        let why = ev.reason.clone();
+        if res.verified {
+            res.reason = why;
+            res.evaluation = Some(ev);
+            return Filled::VerifiedInfeasible;
+        }
+        let kept = Box::new(ev.clone());
+        res.evaluation = Some(ev);
+        return Filled::Failed(why, kept);
+    }
+    res.feasible = true;
+    res.reason.clear();
+    if let Some(why) = ctx.compressor.violation(res.compressor.as_ref()) {
+        res.feasible = false;
+        res.reason = why;
+    }
+    res.payload_fraction = ev.mass.payload_fraction;
+    res.evaluation = Some(ev);
+    Filled::Feasible
+}
+
+/// Default spacing of the earlier staging instants a sizing to a landing probability
+/// compares, s (the refinement's coarse stride on the 1 s entry log).
+pub const EARLIER_STAGING_STEP_S: f64 = REFINE_STRIDE as f64;
+
+/// The alternative designs [`run_design_candidates`] closes besides the chosen one.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Alternatives {
+    /// How many (0: none).
+    pub count: usize,
+    /// Their spacing in staging time along the entry, s.
+    pub step_s: f64,
+}
+
+impl Alternatives {
+    pub const NONE: Alternatives = Alternatives {
+        count: 0,
+        step_s: EARLIER_STAGING_STEP_S,
+    };
+}
+
+/// Up to `alt.count` more closed, feasible designs staging earlier than the chosen point
+/// `points[k]` (of `first`, its closed design) along the same entry: the latest screened
+/// point at least `j × alt.step_s` before it for j = 1, 2, … (at most 4 × count tries), each
+/// closed by the same design loop.
+/// Staging earlier costs propellant on the nominal and buys time and altitude for the
+/// descent and the landing under dispersions; which is worth more is for the Monte Carlo
+/// to judge, with the same draws for every candidate.
+#[allow(clippy::too_many_arguments)]
+fn earlier_stagings(
+    ctx: &RunContext,
+    case: &Case,
+    map: Option<Arc<PropMap>>,
+    bank: &[f64],
+    points: &[FlownPoint],
+    k: usize,
+    alt: Alternatives,
+    first: &DesignResult,
+) -> Result<Vec<DesignResult>> {
+    let t0 = points[k].t_s;
+    let (n, step) = (alt.count, alt.step_s);
+    let mut used = vec![k];
+    let mut out = Vec::new();
+    let mut j = 1;
+    // the screened points by staging time, latest first
+    let mut order: Vec<usize> = (0..points.len()).collect();
+    order.sort_by(|&a, &b| points[b].t_s.total_cmp(&points[a].t_s));
+    while out.len() < n && j <= 4 * n {
+        let target = t0 - j as f64 * step;
+        j += 1;
+        let Some(&i) = order
+            .iter()
+            .find(|&&i| points[i].t_s <= target + 1e-9 && !used.contains(&i))
+        else {
+            break;
+        };
+        used.push(i);
+        let p = &points[i];
+        let attempt = close_point(ctx, case, map.clone(), bank, p)?;
+        let Some((ev, closure, landing)) = attempt.closed else {
+            continue;
+        };
+        let mut r = first.clone();
+        if let Filled::Feasible = fill_closed(ctx, &mut r, bank, p, ev, closure, landing) {
+            if r.feasible {
+                out.push(r);
+            }
+        }
+    }
+    Ok(out)
 }
 
 /// Sample stride of the coarse pass of the staging-instant refinement (entry log: 1 s).
