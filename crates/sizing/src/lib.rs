@@ -29,6 +29,9 @@ pub mod maps;
 pub mod margins;
 /// Mass estimating relations and payload.
 pub mod mass;
+/// Sizing to a landing probability: candidates on common random numbers, the reserve on
+/// the vehicle that carries it, a fresh verification.
+pub mod robust;
 /// One design run: staging map, GA, verification.
 pub mod run;
 /// The supersonic staging map over (h, v, γ).

@@ -46,10 +46,47 @@ pub struct MarginSettings {
     pub runs: usize,
     #[serde(default)]
     pub seed: u64,
+    /// Designs compared per case: the nominal one and `candidates − 1` that stage earlier
+    /// along the same entry ([`crate::run::run_design_candidates`]), every one flown on the
+    /// same draws (common random numbers); the best margined payload is kept.
+    #[serde(default = "one")]
+    pub candidates: usize,
+    /// Spacing of those earlier staging instants, s.
+    #[serde(default = "staging_step")]
+    pub staging_step_s: f64,
+    /// Monte Carlo sizings per design: 1 flies the verification flight's mass; each further
+    /// one flies the vehicle re-sized by the previous one (its reserve aboard), on the same
+    /// draws, so the reserve is that of the vehicle that carries it.
+    #[serde(default = "one")]
+    pub mass_iterations: usize,
+    /// Runs of those further sizings (default: `runs`; the first `runs` of them are the
+    /// screening's draws).
+    #[serde(default)]
+    pub sizing_runs: Option<usize>,
+    /// Fresh dispersed runs that verify the sized design (0: none): the re-sized vehicle at
+    /// its own entry mass, on draws of `verify_seed`, landing only on the propellant it
+    /// carries.
+    #[serde(default)]
+    pub verify_runs: usize,
+    /// Seed of the verification runs (default: `seed` + 1; must differ from `seed`).
+    #[serde(default)]
+    pub verify_seed: Option<u64>,
     /// As in `absrp-sweep mc` configs (every input, applied by the same
     /// [`dispersed_mission`] and [`run_atmosphere`]).
     pub dispersions: Dispersions,
 }
+
+fn one() -> usize {
+    1
+}
+
+fn staging_step() -> f64 {
+    crate::run::EARLIER_STAGING_STEP_S
+}
+
+/// Most designs compared per case, and most Monte Carlo sizings per design.
+pub const MAX_CANDIDATES: usize = 16;
+pub const MAX_MASS_ITERATIONS: usize = 5;
 
 /// Most runs per design.
 pub const MAX_MARGIN_RUNS: usize = 100_000;
@@ -71,9 +108,62 @@ impl MarginSettings {
                 expected: format!("must be in 10..={MAX_MARGIN_RUNS}"),
             });
         }
+        if !(1..=MAX_CANDIDATES).contains(&self.candidates) {
+            return Err(SizingError::InvalidInput {
+                field: "margins.candidates",
+                value: self.candidates as f64,
+                expected: format!("must be in 1..={MAX_CANDIDATES}"),
+            });
+        }
+        let step = self.staging_step_s;
+        if !(step.is_finite() && (1.0..=120.0).contains(&step)) {
+            return Err(SizingError::InvalidInput {
+                field: "margins.staging_step_s",
+                value: step,
+                expected: "seconds in [1, 120]".into(),
+            });
+        }
+        if !(1..=MAX_MASS_ITERATIONS).contains(&self.mass_iterations) {
+            return Err(SizingError::InvalidInput {
+                field: "margins.mass_iterations",
+                value: self.mass_iterations as f64,
+                expected: format!("must be in 1..={MAX_MASS_ITERATIONS}"),
+            });
+        }
+        if let Some(n) = self.sizing_runs {
+            if !(10..=MAX_MARGIN_RUNS).contains(&n) {
+                return Err(SizingError::InvalidInput {
+                    field: "margins.sizing_runs",
+                    value: n as f64,
+                    expected: format!("must be in 10..={MAX_MARGIN_RUNS}"),
+                });
+            }
+        }
+        if self.verify_runs != 0 && !(10..=MAX_MARGIN_RUNS).contains(&self.verify_runs) {
+            return Err(SizingError::InvalidInput {
+                field: "margins.verify_runs",
+                value: self.verify_runs as f64,
+                expected: format!("0 (no verification) or 10..={MAX_MARGIN_RUNS}"),
+            });
+        }
+        if self.verify_runs > 0 && self.verify_seed() == self.seed {
+            return Err(SizingError::InvalidInput {
+                field: "margins.verify_seed",
+                value: self.seed as f64,
+                expected: "a seed other than margins.seed (the verification draws are fresh)"
+                    .into(),
+            });
+        }
         let d = &self.dispersions;
         d.validate()
             .map_err(|e| SizingError::Config(format!("margins.dispersions: {e}")))
+    }
+}
+
+impl MarginSettings {
+    /// The seed of the verification runs.
+    pub fn verify_seed(&self) -> u64 {
+        self.verify_seed.unwrap_or(self.seed.wrapping_add(1))
     }
 }
 
@@ -124,6 +214,19 @@ pub struct MarginResult {
     pub payload_fraction: f64,
     /// The most common reason of the failed runs.
     pub failure: String,
+    /// Monte Carlo sizings flown ([`crate::robust`]: 1 = at the verification flight's mass).
+    #[serde(default = "one")]
+    pub mass_iterations: usize,
+    /// Reserve aboard the flights of this sizing, kg (0: the verification flight's mass; the
+    /// sized reserve minus this is what the mass iterations left unconverged).
+    #[serde(default)]
+    pub reserve_flown_kg: f64,
+    /// The designs compared (empty when only the nominal one was, [`crate::robust`]).
+    #[serde(default)]
+    pub candidates: Vec<crate::robust::Candidate>,
+    /// The fresh Monte Carlo of the sized vehicle (`verify_runs > 0`).
+    #[serde(default)]
+    pub verification: Option<crate::robust::Verification>,
 }
 
 /// Fly run `x` of the sized design `r`: its verification flight's mission with
@@ -236,5 +339,9 @@ pub fn size_with_margin(
         mass,
         payload_fraction,
         failure,
+        mass_iterations: 1,
+        reserve_flown_kg: 0.0,
+        candidates: vec![],
+        verification: None,
     })
 }

@@ -292,49 +292,16 @@ fn run_cases(
             let map = (c.architecture != Architecture::RocketOnly)
                 .then_some(map)
                 .flatten();
-            let mut r = run_design(&ctx, *i, c, map.clone())?;
-            if let (Some(m), true) = (&cfg.margins, r.feasible) {
-                let nominal = r.nominal().ok_or_else(|| SizingError::InvalidInput {
-                    field: "design",
-                    value: r.index as f64,
-                    expected: "a sized design with its verification flight".into(),
-                })?;
-                let margin =
-                    crate::margins::size_with_margin(&ctx, &cfg.atmosphere, &nominal, map, m)?;
-                apply_margin(&mut r, margin);
-            }
+            let r = match &cfg.margins {
+                Some(m) => crate::robust::run_robust(&ctx, &cfg.atmosphere, *i, c, map, m)?,
+                None => run_design(&ctx, *i, c, map)?,
+            };
             progress(done.fetch_add(1, Ordering::SeqCst) + 1, total);
             Ok(r)
         })
         .collect::<Result<Vec<_>>>()?;
     keep_best_trajectories(&mut results, cfg.trajectories_per_configuration);
     Ok(results)
-}
-
-/// The design sized with its margin: payload fraction, mass and feasibility are the
-/// margined ones (the nominal ones stay in the margin result).
-fn apply_margin(r: &mut DesignResult, m: crate::margins::MarginResult) {
-    r.payload_fraction = m.payload_fraction;
-    match m.mass {
-        Some(mass) if mass.feasible => r.mass = Some(mass),
-        Some(mass) => {
-            r.mass = Some(mass);
-            r.feasible = false;
-            r.reason = "negative payload with the Monte Carlo propellant margin".into();
-        }
-        None => {
-            r.feasible = false;
-            r.reason = format!(
-                "{} of {} dispersed runs land, below the {:.1} % sized for; most common \
-                 failure: {}",
-                m.landed,
-                m.runs,
-                100.0 * m.target_probability,
-                m.failure
-            );
-        }
-    }
-    r.margin = Some(m);
 }
 
 /// Drop the trajectories of all but the best `per_configuration` feasible designs of each

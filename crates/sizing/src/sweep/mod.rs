@@ -277,8 +277,9 @@ pub struct SweepConfig {
     #[serde(default)]
     pub maps: MapsConfig,
     /// Size every closed design's propellant for a landing probability by Monte Carlo
-    /// instead of the nominal flight ([`crate::margins`]).
-    #[serde(default)]
+    /// instead of the nominal flight ([`crate::margins`], [`crate::robust`]); `[robust]` is
+    /// the same section.
+    #[serde(default, alias = "robust")]
     pub margins: Option<crate::margins::MarginSettings>,
     /// Fly every ABSRP engine's air-breathing operation on a response surface of an
     /// exploration study instead of the maps (thesis §4.3's reduced-order question,

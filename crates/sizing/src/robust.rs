@@ -1,0 +1,319 @@
+//! Sizing to a landing probability (`[robust]`, alias `[margins]`): choose among a case's
+//! closed designs the one with the best payload at the landing probability, size its
+//! reserve on the vehicle that carries it, and verify it with fresh draws.
+//!
+//! 1. **Candidates.** The design run closes its nominal optimum and, with
+//!    `candidates > 1`, designs that stage earlier along the same entry
+//!    ([`crate::run::run_design_candidates`]): the staging instant is the design variable
+//!    the dispersions punish (a late staging leaves the descent and the landing too little
+//!    altitude). Each is sized by [`size_with_margin`] on the *same* draws (run k of every
+//!    candidate uses stream k of `seed`: common random numbers, so the comparison is not
+//!    noise). The best margined payload wins; ties go to the nominal one.
+//! 2. **Mass iterations.** The reserve makes the vehicle heavier, and a heavier vehicle burns
+//!    more: the reserve x must satisfy x = g(x), g being the reserve sized on a vehicle with
+//!    x aboard. With `mass_iterations = n`, the chosen design is sized again up to n − 1
+//!    times (until g(x) − x is under 1 kg): first with x_1 = g(0) aboard, then with
+//!    x + (g(x) − x)/(1 − s), s being the undispersed flight's extra burn per kg aboard
+//!    (measured, not assumed), each on `sizing_runs`
+//!    draws of the same seed (a larger sample than the screening's: the 99 % quantile of 200
+//!    runs sizes a vehicle that lands 97 % of fresh runs, measured on Rocket-Only blunt).
+//! 3. **Verification.** `verify_runs` fresh runs (seed `verify_seed`) fly the sized vehicle
+//!    (the verification flight with the reserve aboard); a run lands only if it lands and burns no more than the propellant
+//!    aboard (the verification flight's burn + the reserve, i.e. the quantile sized for; the
+//!    10 % propellant margin is not spent). The success
+//!    fraction and its one-sided 95 % Clopper–Pearson lower bound are reported.
+
+use crate::context::RunContext;
+use crate::design::Case;
+use crate::error::{Result, SizingError};
+use crate::margins::{fly_dispersed, size_with_margin, MarginResult, MarginRun, MarginSettings};
+use crate::run::{run_design_candidates, Alternatives, DesignResult};
+use absrp_propmap::PropMap;
+use absrp_traj::mission::AtmosphereConfig;
+use absrp_traj::montecarlo::sample_inputs;
+use absrp_traj::montecarlo::stats::clopper_pearson_lower;
+use absrp_traj::montecarlo::RunInputs;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+use std::sync::Arc;
+
+/// One design a sizing to a landing probability compared.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Candidate {
+    /// Staging Mach number (the flown trigger) and the time it staged on the nominal, s.
+    pub staging_mach: f64,
+    pub staging_altitude_m: f64,
+    pub nominal_payload_fraction: f64,
+    pub landed: usize,
+    pub runs: usize,
+    /// Payload fraction with its Monte Carlo reserve (−∞ when it cannot be sized).
+    pub payload_fraction: f64,
+    pub chosen: bool,
+}
+
+/// The fresh Monte Carlo of the sized vehicle.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Verification {
+    pub runs: usize,
+    pub seed: u64,
+    /// Entry mass flown: the verification flight's plus the reserve, kg.
+    pub entry_mass_kg: f64,
+    /// Propellant aboard a run may burn (the verification flight's burn + the reserve), kg.
+    pub usable_propellant_kg: f64,
+    /// Runs that landed on the propellant aboard.
+    pub landed: usize,
+    pub landing_probability: f64,
+    /// One-sided 95 % Clopper–Pearson lower bound of the landing probability.
+    pub landing_probability_lower95: f64,
+    /// The undispersed run of the sized vehicle.
+    pub undispersed: MarginRun,
+    /// Failures by cause (the reason's words; "propellant exhausted" for a landing that
+    /// burned more than aboard), most common first.
+    pub failures: Vec<(String, usize)>,
+}
+
+/// Run one case sized to `m.landing_probability`: see the module docs. Returns the design
+/// run's own result unchanged when it does not close feasibly.
+pub fn run_robust(
+    ctx: &RunContext,
+    atmosphere: &AtmosphereConfig,
+    index: usize,
+    case: &Case,
+    map: Option<Arc<PropMap>>,
+    m: &MarginSettings,
+) -> Result<DesignResult> {
+    let alternatives = Alternatives {
+        count: m.candidates - 1,
+        step_s: m.staging_step_s,
+    };
+    let candidates = run_design_candidates(ctx, index, case, map.clone(), alternatives)?;
+    if !candidates[0].feasible {
+        return Ok(candidates.into_iter().next().expect("one design result"));
+    }
+    // every candidate on the same draws
+    let mut sized: Vec<(DesignResult, MarginResult)> = Vec::with_capacity(candidates.len());
+    for r in candidates {
+        let margin = size_with_margin(ctx, atmosphere, &nominal(&r)?, map.clone(), m)?;
+        sized.push((r, margin));
+    }
+    let best = (0..sized.len())
+        .max_by(|&a, &b| {
+            sized[a]
+                .1
+                .payload_fraction
+                .total_cmp(&sized[b].1.payload_fraction)
+                .then(b.cmp(&a))
+        })
+        .expect("one candidate");
+    let summary: Vec<Candidate> = sized
+        .iter()
+        .enumerate()
+        .map(|(k, (r, mr))| Candidate {
+            staging_mach: r.staging_mach,
+            staging_altitude_m: r.staging.as_ref().map_or(f64::NAN, |s| s.altitude_m),
+            nominal_payload_fraction: r.payload_fraction,
+            landed: mr.landed,
+            runs: mr.runs,
+            payload_fraction: mr.payload_fraction,
+            chosen: k == best,
+        })
+        .collect();
+    let (mut r, mut margin) = sized.swap_remove(best);
+    // the reserve sized on the vehicle that carries it
+    let resize = MarginSettings {
+        runs: m.sizing_runs.unwrap_or(m.runs),
+        ..m.clone()
+    };
+    // the vehicle flown is the verification flight with the reserve aboard: x_0 = 0, then
+    // x_1 = g(0) and Newton-like steps x + (g(x) − x)/(1 − s) towards the fixed point
+    // x = g(x), s being the undispersed flight's extra burn per kg aboard
+    let mut flown_reserve = 0.0;
+    for _ in 1..m.mass_iterations {
+        let Some(mass) = margin.mass.as_ref().filter(|x| x.feasible) else {
+            break;
+        };
+        let gap = mass.reserve_kg - flown_reserve;
+        if gap.abs() < 1.0 {
+            break;
+        }
+        let s = if flown_reserve > 0.0 {
+            let extra = margin.undispersed.propellant_kg - r.verified_propellant_kg;
+            (extra / flown_reserve).clamp(0.0, MAX_BURN_PER_KG)
+        } else {
+            0.0
+        };
+        let next_reserve = (flown_reserve + gap / (1.0 - s)).max(0.0);
+        let heavier = with_reserve(&r, next_reserve)?;
+        let mut nd = nominal(&r)?;
+        nd.mission = &heavier;
+        let next = size_with_margin(ctx, atmosphere, &nd, map.clone(), &resize)?;
+        flown_reserve = next_reserve;
+        margin = MarginResult {
+            mass_iterations: margin.mass_iterations + 1,
+            reserve_flown_kg: flown_reserve,
+            // the nominal sizing stays that of the verification flight
+            nominal_propellant_kg: margin.nominal_propellant_kg,
+            nominal_payload_fraction: margin.nominal_payload_fraction,
+            ..next
+        };
+    }
+    margin.candidates = summary;
+    // a design that cannot be sized (or does not close with its reserve) is not verified
+    if m.verify_runs > 0 && margin.mass.as_ref().is_some_and(|x| x.feasible) {
+        margin.verification = Some(verify_sized(ctx, atmosphere, &r, &margin, map, m)?);
+    }
+    apply_margin(&mut r, margin);
+    Ok(r)
+}
+
+/// Most extra burn per kg of reserve aboard the fixed-point step trusts (a burn that grows
+/// faster than this has no useful fixed point; measured 0.15–0.26 on the Table 10 rocket
+/// designs).
+const MAX_BURN_PER_KG: f64 = 0.9;
+
+fn no_mission(index: usize) -> impl Fn() -> SizingError {
+    move || SizingError::InvalidInput {
+        field: "design",
+        value: index as f64,
+        expected: "a sized design with its verification flight".into(),
+    }
+}
+
+/// The verification flight of `r` with `reserve_kg` more propellant aboard (its entry mass
+/// that much higher; the triggers, bank profile and guidance unchanged).
+fn with_reserve(r: &DesignResult, reserve_kg: f64) -> Result<absrp_traj::mission::MissionConfig> {
+    let mut m = r.mission.clone().ok_or_else(no_mission(r.index))?;
+    m.vehicle.mass_kg += reserve_kg;
+    Ok(m)
+}
+
+fn nominal(r: &DesignResult) -> Result<crate::margins::NominalDesign<'_>> {
+    r.nominal().ok_or_else(no_mission(r.index))
+}
+
+/// Fly `m.verify_runs` fresh dispersed runs of the design `r` sized by `margin`: see the
+/// module docs.
+pub fn verify_sized(
+    ctx: &RunContext,
+    atmosphere: &AtmosphereConfig,
+    r: &DesignResult,
+    margin: &MarginResult,
+    map: Option<Arc<PropMap>>,
+    m: &MarginSettings,
+) -> Result<Verification> {
+    let Some(mass) = margin.mass.as_ref() else {
+        return Err(SizingError::InvalidInput {
+            field: "margins.landing_probability",
+            value: m.landing_probability,
+            expected: "a design that can be sized for it before it is verified".into(),
+        });
+    };
+    let sized = with_reserve(r, mass.reserve_kg)?;
+    let mut nd = nominal(r)?;
+    nd.mission = &sized;
+    // the quantile sized for: the verification flight's burn plus the reserve (the mass
+    // model's propellant differs from that burn by the closed loop's residual, < 1 kg)
+    let usable = r.verified_propellant_kg + mass.reserve_kg;
+    let seed = m.verify_seed();
+    let undispersed = fly_dispersed(ctx, atmosphere, &nd, map.clone(), &RunInputs::undispersed())?;
+    let runs: Vec<MarginRun> = (0..m.verify_runs)
+        .into_par_iter()
+        .map(|k| {
+            let x = sample_inputs(&m.dispersions, seed, k);
+            fly_dispersed(ctx, atmosphere, &nd, map.clone(), &x)
+        })
+        .collect::<Result<_>>()?;
+    let mut causes: BTreeMap<String, usize> = BTreeMap::new();
+    let mut landed = 0;
+    for run in &runs {
+        match run_cause(run, usable) {
+            None => landed += 1,
+            Some(c) => *causes.entry(c).or_default() += 1,
+        }
+    }
+    let mut failures: Vec<(String, usize)> = causes.into_iter().collect();
+    failures.sort_by(|a, b| b.1.cmp(&a.1).then(a.0.cmp(&b.0)));
+    Ok(Verification {
+        runs: m.verify_runs,
+        seed,
+        entry_mass_kg: sized.vehicle.mass_kg,
+        usable_propellant_kg: usable,
+        landed,
+        landing_probability: landed as f64 / m.verify_runs as f64,
+        landing_probability_lower95: clopper_pearson_lower(landed, m.verify_runs, 0.95),
+        undispersed,
+        failures,
+    })
+}
+
+/// Why a verification run did not land on `usable` kg of propellant (None: it did).
+pub fn run_cause(run: &MarginRun, usable_kg: f64) -> Option<String> {
+    if run.landed {
+        return (run.propellant_kg > usable_kg).then(|| "propellant exhausted".to_string());
+    }
+    // group by the reason's words, not its numbers
+    let words: Vec<&str> = run
+        .reason
+        .split_whitespace()
+        .filter(|w| !w.chars().any(|c| c.is_ascii_digit()))
+        .collect();
+    Some(if words.is_empty() {
+        "failed".into()
+    } else {
+        words.join(" ")
+    })
+}
+
+/// The design sized with its margin: payload fraction, mass and feasibility are the
+/// margined ones (the nominal ones stay in the margin result).
+pub fn apply_margin(r: &mut DesignResult, m: MarginResult) {
+    r.payload_fraction = m.payload_fraction;
+    match m.mass {
+        Some(mass) if mass.feasible => r.mass = Some(mass),
+        Some(mass) => {
+            r.mass = Some(mass);
+            r.feasible = false;
+            r.reason = "negative payload with the Monte Carlo propellant margin".into();
+        }
+        None => {
+            r.feasible = false;
+            r.reason = format!(
+                "{} of {} dispersed runs land, below the {:.1} % sized for; most common \
+                 failure: {}",
+                m.landed,
+                m.runs,
+                100.0 * m.target_probability,
+                m.failure
+            );
+        }
+    }
+    r.margin = Some(m);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn run(landed: bool, kg: f64, reason: &str) -> MarginRun {
+        MarginRun {
+            landed,
+            reason: reason.into(),
+            propellant_kg: kg,
+        }
+    }
+
+    #[test]
+    fn a_landing_beyond_the_propellant_aboard_is_a_failure() {
+        assert_eq!(run_cause(&run(true, 999.0, ""), 1000.0), None);
+        assert_eq!(
+            run_cause(&run(true, 1000.5, ""), 1000.0).as_deref(),
+            Some("propellant exhausted")
+        );
+        // causes group by words, not numbers
+        assert_eq!(
+            run_cause(&run(false, f64::NAN, "touchdown 3.2 m/s too fast"), 1e9),
+            run_cause(&run(false, f64::NAN, "touchdown 7.9 m/s too fast"), 1e9)
+        );
+    }
+}
