@@ -177,6 +177,17 @@ struct Row<'a> {
     margin_undispersed_propellant_t: f64,
     nominal_propellant_t: f64,
     nominal_payload_fraction: f64,
+    /// `[robust]`: designs compared, the chosen one's staging Mach, the sizings flown and the
+    /// fresh verification (runs, landed on the propellant aboard, one-sided 95 %
+    /// Clopper–Pearson lower bound).
+    robust_candidates: usize,
+    robust_mass_iterations: usize,
+    robust_reserve_flown_t: f64,
+    verify_runs: usize,
+    verify_landed: usize,
+    verify_landing_probability: f64,
+    verify_lower95: f64,
+    verify_failure: String,
     targeting_iterations: usize,
     reason: &'a str,
 }
@@ -190,6 +201,7 @@ fn row(r: &DesignResult) -> Row<'_> {
         |f: fn(&absrp_sizing::MassBreakdown) -> f64| m.as_ref().map_or(f64::NAN, |m| 1e-3 * f(m));
     let ev = r.evaluation.as_ref();
     let e = |f: fn(&absrp_sizing::evaluate::Evaluation) -> f64| ev.map_or(f64::NAN, f);
+    let verification = r.margin.as_ref().and_then(|m| m.verification.as_ref());
     let st = r.staging;
     let s = |f: fn(&absrp_sizing::evaluate::Staging) -> f64| st.as_ref().map_or(f64::NAN, f);
     let d = &r.design;
@@ -301,6 +313,19 @@ fn row(r: &DesignResult) -> Row<'_> {
             .margin
             .as_ref()
             .map_or(f64::NAN, |m| m.nominal_payload_fraction),
+        robust_candidates: r.margin.as_ref().map_or(0, |m| m.candidates.len().max(1)),
+        robust_mass_iterations: r.margin.as_ref().map_or(0, |m| m.mass_iterations),
+        robust_reserve_flown_t: r
+            .margin
+            .as_ref()
+            .map_or(f64::NAN, |m| 1e-3 * m.reserve_flown_kg),
+        verify_runs: verification.map_or(0, |v| v.runs),
+        verify_landed: verification.map_or(0, |v| v.landed),
+        verify_landing_probability: verification.map_or(f64::NAN, |v| v.landing_probability),
+        verify_lower95: verification.map_or(f64::NAN, |v| v.landing_probability_lower95),
+        verify_failure: verification
+            .and_then(|v| v.failures.first())
+            .map_or(String::new(), |(c, n)| format!("{c} ({n})")),
         targeting_iterations: ev.map_or(0, |e| e.targeting_iterations),
         reason: &r.reason,
     }
@@ -722,6 +747,37 @@ pub(crate) fn summary_text(
                         100.0 * m.nominal_payload_fraction,
                         1e-3 * m.nominal_propellant_kg
                     );
+                    for c in &m.candidates {
+                        let _ = writeln!(
+                            t,
+                            "  {:<26} {} staging Mach {:.2} at {:.0} m: nominal {:.1} %, {}/{} land, {}",
+                            "",
+                            if c.chosen { "chosen   " } else { "candidate" },
+                            c.staging_mach,
+                            c.staging_altitude_m,
+                            100.0 * c.nominal_payload_fraction,
+                            c.landed,
+                            c.runs,
+                            if c.payload_fraction.is_finite() {
+                                format!("{:.1} % at the probability", 100.0 * c.payload_fraction)
+                            } else {
+                                "cannot be sized".into()
+                            }
+                        );
+                    }
+                    if let Some(v) = &m.verification {
+                        let _ = writeln!(
+                            t,
+                            "  {:<26} verified by {} fresh runs (seed {}): {} land on the {:.2} t aboard ({:.1} %, 95 % lower bound {:.1} %)",
+                            "",
+                            v.runs,
+                            v.seed,
+                            v.landed,
+                            1e-3 * v.usable_propellant_kg,
+                            100.0 * v.landing_probability,
+                            100.0 * v.landing_probability_lower95
+                        );
+                    }
                 }
             }
             None => {

@@ -346,6 +346,130 @@ fn margins_size_the_propellant_for_a_landing_probability() {
     let _ = std::fs::remove_dir_all(&base);
 }
 
+/// `[robust]`: with every dispersion at zero the chosen design keeps its nominal payload (no
+/// reserve), nothing is re-sized and every fresh verification run is its verification flight
+/// and lands on the nominal propellant, so the one-sided 95 % Clopper–Pearson bound of 10 of 10
+/// is 0.05^(1/10); dispersed, the verification reports what landed on the propellant
+/// aboard, identically on 1 and 2 threads; a verification on the sizing's own seed is
+/// refused.
+#[test]
+fn robust_sizing_compares_candidates_and_verifies_with_fresh_draws() {
+    let base = std::env::temp_dir().join(format!("absrp-sweep-robust-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&base);
+    let small = SMALL.replace("\"rocket_only\"]", "]").replace(", ]", "]");
+    let rows = |dir: &Path| -> Vec<std::collections::HashMap<String, String>> {
+        let csv = std::fs::read_to_string(dir.join("out/summary.csv")).unwrap();
+        let mut rd = csv::Reader::from_reader(csv.as_bytes());
+        let h = rd.headers().unwrap().clone();
+        rd.records()
+            .map(|r| {
+                let r = r.unwrap();
+                h.iter()
+                    .zip(r.iter())
+                    .map(|(a, b)| (a.to_string(), b.to_string()))
+                    .collect()
+            })
+            .collect()
+    };
+    let robust = |dispersions: &str| {
+        format!(
+            "{small}\n[robust]\nlanding_probability = 0.9\nruns = 10\nseed = 4\ncandidates = 2\n\
+             mass_iterations = 2\nsizing_runs = 12\nverify_runs = 10\n[robust.dispersions]\n{dispersions}"
+        )
+    };
+    let zero = robust("entry_gamma_deg = { dist = \"normal\", sigma = 0.0 }\n");
+    let o = run(&base.join("zero"), &zero, &[]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let z = &rows(&base.join("zero"))[0];
+    assert_eq!(z["feasible"], "true", "{}", z["reason"]);
+    assert_eq!(z["payload_fraction"], z["nominal_payload_fraction"]);
+    assert_eq!(z["reserve_t"], "0.0");
+    assert_eq!(
+        z["robust_mass_iterations"], "1",
+        "no reserve, nothing to re-size"
+    );
+    let n: usize = z["robust_candidates"].parse().unwrap();
+    assert!((1..=2).contains(&n), "{n} candidates");
+    assert_eq!(z["verify_runs"], "10");
+    assert_eq!(z["verify_landed"], "10");
+    assert_eq!(z["verify_failure"], "");
+    let lower: f64 = z["verify_lower95"].parse().unwrap();
+    assert!((lower - 0.05f64.powf(0.1)).abs() < 1e-9, "{lower}");
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(text.is_empty() || !text.contains("panicked"));
+    // dispersed: the same on 1 and 2 threads; what landed is consistent with its bound
+    let dispersed = robust(
+        "entry_gamma_deg = { dist = \"normal\", sigma = 0.067 }\n\
+         mass_kg = { dist = \"uniform\", min = -2000.0, max = 2000.0 }\n\
+         [robust.dispersions.atmosphere]\ndensity_scale = { dist = \"normal\", sigma = 0.05 }\n",
+    );
+    let o1 = run(&base.join("d1"), &dispersed, &["--threads", "1"]);
+    assert!(
+        o1.status.success(),
+        "{}",
+        String::from_utf8_lossy(&o1.stderr)
+    );
+    let o2 = run(&base.join("d2"), &dispersed, &["--threads", "2"]);
+    assert!(o2.status.success());
+    assert_eq!(
+        std::fs::read(base.join("d1/out/summary.csv")).unwrap(),
+        std::fs::read(base.join("d2/out/summary.csv")).unwrap()
+    );
+    let d = &rows(&base.join("d1"))[0];
+    if d["feasible"] == "true" {
+        let k: usize = d["verify_landed"].parse().unwrap();
+        assert!(k <= 10);
+        let p: f64 = d["verify_landing_probability"].parse().unwrap();
+        assert_eq!(p, k as f64 / 10.0);
+        let lo: f64 = d["verify_lower95"].parse().unwrap();
+        assert!(lo <= p && (k == 0 || lo > 0.0), "{lo} for {k}/10");
+        assert_eq!(
+            d["verify_failure"].is_empty(),
+            k == 10,
+            "{}",
+            d["verify_failure"]
+        );
+        // the reserve is sized on the re-sized vehicle, on sizing_runs draws
+        assert_eq!(
+            d["margin_runs"],
+            if d["robust_mass_iterations"] == "2" {
+                "12"
+            } else {
+                "10"
+            }
+        );
+    } else {
+        assert!(
+            d["reason"].contains("dispersed runs land"),
+            "{}",
+            d["reason"]
+        );
+    }
+    // refused: the verification on the sizing's own seed, no candidates
+    for (edit, needle) in [
+        (
+            zero.replace("verify_runs = 10", "verify_runs = 10\nverify_seed = 4"),
+            "margins.verify_seed",
+        ),
+        (
+            zero.replace("candidates = 2", "candidates = 0"),
+            "margins.candidates",
+        ),
+        (
+            zero.replace("verify_runs = 10", "verify_runs = 5"),
+            "margins.verify_runs",
+        ),
+    ] {
+        let o = run(&base.join("bad"), &edit, &[]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{err}");
+        assert_eq!(err.trim().lines().count(), 1, "{err}");
+        assert!(err.contains(needle), "{needle}: {err}");
+        assert!(!base.join("bad/out").exists());
+    }
+    let _ = std::fs::remove_dir_all(&base);
+}
+
 #[test]
 fn sweep_bad_input_is_one_line_and_writes_nothing() {
     let base = std::env::temp_dir().join(format!("absrp-sweep-bad-{}", std::process::id()));
