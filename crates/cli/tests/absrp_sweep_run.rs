@@ -486,6 +486,15 @@ fn sweep_bad_input_is_one_line_and_writes_nothing() {
         ("[study]\nkind = \"lhs\"\nsamples_per_variable = 0\n".into(), "samples_per_variable"),
         ("aeroshells = [\"pointy\"]\n".into(), "pointy"),
         ("[staging]\naltitude_km = { min = 5.0, max = 1.0, n = 4 }\nspeed_m_s = { min = 300.0, max = 1800.0, n = 10 }\ngamma_deg = { min = -60.0, max = 10.0, n = 6 }\n".into(), "staging.altitude_km"),
+        ("[staging]\naltitude_km = { min = 2.0, max = 20.0, n = 4 }\nspeed_m_s = { min = 300.0, max = 1e6, n = 4 }\ngamma_deg = { min = -60.0, max = 10.0, n = 6 }\n".into(), "staging.speed_m_s"),
+        // keys another key makes dead
+        (design("of", "6.0").replace("kind = \"designs\"", "kind = \"table10\""), "[[designs]] entries are only read"),
+        (format!("architectures = [\"rocket_only\"]\n{}", design("of", "6.0")), "not read by [study] kind = \"designs\""),
+        ("[ranges]\nof = { min = 4.0, max = 12.0 }\n".into(), "[ranges] is only read"),
+        ("architectures = [\"rocket_only\", \"rocket_only\"]\n".into(), "listed twice"),
+        ("aeroshells = [\"blunt\", \"blunt\"]\n".into(), "aeroshells"),
+        ("[vehicle]\nentry_mass_kg = 80000.0\ndry_mass_kg = 60000.0\n".into(), "vehicle.entry_mass_kg"),
+        ("[vehicle]\nlanding = \"instantaneous\"\n[vehicle.landing_options]\nthrottle_min = 0.3\n".into(), "vehicle.landing_options"),
     ]
     .into_iter()
     .enumerate()

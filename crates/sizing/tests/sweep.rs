@@ -126,10 +126,17 @@ fn lhs_ranges_override_and_bad_ranges() {
             "usable area",
         ),
     ] {
-        let e = SweepConfig::from_toml(bad).unwrap_err();
+        let e = SweepConfig::from_toml(&format!("[study]\nkind = \"lhs\"\n{bad}")).unwrap_err();
         let e = e.to_string();
         assert!(e.contains(needle), "{needle} in {e}");
     }
+    // ranges are read by the Latin hypercube only
+    let e = SweepConfig::from_toml("[ranges]\nof = { min = 4.0, max = 8.0 }\n").unwrap_err();
+    assert!(
+        e.to_string()
+            .contains("only read by [study] kind = \"lhs\""),
+        "{e}"
+    );
 }
 
 /// A small Rocket-Only Table 10 sweep over `aeroshells` with an optional custom shell.

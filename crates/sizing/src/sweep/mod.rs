@@ -164,6 +164,18 @@ impl StagingAxes {
                 expected: "altitudes must be >= 0 km and speeds > 0 m/s".into(),
             });
         }
+        if !(self.altitude_km.max <= MAX_STAGING_ALTITUDE_KM)
+            || !(self.speed_m_s.max <= MAX_STAGING_SPEED_M_S)
+        {
+            return Err(SizingError::InvalidInput {
+                field: "staging.altitude_km / staging.speed_m_s",
+                value: self.altitude_km.max.max(self.speed_m_s.max),
+                expected: format!(
+                    "altitudes up to {MAX_STAGING_ALTITUDE_KM} km and speeds up to \
+                     {MAX_STAGING_SPEED_M_S} m/s (above any Mars entry interface)"
+                ),
+            });
+        }
         if !(self.gamma_deg.min >= -90.0 && self.gamma_deg.max <= 90.0) {
             return Err(SizingError::InvalidInput {
                 field: "staging.gamma_deg",
@@ -331,6 +343,12 @@ fn one() -> usize {
     1
 }
 
+/// Highest staging altitude and speed a staging grid may reach: above the 125 km entry
+/// interface and faster than any Mars entry (Pathfinder entered at 7.26 km/s, the fastest
+/// of the landers; NASA Mars Pathfinder EDL reconstruction, Spencer et al. 1999).
+pub const MAX_STAGING_ALTITUDE_KM: f64 = 150.0;
+pub const MAX_STAGING_SPEED_M_S: f64 = 8000.0;
+
 impl SweepConfig {
     /// Parse and validate TOML; errors name the line and field.
     pub fn from_toml(text: &str) -> Result<Self> {
@@ -354,6 +372,65 @@ impl SweepConfig {
                 0.0,
                 "needs at least one of each",
             );
+        }
+        // keys another key makes dead are refused, not ignored
+        let is_designs = matches!(self.study, Study::Designs {});
+        if !self.designs.is_empty() && !is_designs {
+            return Err(SizingError::Config(
+                "designs: [[designs]] entries are only read by [study] kind = \"designs\"".into(),
+            ));
+        }
+        if !self.ranges.is_empty() && !matches!(self.study, Study::Lhs { .. }) {
+            return Err(SizingError::Config(
+                "ranges: [ranges] is only read by [study] kind = \"lhs\"".into(),
+            ));
+        }
+        if is_designs
+            && (self.architectures != all_architectures() || self.aeroshells != both_aeroshells())
+        {
+            return Err(SizingError::Config(
+                "architectures / aeroshells: not read by [study] kind = \"designs\" (each \
+                 [[designs]] entry names its architecture and aeroshell)"
+                    .into(),
+            ));
+        }
+        for (field, names) in [
+            (
+                "architectures",
+                self.architectures
+                    .iter()
+                    .map(|a| *a as u8)
+                    .collect::<Vec<_>>(),
+            ),
+            (
+                "aeroshells",
+                self.aeroshells.iter().map(|a| *a as u8).collect::<Vec<_>>(),
+            ),
+        ] {
+            let mut seen = names.clone();
+            seen.sort_unstable();
+            seen.dedup();
+            if seen.len() != names.len() {
+                return Err(SizingError::Config(format!(
+                    "{field}: an entry is listed twice (each configuration runs once)"
+                )));
+            }
+        }
+        if self.vehicle.entry_mass_kg.is_some()
+            && self.vehicle.dry_mass_kg != VehicleSettings::default().dry_mass_kg
+        {
+            return Err(SizingError::Config(
+                "vehicle.entry_mass_kg: fixes the entry mass, so vehicle.dry_mass_kg is not \
+                 read; give one of them"
+                    .into(),
+            ));
+        }
+        if self.vehicle.landing != LandingModel::Flown
+            && self.vehicle.landing_options != LandingOptions::default()
+        {
+            return Err(SizingError::Config(
+                "vehicle.landing_options: only read with vehicle.landing = \"flown\"".into(),
+            ));
         }
         if !(self.vehicle.dry_mass_kg > 0.0) {
             return bad(
