@@ -147,6 +147,12 @@ fn bad(field: &str, v: f64, exp: &str) -> CliError {
     CliError::input(format!("invalid {field} = {v}: {exp}"))
 }
 
+/// Heaviest vehicle `land` takes, kg (a hundred times the heaviest Mars lander studied).
+const MAX_LANDER_MASS_KG: f64 = 1e7;
+/// The specific impulses `land` takes, s: cold gas (about 50–70 s) to nuclear thermal
+/// (about 900 s).
+const ISP_RANGE_S: (f64, f64) = (10.0, 1000.0);
+
 /// Run one solve: (text or JSON, landed). The binary exits 1 when no landing exists.
 pub fn run_land(o: &LandOptions) -> Result<(String, bool), CliError> {
     let text = crate::read_text(&o.config)?;
@@ -199,6 +205,26 @@ fn land_out(text: &str, source: &str) -> Result<(LandOut, bool), CliError> {
         None => None,
     };
     let v = &cfg.vehicle;
+    // physical ranges first, named by their config keys (the solver's own checks name its
+    // internal fields)
+    if !(v.mass_kg > 0.0 && v.mass_kg <= MAX_LANDER_MASS_KG) {
+        return Err(bad(
+            "vehicle.mass_kg",
+            v.mass_kg,
+            &format!("must be in (0, {MAX_LANDER_MASS_KG:e}] kg"),
+        ));
+    }
+    let isp = cfg.engine.isp_s;
+    if !(ISP_RANGE_S.0..=ISP_RANGE_S.1).contains(&isp) {
+        return Err(bad(
+            "engine.isp_s",
+            isp,
+            &format!(
+                "must be in {}..={} s (cold gas to nuclear thermal)",
+                ISP_RANGE_S.0, ISP_RANGE_S.1
+            ),
+        ));
+    }
     let prop = v.propellant_kg.unwrap_or(0.75 * v.mass_kg);
     if !(prop > 0.0 && prop < v.mass_kg) {
         return Err(bad(

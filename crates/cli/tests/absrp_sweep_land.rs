@@ -172,6 +172,11 @@ fn bad_land_input_names_the_field() {
     for (from, to, needle) in [
         ("isp_s = 370.0", "isp_s = -1.0", "engine.isp_s"),
         ("mass_kg = 80000.0", "mass_kg = 0.0", "vehicle.mass_kg"),
+        // the vehicle's own key, not the propellant or the solver's min_mass_kg
+        ("mass_kg = 80000.0", "mass_kg = -80000.0", "vehicle.mass_kg"),
+        ("mass_kg = 80000.0", "mass_kg = 1e300", "vehicle.mass_kg"),
+        // a refusal, not an "infeasible" NumericalError solve
+        ("isp_s = 370.0", "isp_s = 1e-300", "engine.isp_s"),
         (
             "thrust_min_n = 480000.0",
             "thrust_min_n = 2.0e6",
