@@ -3,7 +3,9 @@
 //! only when it is whole.
 
 use crate::CliError;
+use plotters::drawing::DrawingAreaErrorKind;
 use plotters::style::{register_font, FontStyle, RGBColor};
+use plotters_backend::DrawingErrorKind;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Once;
@@ -40,6 +42,38 @@ pub(crate) fn svg_enabled() -> bool {
 
 fn perr(e: impl std::fmt::Display) -> CliError {
     CliError::failed(format!("plot: {e}"))
+}
+
+/// A plot that could not be written (full disk, read-only or missing directory): the file it
+/// was for and the operating system's reason (plotters formats its backend errors with
+/// `Debug`, naming no file).
+pub(crate) fn write_err<E: WriteReason>(dest: &Path, e: &DrawingAreaErrorKind<E>) -> CliError {
+    let why = match e {
+        DrawingAreaErrorKind::BackendError(DrawingErrorKind::DrawingError(x)) => x.reason(),
+        other => other.to_string(),
+    };
+    CliError::failed(format!("cannot write {}: {why}", dest.display()))
+}
+
+/// The readable reason of a backend's write error.
+pub(crate) trait WriteReason: std::error::Error + Send + Sync {
+    fn reason(&self) -> String;
+}
+
+impl WriteReason for plotters_bitmap::BitMapBackendError {
+    fn reason(&self) -> String {
+        match self {
+            plotters_bitmap::BitMapBackendError::IOError(io) => io.to_string(),
+            plotters_bitmap::BitMapBackendError::ImageError(img) => img.to_string(),
+            other => other.to_string(),
+        }
+    }
+}
+
+impl WriteReason for std::io::Error {
+    fn reason(&self) -> String {
+        self.to_string()
+    }
 }
 
 /// Data-series colours (the Tableau 10 palette without its grey): distinct from each other
@@ -122,7 +156,9 @@ macro_rules! render {
             let $root = BitMapBackend::new(&tmp, $size).into_drawing_area();
             $root.fill(&WHITE).map_err(perr)?;
             $body
-            $root.present().map_err(perr)?;
+            $root
+                .present()
+                .map_err(|e| $crate::plots::write_err(path, &e))?;
         }
         let svg = if $crate::plots::svg_enabled() {
             let svg = $crate::plots::TempFile::new(&path.with_extension("svg"), "svg");
@@ -131,7 +167,9 @@ macro_rules! render {
                 let $root = SVGBackend::new(&tmp, $size).into_drawing_area();
                 $root.fill(&WHITE).map_err(perr)?;
                 $body
-                $root.present().map_err(perr)?;
+                $root
+                    .present()
+                    .map_err(|e| $crate::plots::write_err(&path.with_extension("svg"), &e))?;
             }
             Some(svg)
         } else {

@@ -141,3 +141,15 @@ fn flagged_cells_are_drawn_apart_from_the_colour_scale() {
     );
     assert!(svg.contains("no ignition within 0.1 s") && svg.contains("log10 delay (s)"));
 }
+
+#[test]
+fn a_plot_that_cannot_be_written_names_its_file_and_the_reason() {
+    let d = scratch("unwritable");
+    let p = d.join("missing-dir").join("l.png");
+    let l = Lines::new("t", "x", "y", vec![("a", vec![(0.0, 0.0), (1.0, 1.0)])]);
+    let e = line_plot(&p, &l).unwrap_err().message;
+    assert!(e.contains(&p.display().to_string()), "{e}");
+    assert!(!e.contains("ImageError(") && !e.contains("Custom {"), "{e}");
+    assert!(e.contains("No such file"), "{e}");
+    assert!(!p.exists());
+}
