@@ -41,7 +41,8 @@ use std::sync::Arc;
 /// One design a sizing to a landing probability compared.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Candidate {
-    /// Staging Mach number (the flown trigger) and the time it staged on the nominal, s.
+    /// Staging Mach number (the flown trigger) and the altitude it staged at on its
+    /// verification flight, m.
     pub staging_mach: f64,
     pub staging_altitude_m: f64,
     pub nominal_payload_fraction: f64,
@@ -88,8 +89,8 @@ pub fn run_robust(
         step_s: m.staging_step_s,
     };
     let candidates = run_design_candidates(ctx, index, case, map.clone(), alternatives)?;
-    if !candidates[0].feasible {
-        return Ok(candidates.into_iter().next().expect("one design result"));
+    if !candidates.first().is_some_and(|r| r.feasible) {
+        return candidates.into_iter().next().ok_or_else(no_mission(index));
     }
     // every candidate on the same draws
     let mut sized: Vec<(DesignResult, MarginResult)> = Vec::with_capacity(candidates.len());
@@ -105,7 +106,7 @@ pub fn run_robust(
                 .total_cmp(&sized[b].1.payload_fraction)
                 .then(b.cmp(&a))
         })
-        .expect("one candidate");
+        .unwrap_or(0);
     let summary: Vec<Candidate> = sized
         .iter()
         .enumerate()
