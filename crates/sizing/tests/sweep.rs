@@ -96,11 +96,28 @@ fn bundled_sweep_configs_parse() {
         ("sweep_sensitivity_expanded.toml", 4 * 19),
         ("sweep_surrogate.toml", 4),
         ("sweep_custom.toml", 3),
+        ("sweep_margins.toml", 6),
+        ("sweep_robust.toml", 6),
+        ("sweep_subsystems.toml", 6),
     ] {
         let text = std::fs::read_to_string(format!("{dir}/{f}")).unwrap();
         let c = SweepConfig::from_toml(&text).unwrap();
         assert_eq!(c.cases().len(), n, "{f}");
     }
+    // the bundled robust config is the 99 % sizing the README reports
+    let text = std::fs::read_to_string(format!("{dir}/sweep_robust.toml")).unwrap();
+    let m = SweepConfig::from_toml(&text).unwrap().margins.unwrap();
+    assert_eq!(
+        (
+            m.landing_probability,
+            m.candidates,
+            m.mass_iterations,
+            m.verify_runs
+        ),
+        (0.99, 3, 3, 1000)
+    );
+    assert_eq!(m.sizing_runs, Some(500));
+    assert_ne!(m.verify_seed(), m.seed);
 }
 
 #[test]
