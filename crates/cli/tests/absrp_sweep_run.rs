@@ -28,6 +28,22 @@ speed_m_s = { min = 400.0, max = 1400.0, n = 4 }
 gamma_deg = { min = -30.0, max = 10.0, n = 3 }
 "#;
 
+/// The rows of `dir/out/summary.csv`, column name to value.
+fn rows(dir: &Path) -> Vec<std::collections::HashMap<String, String>> {
+    let csv = std::fs::read_to_string(dir.join("out/summary.csv")).unwrap();
+    let mut rd = csv::Reader::from_reader(csv.as_bytes());
+    let h = rd.headers().unwrap().clone();
+    rd.records()
+        .map(|r| {
+            let r = r.unwrap();
+            h.iter()
+                .zip(r.iter())
+                .map(|(a, b)| (a.to_string(), b.to_string()))
+                .collect()
+        })
+        .collect()
+}
+
 fn run(dir: &Path, cfg: &str, extra: &[&str]) -> std::process::Output {
     std::fs::create_dir_all(dir).unwrap();
     let p = dir.join("sweep.toml");
@@ -249,20 +265,6 @@ fn margins_size_the_propellant_for_a_landing_probability() {
     let base = std::env::temp_dir().join(format!("absrp-sweep-margins-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&base);
     let small = SMALL.replace("\"rocket_only\"]", "]").replace(", ]", "]");
-    let rows = |dir: &Path| -> Vec<std::collections::HashMap<String, String>> {
-        let csv = std::fs::read_to_string(dir.join("out/summary.csv")).unwrap();
-        let mut rd = csv::Reader::from_reader(csv.as_bytes());
-        let h = rd.headers().unwrap().clone();
-        rd.records()
-            .map(|r| {
-                let r = r.unwrap();
-                h.iter()
-                    .zip(r.iter())
-                    .map(|(a, b)| (a.to_string(), b.to_string()))
-                    .collect()
-            })
-            .collect()
-    };
     let o = run(&base.join("nominal"), &small, &[]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let nominal = rows(&base.join("nominal"));
@@ -357,20 +359,6 @@ fn robust_sizing_compares_candidates_and_verifies_with_fresh_draws() {
     let base = std::env::temp_dir().join(format!("absrp-sweep-robust-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&base);
     let small = SMALL.replace("\"rocket_only\"]", "]").replace(", ]", "]");
-    let rows = |dir: &Path| -> Vec<std::collections::HashMap<String, String>> {
-        let csv = std::fs::read_to_string(dir.join("out/summary.csv")).unwrap();
-        let mut rd = csv::Reader::from_reader(csv.as_bytes());
-        let h = rd.headers().unwrap().clone();
-        rd.records()
-            .map(|r| {
-                let r = r.unwrap();
-                h.iter()
-                    .zip(r.iter())
-                    .map(|(a, b)| (a.to_string(), b.to_string()))
-                    .collect()
-            })
-            .collect()
-    };
     let robust = |dispersions: &str| {
         format!(
             "{small}\n[robust]\nlanding_probability = 0.9\nruns = 10\nseed = 4\ncandidates = 2\n\

@@ -275,6 +275,25 @@ pub fn fly_dispersed(
     }
 }
 
+/// The undispersed run of `r` and runs 0..`n` drawn from `seed` (in parallel; run k from
+/// stream k, so the result does not depend on the threads).
+pub fn fly_set(
+    ctx: &RunContext,
+    atmosphere: &AtmosphereConfig,
+    r: &NominalDesign,
+    map: Option<Arc<PropMap>>,
+    d: &Dispersions,
+    seed: u64,
+    n: usize,
+) -> Result<(MarginRun, Vec<MarginRun>)> {
+    let undispersed = fly_dispersed(ctx, atmosphere, r, map.clone(), &RunInputs::undispersed())?;
+    let runs = (0..n)
+        .into_par_iter()
+        .map(|k| fly_dispersed(ctx, atmosphere, r, map.clone(), &sample_inputs(d, seed, k)))
+        .collect::<Result<_>>()?;
+    Ok((undispersed, runs))
+}
+
 /// Size the feasible design `r` for `m.landing_probability` by `m.runs` dispersed flights
 /// (in parallel; run k draws its inputs from stream k of `m.seed`, so the result does not
 /// depend on the threads).
@@ -286,14 +305,7 @@ pub fn size_with_margin(
     m: &MarginSettings,
 ) -> Result<MarginResult> {
     let ev = r.evaluation;
-    let undispersed = fly_dispersed(ctx, atmosphere, r, map.clone(), &RunInputs::undispersed())?;
-    let runs: Vec<MarginRun> = (0..m.runs)
-        .into_par_iter()
-        .map(|k| {
-            let x = sample_inputs(&m.dispersions, m.seed, k);
-            fly_dispersed(ctx, atmosphere, r, map.clone(), &x)
-        })
-        .collect::<Result<_>>()?;
+    let (undispersed, runs) = fly_set(ctx, atmosphere, r, map, &m.dispersions, m.seed, m.runs)?;
     let landed = runs.iter().filter(|r| r.landed).count();
     let need = propellant_for_landing(
         runs.iter().map(|r| (r.landed, r.propellant_kg)),

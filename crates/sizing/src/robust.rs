@@ -26,14 +26,11 @@
 use crate::context::RunContext;
 use crate::design::Case;
 use crate::error::{Result, SizingError};
-use crate::margins::{fly_dispersed, size_with_margin, MarginResult, MarginRun, MarginSettings};
+use crate::margins::{fly_set, size_with_margin, MarginResult, MarginRun, MarginSettings};
 use crate::run::{run_design_candidates, Alternatives, DesignResult};
 use absrp_propmap::PropMap;
 use absrp_traj::mission::AtmosphereConfig;
-use absrp_traj::montecarlo::sample_inputs;
 use absrp_traj::montecarlo::stats::clopper_pearson_lower;
-use absrp_traj::montecarlo::RunInputs;
-use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::sync::Arc;
@@ -217,14 +214,15 @@ pub fn verify_sized(
     // model's propellant differs from that burn by the closed loop's residual, < 1 kg)
     let usable = r.verified_propellant_kg + mass.reserve_kg;
     let seed = m.verify_seed();
-    let undispersed = fly_dispersed(ctx, atmosphere, &nd, map.clone(), &RunInputs::undispersed())?;
-    let runs: Vec<MarginRun> = (0..m.verify_runs)
-        .into_par_iter()
-        .map(|k| {
-            let x = sample_inputs(&m.dispersions, seed, k);
-            fly_dispersed(ctx, atmosphere, &nd, map.clone(), &x)
-        })
-        .collect::<Result<_>>()?;
+    let (undispersed, runs) = fly_set(
+        ctx,
+        atmosphere,
+        &nd,
+        map,
+        &m.dispersions,
+        seed,
+        m.verify_runs,
+    )?;
     let mut causes: BTreeMap<String, usize> = BTreeMap::new();
     let mut landed = 0;
     for run in &runs {
