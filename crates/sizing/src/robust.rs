@@ -20,6 +20,10 @@
 //!    (measured, not assumed), each on `sizing_runs`
 //!    draws of the same seed (a larger sample than the screening's: the 99 % quantile of 200
 //!    runs sizes a vehicle that lands 97 % of fresh runs, measured on Rocket-Only blunt).
+//!    When the best candidate's reserve cannot be sized on that larger sample (fewer than
+//!    the probability land at all), the next best that could be sized on the screening draws
+//!    is sized instead, and so on; the candidates list says which fell short
+//!    (`failed_sizing`).
 //! 3. **Verification.** `verify_runs` fresh runs (seed `verify_seed`) fly the sized vehicle
 //!    (the verification flight with the reserve aboard); a run lands only if it lands and burns no more than the propellant
 //!    aboard (the verification flight's burn + the reserve, i.e. the quantile sized for; the
@@ -54,6 +58,10 @@ pub struct Candidate {
     /// Payload fraction with its Monte Carlo reserve (−∞ when it cannot be sized).
     pub payload_fraction: f64,
     pub chosen: bool,
+    /// Best on the screening draws but not sizable on the larger `sizing_runs` sample with
+    /// its reserve aboard: the next candidate was sized instead.
+    #[serde(default)]
+    pub failed_sizing: bool,
 }
 
 /// The fresh Monte Carlo of the sized vehicle.
@@ -123,19 +131,18 @@ pub fn run_robust(
         let margin = size_with_margin(ctx, atmosphere, &nominal(&r)?, map.clone(), m)?;
         sized.push((floor, r, margin));
     }
-    let best = (0..sized.len())
-        .max_by(|&a, &b| {
-            sized[a]
-                .2
-                .payload_fraction
-                .total_cmp(&sized[b].2.payload_fraction)
-                .then(b.cmp(&a))
-        })
-        .unwrap_or(0);
-    let summary: Vec<Candidate> = sized
+    // best payload at the probability first (ties: the earlier, i.e. nominal, candidate)
+    let mut order: Vec<usize> = (0..sized.len()).collect();
+    order.sort_by(|&a, &b| {
+        sized[b]
+            .2
+            .payload_fraction
+            .total_cmp(&sized[a].2.payload_fraction)
+            .then(a.cmp(&b))
+    });
+    let mut summary: Vec<Candidate> = sized
         .iter()
-        .enumerate()
-        .map(|(k, (floor, r, mr))| Candidate {
+        .map(|(floor, r, mr)| Candidate {
             path_floor_m: *floor,
             staging_mach: r.staging_mach,
             staging_altitude_m: r.staging.as_ref().map_or(f64::NAN, |s| s.altitude_m),
@@ -143,11 +150,77 @@ pub fn run_robust(
             landed: mr.landed,
             runs: mr.runs,
             payload_fraction: mr.payload_fraction,
-            chosen: k == best,
+            chosen: false,
+            failed_sizing: false,
         })
         .collect();
-    let (_, mut r, mut margin) = sized.swap_remove(best);
-    // the reserve sized on the vehicle that carries it
+    // size the best; when its reserve cannot be sized on the larger sample, the next one
+    // that could be sized on the screening draws
+    let (best, mut margin, failed) = first_sizable(
+        &order,
+        |k| sized[k].2.payload_fraction.is_finite(),
+        |k| {
+            let margin = size_reserve(ctx, atmosphere, &sized[k].1, sized[k].2.clone(), &map, m)?;
+            let ok = margin.mass.as_ref().is_some_and(|x| x.feasible);
+            Ok((margin, ok))
+        },
+    )?
+    .ok_or_else(no_mission(index))?;
+    for k in failed {
+        summary[k].failed_sizing = true;
+    }
+    summary[best].chosen = true;
+    let (_, mut r, _) = sized.swap_remove(best);
+    margin.candidates = summary;
+    // a design that cannot be sized (or does not close with its reserve) is not verified
+    if m.verify_runs > 0 && margin.mass.as_ref().is_some_and(|x| x.feasible) {
+        margin.verification = Some(verify_sized(ctx, atmosphere, &r, &margin, map, m)?);
+    }
+    apply_margin(&mut r, margin);
+    Ok(r)
+}
+
+/// The first candidate of `order` that `size` sizes (its `bool`), trying beyond the first
+/// only those `screened` (sizable on the screening draws). Returns it, its sizing and the
+/// candidates that fell short before it; when none is sized, the first with its sizing (and
+/// the others that fell short). None for an empty `order`.
+#[allow(clippy::type_complexity)]
+fn first_sizable<T>(
+    order: &[usize],
+    screened: impl Fn(usize) -> bool,
+    mut size: impl FnMut(usize) -> Result<(T, bool)>,
+) -> Result<Option<(usize, T, Vec<usize>)>> {
+    let mut first: Option<(usize, T)> = None;
+    let mut failed = Vec::new();
+    for (rank, &k) in order.iter().enumerate() {
+        if rank > 0 && !screened(k) {
+            break;
+        }
+        let (t, ok) = size(k)?;
+        if ok {
+            return Ok(Some((k, t, failed)));
+        }
+        failed.push(k);
+        if first.is_none() {
+            first = Some((k, t));
+        }
+    }
+    Ok(first.map(|(k, t)| {
+        failed.retain(|&f| f != k);
+        (k, t, failed)
+    }))
+}
+
+/// Step 2 of the module docs: the reserve sized on the vehicle that carries it, starting from
+/// the screening's `margin` of design `r`.
+fn size_reserve(
+    ctx: &RunContext,
+    atmosphere: &AtmosphereConfig,
+    r: &DesignResult,
+    mut margin: MarginResult,
+    map: &Option<Arc<PropMap>>,
+    m: &MarginSettings,
+) -> Result<MarginResult> {
     let resize = MarginSettings {
         runs: m.sizing_runs.unwrap_or(m.runs),
         ..m.clone()
@@ -171,8 +244,8 @@ pub fn run_robust(
             0.0
         };
         let next_reserve = (flown_reserve + gap / (1.0 - s)).max(0.0);
-        let heavier = with_reserve(&r, next_reserve)?;
-        let mut nd = nominal(&r)?;
+        let heavier = with_reserve(r, next_reserve)?;
+        let mut nd = nominal(r)?;
         nd.mission = &heavier;
         let next = size_with_margin(ctx, atmosphere, &nd, map.clone(), &resize)?;
         flown_reserve = next_reserve;
@@ -185,13 +258,7 @@ pub fn run_robust(
             ..next
         };
     }
-    margin.candidates = summary;
-    // a design that cannot be sized (or does not close with its reserve) is not verified
-    if m.verify_runs > 0 && margin.mass.as_ref().is_some_and(|x| x.feasible) {
-        margin.verification = Some(verify_sized(ctx, atmosphere, &r, &margin, map, m)?);
-    }
-    apply_margin(&mut r, margin);
-    Ok(r)
+    Ok(margin)
 }
 
 /// Most extra burn per kg of reserve aboard the fixed-point step trusts (a burn that grows
@@ -329,6 +396,41 @@ mod tests {
             reason: reason.into(),
             propellant_kg: kg,
         }
+    }
+
+    #[test]
+    fn the_next_candidate_is_sized_when_the_best_falls_short() {
+        // candidates 2, 0, 1, 3 best first; 3 was not sizable on the screening draws
+        let order = [2, 0, 1, 3];
+        let screened = |k: usize| k != 3;
+        let mut tried = Vec::new();
+        let (k, t, failed) = first_sizable(&order, screened, |k| {
+            tried.push(k);
+            Ok((10 * k, k == 1))
+        })
+        .unwrap()
+        .unwrap();
+        assert_eq!((k, t, failed), (1, 10, vec![2, 0]));
+        assert_eq!(tried, [2, 0, 1]);
+        // none sizes: the best is reported with the others that fell short, and candidates
+        // the screening could not size are never flown
+        let mut tried = Vec::new();
+        let (k, _, failed) = first_sizable(&order, screened, |k| {
+            tried.push(k);
+            Ok(((), false))
+        })
+        .unwrap()
+        .unwrap();
+        assert_eq!((k, failed), (2, vec![0, 1]));
+        assert_eq!(tried, [2, 0, 1]);
+        // the best is always sized, even when the screening could not size it
+        let (k, _, failed) = first_sizable(&[3, 1], |_| false, |_| Ok(((), false)))
+            .unwrap()
+            .unwrap();
+        assert_eq!((k, failed), (3, vec![]));
+        assert!(first_sizable(&[], |_| true, |_| Ok(((), true)))
+            .unwrap()
+            .is_none());
     }
 
     #[test]
