@@ -65,6 +65,8 @@ pub fn run_explore(o: ExploreOptions) -> Result<String, CliError> {
     );
     bar.set_message("explore");
     let db = absrp_thermo::ThermoDb::embedded();
+    // the output set is locked before the work: a concurrent run into it is refused now
+    let set = crate::outset::OutputSet::begin(&o.out_dir)?;
     let t0 = std::time::Instant::now();
     let work = || {
         run_points(&cfg, atm.as_ref(), &db, &maps, &owns, &|d, _| {
@@ -75,18 +77,27 @@ pub fn run_explore(o: ExploreOptions) -> Result<String, CliError> {
     let points = crate::in_pool(o.threads, work)?;
     bar.finish_and_clear();
     if let Some(s) = shard {
-        return write_shard(&o.out_dir, &cfg, &text, s, &points);
+        return write_shard(set, &cfg, &text, s, &points);
     }
     let t_points = t0.elapsed().as_secs_f64();
-    let (text_out, files) = crate::in_pool(o.threads, || {
-        write_outputs(&o.out_dir, &cfg, &text, &points)
-    })?;
+    let (text_out, files) =
+        crate::in_pool(o.threads, || write_outputs(set.dir(), &cfg, &text, &points))?;
+    let files = set.commit(set_info(EXPLORE_SET, &cfg, &text), &files)?;
     Ok(format!(
         "absrp-sweep explore: {} — {} points in {t_points:.1} s\n{text_out}  files: {}\n",
         cfg.name,
         points.len(),
         files.join(", ")
     ))
+}
+
+/// The job name in a whole explore set's manifest.
+pub const EXPLORE_SET: &str = "explore";
+
+/// The manifest's description of an explore set: its config's hash (that of its shards) and
+/// the seed.
+fn set_info(job: &str, cfg: &ExploreConfig, text: &str) -> crate::outset::SetInfo {
+    crate::outset::SetInfo::new(job, crate::shard::inputs_hash(&[text]), Some(cfg.seed))
 }
 
 /// The study's reduction, as `explore_summary.json` holds it.
@@ -433,7 +444,7 @@ fn summary_text(s: &Summary) -> String {
 /// A shard's directory: its points in `points.csv` (shortest round-trip numbers) and
 /// `shard.json`, written last.
 fn write_shard(
-    dir: &Path,
+    set: crate::outset::OutputSet,
     cfg: &ExploreConfig,
     text: &str,
     shard: Shard,
@@ -456,11 +467,10 @@ fn write_shard(
     };
     let csv = crate::csv_bytes(points.iter())?;
     let json = serde_json::to_vec_pretty(&info).map_err(|e| CliError::failed(e.to_string()))?;
-    crate::clean_stale_temps(dir);
-    std::fs::create_dir_all(dir)
-        .map_err(|e| CliError::input(format!("cannot create {}: {e}", dir.display())))?;
-    crate::write_file(&dir.join("points.csv"), &csv)?;
-    crate::write_file(&dir.join(SHARD_FILE), &json)?;
+    crate::write_file(&set.dir().join("points.csv"), &csv)?;
+    crate::write_file(&set.dir().join(SHARD_FILE), &json)?;
+    let dir = set.out().to_path_buf();
+    set.commit(set_info(EXPLORE_SHARD, cfg, text), &[])?;
     Ok(format!(
         "absrp-sweep explore: {} — shard {}/{}: {} of {} engine designs ({} points) into {}; \
          join the shards with absrp-sweep merge DIRS... --out DIR\n",
@@ -515,7 +525,9 @@ pub fn merge_explore(dirs: &[PathBuf], out: &Path) -> Result<String, CliError> {
             "merged explore shards: a point is missing or duplicated",
         ));
     }
-    let (text_out, files) = write_outputs(out, &cfg, &text, &points)?;
+    let set = crate::outset::OutputSet::begin(out)?;
+    let (text_out, files) = write_outputs(set.dir(), &cfg, &text, &points)?;
+    let files = set.commit(set_info(EXPLORE_SET, &cfg, &text), &files)?;
     Ok(format!(
         "absrp-sweep explore: {} — {} points merged from {} shards\n{text_out}  files: {}\n",
         cfg.name,

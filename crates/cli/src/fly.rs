@@ -337,16 +337,18 @@ fn sanitize_chars(s: &str) -> String {
 }
 
 pub(crate) fn write_csv(path: &Path, samples: &[Sample]) -> Result<(), CliError> {
+    crate::write_file(path, &csv_bytes(samples)?)
+}
+
+/// The trajectory CSV's bytes.
+pub(crate) fn csv_bytes(samples: &[Sample]) -> Result<Vec<u8>, CliError> {
     let mut w = csv::Writer::from_writer(Vec::new());
     for s in samples {
         w.serialize(s)
             .map_err(|e| CliError::failed(format!("csv: {e}")))?;
     }
-    let bytes = w
-        .into_inner()
-        .map_err(|e| CliError::failed(format!("csv: {e}")))?;
-    crate::write_file(path, &bytes)?;
-    Ok(())
+    w.into_inner()
+        .map_err(|e| CliError::failed(format!("csv: {e}")))
 }
 
 /// MCAP with JSON-schema channels /trajectory/state, /trajectory/forces, /trajectory/engine

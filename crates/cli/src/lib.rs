@@ -11,6 +11,7 @@ pub mod land;
 pub mod maps;
 pub mod mc;
 mod mcap_out;
+pub mod outset;
 pub mod plots;
 pub mod point;
 pub mod shard;

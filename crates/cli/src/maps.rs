@@ -65,9 +65,9 @@ struct Summary {
     plots: Vec<String>,
 }
 
-/// The file `absrp-map generate` writes last into a map directory: the maps of the complete
-/// set with their sizes and checksums. A directory without it holds an interrupted set.
-pub const MANIFEST: &str = "manifest.json";
+/// The manifest of a map directory ([`crate::outset::MANIFEST_FILE`]): besides every file's
+/// size and SHA-256 it lists the maps (`"maps"`: file, O/F, model, bytes, CRC-32).
+pub const MANIFEST: &str = crate::outset::MANIFEST_FILE;
 
 /// Read and validate a map config file.
 pub fn load_config(path: &Path) -> Result<MapConfig, CliError> {
@@ -95,6 +95,8 @@ pub fn run_generate(opts: GenerateOptions) -> Result<String, CliError> {
         .filter(|&k| shard.is_none_or(|s| s.owns(k)))
         .collect();
     cfg.propellant.of = mine.iter().map(|&k| whole.propellant.of[k]).collect();
+    // the output set is locked before the work: a concurrent run into it is refused now
+    let set = crate::outset::OutputSet::begin(&dir)?;
     // refuse before any work if a map would be overwritten against the config
     if !cfg.output.overwrite {
         for &of in &cfg.propellant.of {
@@ -148,15 +150,39 @@ pub fn run_generate(opts: GenerateOptions) -> Result<String, CliError> {
             m.to_bytes().map(|b| (m, b))
         })
         .collect::<Result<_, _>>()?;
+    let info = set_info(&whole, &db)?;
     if let Some(s) = shard {
-        return write_maps_shard(&dir, &whole, &db, s, &mine, &maps, t_gen);
+        return write_maps_shard(set, info, &whole, &db, s, &mine, &maps, t_gen);
     }
-    write_set(&dir, &cfg, &maps, t_gen, t0)
+    write_set(set, info, &dir, &cfg, &maps, t_gen, t0)
 }
 
-/// A shard's directory: its maps and `shard.json` (written last).
+/// The map set's config as its shards record it (the set directory left to merge).
+fn job_config(whole: &MapConfig) -> Result<String, CliError> {
+    let mut job = whole.clone();
+    job.output.dir = SHARDED_SET_DIR.into();
+    serde_json::to_string(&job).map_err(|e| CliError::failed(e.to_string()))
+}
+
+/// The manifest's description of a map set: its config's and thermo data's hash (that of its
+/// shards); no seed.
+fn set_info(whole: &MapConfig, db: &ThermoDb) -> Result<crate::outset::SetInfo, CliError> {
+    let thermo = format!("{:016x}", db.source_hash());
+    Ok(crate::outset::SetInfo::new(
+        MAPS_SET,
+        crate::shard::inputs_hash(&[&job_config(whole)?, &thermo]),
+        None,
+    ))
+}
+
+/// The job name in a whole map set's manifest.
+pub const MAPS_SET: &str = "maps";
+
+/// A shard's directory: its maps and `shard.json`.
+#[allow(clippy::too_many_arguments)]
 fn write_maps_shard(
-    dir: &Path,
+    set: crate::outset::OutputSet,
+    mut set_info: crate::outset::SetInfo,
     whole: &MapConfig,
     db: &ThermoDb,
     shard: crate::shard::Shard,
@@ -164,19 +190,11 @@ fn write_maps_shard(
     maps: &[(PropMap, Vec<u8>)],
     seconds: f64,
 ) -> Result<String, CliError> {
-    crate::clean_stale_temps(dir);
-    std::fs::create_dir_all(dir)
-        .map_err(|e| CliError::input(format!("cannot create {}: {e}", dir.display())))?;
     for (m, bytes) in maps {
-        absrp_propmap::format::write_atomic(
-            &dir.join(map_file_name(m)),
-            bytes,
-            whole.output.overwrite,
-        )?;
+        crate::write_file(&set.dir().join(map_file_name(m)), bytes)?;
     }
-    let mut job = whole.clone();
-    job.output.dir = SHARDED_SET_DIR.into(); // where the merged set goes is merge's choice
-    let config = serde_json::to_string(&job).map_err(|e| CliError::failed(e.to_string()))?;
+    // where the merged set goes is merge's choice
+    let config = job_config(whole)?;
     let thermo = format!("{:016x}", db.source_hash());
     let mut inputs = std::collections::BTreeMap::new();
     inputs.insert("config".to_string(), config.clone());
@@ -194,7 +212,10 @@ fn write_maps_shard(
         extra,
     };
     let json = serde_json::to_vec_pretty(&info).map_err(|e| CliError::failed(e.to_string()))?;
-    crate::write_file(&dir.join(crate::shard::SHARD_FILE), &json)?;
+    crate::write_file(&set.dir().join(crate::shard::SHARD_FILE), &json)?;
+    let dir = PathBuf::from(&whole.output.dir);
+    set_info.job = MAPS_SHARD.into();
+    set.commit(set_info, &[])?;
     Ok(format!(
         "absrp-map generate: shard {}/{}: {} maps ({} of {} O/F values) in {seconds:.2} s into \
          {}; join the shards with absrp-map merge DIRS... --out DIR\n",
@@ -242,37 +263,30 @@ pub fn run_merge(dirs: &[PathBuf], out: &Path) -> Result<String, CliError> {
             maps.push((m, bytes));
         }
     }
-    write_set(out, &cfg, &maps, 0.0, Instant::now())
+    let set = crate::outset::OutputSet::begin(out)?;
+    let set_info = crate::outset::SetInfo::new(MAPS_SET, info.config_hash.clone(), None);
+    write_set(set, set_info, out, &cfg, &maps, 0.0, Instant::now())
 }
 
-/// Write a whole map set into `dir`: the maps, their plots, summary.json, summary.txt and
-/// the manifest, last.
+/// Write a whole map set: the maps, their plots, summary.json and summary.txt into the
+/// staging directory, published with the manifest (which also lists the maps with their
+/// CRC-32). `shown` is the set's directory as the user named it (what the summaries print).
 fn write_set(
-    dir: &Path,
+    set: crate::outset::OutputSet,
+    mut set_info: crate::outset::SetInfo,
+    shown: &Path,
     cfg: &MapConfig,
     maps: &[(PropMap, Vec<u8>)],
     t_gen: f64,
     t0: Instant,
 ) -> Result<String, CliError> {
-    crate::clean_stale_temps(dir);
-    std::fs::create_dir_all(dir)
-        .map_err(|e| CliError::input(format!("cannot create {}: {e}", dir.display())))?;
-    // the set is complete only once its manifest is written, last. An old manifest is removed
-    // as soon as this run has written its first map (not before: a run refused at its first
-    // map must not touch another run's set), so it never stands beside a mix of maps; the
-    // manifest's checksums tell a reader which maps are its own
-    let manifest_path = dir.join(MANIFEST);
+    let dir = set.dir().to_path_buf();
     let mut summaries = Vec::new();
     let mut manifest_maps = Vec::new();
-    for (k, (m, bytes)) in maps.iter().enumerate() {
+    for (m, bytes) in maps {
         let name = map_file_name(m);
         let crc = u32::from_le_bytes(bytes[bytes.len() - 4..].try_into().expect("4 bytes"));
-        absrp_propmap::format::write_atomic(&dir.join(&name), bytes, cfg.output.overwrite)?;
-        if k == 0 && manifest_path.exists() {
-            std::fs::remove_file(&manifest_path).map_err(|e| {
-                CliError::failed(format!("cannot remove {}: {e}", manifest_path.display()))
-            })?;
-        }
+        crate::write_file(&dir.join(&name), bytes)?;
         manifest_maps.push(serde_json::json!({
             "file": name,
             "of": m.of_ratio(),
@@ -297,19 +311,19 @@ fn write_set(
     let mut plot_files = Vec::new();
     if cfg.output.plots {
         let pdir = dir.join("plots");
-        crate::clean_stale_temps(&pdir);
         std::fs::create_dir_all(&pdir)
-            .map_err(|e| CliError::input(format!("cannot create {}: {e}", pdir.display())))?;
+            .map_err(|e| CliError::failed(format!("cannot create {}: {e}", pdir.display())))?;
         for (m, _) in maps {
             let stem = map_file_name(m).trim_end_matches(".map").to_string();
             for p in plots::map_figures(&pdir, &stem, m)? {
-                plot_files.push(p.display().to_string());
+                let rel = p.strip_prefix(&dir).unwrap_or(&p);
+                plot_files.push(shown.join(rel).display().to_string());
             }
         }
     }
     let summary = Summary {
         tool_version: env!("CARGO_PKG_VERSION"),
-        out_dir: dir.display().to_string(),
+        out_dir: shown.display().to_string(),
         grid: cfg.grid.clone(),
         points_solved: summaries.iter().map(|s| s.points_solved).sum(),
         failures: summaries.iter().map(|s| s.failures).sum(),
@@ -322,14 +336,13 @@ fn write_set(
     crate::write_file(&dir.join("summary.json"), &json)?;
     let text = summary_text(&summary);
     crate::write_file(&dir.join("summary.txt"), text.as_bytes())?;
-    let manifest = serde_json::json!({
-        "tool_version": env!("CARGO_PKG_VERSION"),
-        "complete": true,
-        "maps": manifest_maps,
-    });
-    let manifest =
-        serde_json::to_vec_pretty(&manifest).map_err(|e| CliError::failed(e.to_string()))?;
-    crate::write_file(&manifest_path, &manifest)?;
+    set_info
+        .extra
+        .insert("complete".into(), serde_json::Value::Bool(true));
+    set_info
+        .extra
+        .insert("maps".into(), serde_json::Value::Array(manifest_maps));
+    set.commit(set_info, &[])?;
     Ok(text)
 }
 

@@ -95,6 +95,8 @@ pub fn run_mc(o: McOptions) -> Result<String, CliError> {
         return replay(&o.out_dir, &cfg, &mission, map, k);
     }
     let shard = crate::shard::Shard::from_flag_or_env(o.shard.as_deref())?;
+    // the output set is locked before the work: a concurrent run into it is refused now
+    let set = crate::outset::OutputSet::begin(&o.out_dir)?;
     let nominal = fly_run(&mission, map.clone(), &RunInputs::undispersed(), 0)?;
     let inputs: Vec<RunInputs> = (0..cfg.runs)
         .map(|k| sample_inputs(&cfg.dispersions, cfg.seed, k))
@@ -135,9 +137,10 @@ pub fn run_mc(o: McOptions) -> Result<String, CliError> {
     };
     if let Some(s) = shard {
         let mine_inputs: Vec<RunInputs> = mine.iter().map(|&k| inputs[k].clone()).collect();
-        return write_shard(&o.out_dir, &job, s, &mine, &mine_inputs, &runs, seconds);
+        return write_shard(set, &job, s, &mine, &mine_inputs, &runs, seconds);
     }
-    let (summary, files) = write_outputs(&o.out_dir, &job, &inputs, &runs)?;
+    let (summary, files) = write_outputs(set.dir(), &job, &inputs, &runs)?;
+    let files = set.commit(job.set_info(MC_SET), &files)?;
     Ok(summary_text(&cfg, &summary, &nominal, seconds, &files))
 }
 
@@ -159,10 +162,10 @@ fn replay(
     let x = sample_inputs(&cfg.dispersions, cfg.seed, k);
     let outcome = fly_run(mission, map.clone(), &x, k)?;
     let (_, res) = replay_run(mission, map, &x)?;
-    std::fs::create_dir_all(out)
-        .map_err(|e| CliError::input(format!("cannot create {}: {e}", out.display())))?;
-    let csv = out.join(format!("run_{k}.csv"));
-    crate::fly::write_csv(&csv, &res.trajectory.samples)?;
+    let name = format!("run_{k}.csv");
+    // added to the set in `out` (its manifest lists it), not a new set
+    let csv =
+        crate::outset::add_file(out, &name, &crate::fly::csv_bytes(&res.trajectory.samples)?)?;
     let mut t = String::new();
     let _ = writeln!(t, "absrp-sweep mc --replay {k} (seed {}):", cfg.seed);
     for (n, v) in INPUT_NAMES.iter().zip(x.values) {
@@ -213,6 +216,21 @@ struct McJob<'a> {
     nominal: &'a RunOutcome,
 }
 
+/// The job name in a whole Monte Carlo set's manifest.
+pub const MC_SET: &str = "mc";
+
+impl McJob<'_> {
+    /// The manifest's description of this job's set: the inputs' hash (that of its shards)
+    /// and the seed.
+    fn set_info(&self, job: &str) -> crate::outset::SetInfo {
+        crate::outset::SetInfo::new(
+            job,
+            crate::shard::inputs_hash(&[self.config_text, self.mission_text]),
+            Some(self.cfg.seed),
+        )
+    }
+}
+
 /// The files of a whole set: runs.csv, mc_summary.json, mc.mcap and the plots.
 fn write_outputs(
     dir: &Path,
@@ -257,7 +275,7 @@ fn write_outputs(
 
 /// A shard's directory: `shard.json` and the rows of its runs in `runs.csv`'s format.
 fn write_shard(
-    dir: &Path,
+    set: crate::outset::OutputSet,
     job: &McJob,
     shard: crate::shard::Shard,
     mine: &[usize],
@@ -285,13 +303,12 @@ fn write_shard(
         inputs: inputs_map,
         extra,
     };
-    crate::clean_stale_temps(dir);
-    std::fs::create_dir_all(dir)
-        .map_err(|e| CliError::input(format!("cannot create {}: {e}", dir.display())))?;
+    let dir = set.dir().to_path_buf();
     crate::write_file(&dir.join("runs.csv"), &runs_csv(inputs, runs)?)?;
     let json = serde_json::to_vec_pretty(&info).map_err(|e| CliError::failed(e.to_string()))?;
-    // shard.json last: a directory without it holds no finished shard
     crate::write_file(&dir.join(crate::shard::SHARD_FILE), &json)?;
+    let out = set.out().to_path_buf();
+    set.commit(job.set_info(MC_SHARD), &[])?;
     Ok(format!(
         "absrp-sweep mc: {} — shard {}/{}: {} of {} runs in {seconds:.1} s into {}; join the \
          shards with absrp-sweep merge DIRS... --out DIR\n",
@@ -300,7 +317,7 @@ fn write_shard(
         shard.count,
         mine.len(),
         job.cfg.runs,
-        dir.display()
+        out.display()
     ))
 }
 
@@ -351,7 +368,9 @@ pub fn merge_mc(dirs: &[PathBuf], out: &Path) -> Result<String, CliError> {
         mission_text: &mission_text,
         nominal: &nominal,
     };
-    let (summary, files) = write_outputs(out, &job, &inputs, &runs)?;
+    let set = crate::outset::OutputSet::begin(out)?;
+    let (summary, files) = write_outputs(set.dir(), &job, &inputs, &runs)?;
+    let files = set.commit(job.set_info(MC_SET), &files)?;
     Ok(
         summary_text(&cfg, &summary, &nominal, 0.0, &files).replacen(
             &format!("in {:.1} s", 0.0),

@@ -175,6 +175,24 @@ pub fn read_shards(
                 info.total
             )));
         }
+        // every file of the shard as its run wrote it, shard.json included
+        let m = crate::outset::verify(d)?;
+        if m.job != info.kind
+            || m.config_hash != info.config_hash
+            || m.seed.unwrap_or(0) != info.seed
+        {
+            return Err(CliError::input(format!(
+                "{}: says {} (inputs {}, seed {}); its manifest says {} (inputs {}, seed {}): \
+                 the shard's files are not those of one run",
+                p.display(),
+                info.kind,
+                info.config_hash,
+                info.seed,
+                crate::one_line(&m.job),
+                crate::one_line(&m.config_hash),
+                m.seed.map_or("none".into(), |s| s.to_string())
+            )));
+        }
         out.push((d.clone(), info));
     }
     let first = out[0].1.clone();
@@ -278,7 +296,7 @@ mod tests {
         (1..=count)
             .map(|i| {
                 let d = root.join(format!("s{i}"));
-                std::fs::create_dir_all(&d).unwrap();
+                let set = crate::outset::OutputSet::begin(&d).unwrap();
                 let shard = Shard { index: i, count };
                 let mut info = ShardInfo {
                     kind: "absrp.mc.shard".into(),
@@ -291,10 +309,21 @@ mod tests {
                     inputs: Default::default(),
                     extra: Default::default(),
                 };
+                let set_info = crate::outset::SetInfo::new(
+                    &info.kind,
+                    info.config_hash.clone(),
+                    Some(info.seed),
+                );
                 if i == 1 {
                     edit(&mut info);
                 }
-                std::fs::write(d.join(SHARD_FILE), serde_json::to_string(&info).unwrap()).unwrap();
+                std::fs::write(
+                    set.dir().join(SHARD_FILE),
+                    serde_json::to_string(&info).unwrap(),
+                )
+                .unwrap();
+                std::fs::write(set.dir().join("runs.csv"), format!("run\n{i}\n")).unwrap();
+                set.commit(set_info, &[]).unwrap();
                 d
             })
             .collect()
@@ -326,6 +355,31 @@ mod tests {
             .unwrap_err()
             .message;
         assert!(e.contains("one of the shard directories"), "{e}");
+    }
+
+    #[test]
+    fn shard_data_is_verified_against_its_manifest() {
+        let out = std::env::temp_dir().join("absrp-shard-merged-nowhere");
+        // a run's row edited after the shard was written
+        let dirs = shard_set("edited", 2, |_| {});
+        std::fs::write(dirs[1].join("runs.csv"), "run\n-5e9\n").unwrap();
+        let e = read_shards(&dirs, "absrp.mc.shard", &out)
+            .unwrap_err()
+            .message;
+        assert!(e.contains("runs.csv") && e.contains("changed"), "{e}");
+        // a shard.json edited in range (another seed) no longer matches its manifest
+        let dirs = shard_set("reseeded", 2, |i| i.seed = 2);
+        let e = read_shards(&dirs, "absrp.mc.shard", &out)
+            .unwrap_err()
+            .message;
+        assert!(e.contains("its manifest"), "{e}");
+        // a shard directory without a manifest (killed before it was published) is refused
+        let dirs = shard_set("unpublished", 2, |_| {});
+        std::fs::remove_file(dirs[0].join(crate::outset::MANIFEST_FILE)).unwrap();
+        let e = read_shards(&dirs, "absrp.mc.shard", &out)
+            .unwrap_err()
+            .message;
+        assert!(e.contains("no manifest.json"), "{e}");
     }
 
     #[test]

@@ -454,6 +454,8 @@ pub fn run(o: SweepOptions) -> Result<String, CliError> {
     let db = absrp_thermo::ThermoDb::embedded();
     let t0 = std::time::Instant::now();
     let owns = |k: usize| shard.is_none_or(|s| s.owns(k));
+    // the output set is locked before the work: a concurrent run into it is refused now
+    let set = crate::outset::OutputSet::begin(&o.out_dir)?;
     let work = || {
         Sweep::new(&cfg)
             .atmosphere(atm.as_ref())
@@ -467,7 +469,7 @@ pub fn run(o: SweepOptions) -> Result<String, CliError> {
     bar.finish_and_clear();
     let seconds = t0.elapsed().as_secs_f64();
     if let Some(s) = shard {
-        return crate::sweep_shard::write_shard(&o.out_dir, &cfg, &text, s, n_cases, &results).map(
+        return crate::sweep_shard::write_shard(set, &cfg, &text, s, n_cases, &results).map(
             |dir| {
                 format!(
                     "absrp-sweep: {} — shard {}/{}: {} of {n_cases} designs in {seconds:.1} s into \
@@ -481,13 +483,23 @@ pub fn run(o: SweepOptions) -> Result<String, CliError> {
         );
     }
     let res = SweepResult::assemble(&cfg, results);
-    let files = write_outputs(&o.out_dir, &text, &res)?;
+    let files = write_outputs(set.dir(), &text, &res)?;
+    let files = set.commit(set_info(SWEEP_SET, &cfg, &text), &files)?;
     Ok(summary_text(
         &cfg,
         &res,
         &format!("in {seconds:.1} s"),
         &files,
     ))
+}
+
+/// The job name in a whole sweep set's manifest.
+pub const SWEEP_SET: &str = "sweep";
+
+/// The manifest's description of a sweep's set: its config's hash (that of its shards) and
+/// the GA seed.
+pub(crate) fn set_info(job: &str, cfg: &SweepConfig, text: &str) -> crate::outset::SetInfo {
+    crate::outset::SetInfo::new(job, crate::shard::inputs_hash(&[text]), Some(cfg.ga.seed))
 }
 
 pub(crate) fn write_outputs(
@@ -809,7 +821,13 @@ pub(crate) fn summary_text(
                             100.0 * c.nominal_payload_fraction,
                             c.landed,
                             c.runs,
-                            if c.payload_fraction.is_finite() {
+                            if c.failed_sizing {
+                                format!(
+                                    "{:.1} % at the probability on the screening draws, \
+                                     not sizable on the larger sample",
+                                    100.0 * c.payload_fraction
+                                )
+                            } else if c.payload_fraction.is_finite() {
                                 format!("{:.1} % at the probability", 100.0 * c.payload_fraction)
                             } else {
                                 "cannot be sized".into()

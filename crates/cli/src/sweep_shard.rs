@@ -79,7 +79,7 @@ impl StoredDesign {
 /// Write one shard of a sweep: its designs' results into `dir`, `shard.json` last.
 /// Returns the directory as text.
 pub fn write_shard(
-    dir: &Path,
+    set: crate::outset::OutputSet,
     cfg: &SweepConfig,
     config_text: &str,
     shard: Shard,
@@ -106,13 +106,11 @@ pub fn write_shard(
         extra,
     };
     let json = serde_json::to_vec_pretty(&info).map_err(|e| CliError::failed(e.to_string()))?;
-    crate::clean_stale_temps(dir);
-    std::fs::create_dir_all(dir)
-        .map_err(|e| CliError::input(format!("cannot create {}: {e}", dir.display())))?;
-    crate::write_file(&dir.join(DESIGNS_FILE), &cbor)?;
-    // shard.json last: a directory without it holds no finished shard
-    crate::write_file(&dir.join(SHARD_FILE), &json)?;
-    Ok(dir.display().to_string())
+    crate::write_file(&set.dir().join(DESIGNS_FILE), &cbor)?;
+    crate::write_file(&set.dir().join(SHARD_FILE), &json)?;
+    let out = set.out().display().to_string();
+    set.commit(crate::sweep::set_info(SWEEP_SHARD, cfg, config_text), &[])?;
+    Ok(out)
 }
 
 /// `absrp-sweep merge` of sweep shards: the files one unsharded `absrp-sweep run` writes.
@@ -145,7 +143,12 @@ pub fn merge_sweep(dirs: &[PathBuf], out: &Path) -> Result<String, CliError> {
         }
     }
     let res = SweepResult::assemble(&cfg, results);
-    let files = write_outputs(out, &text, &res)?;
+    let set = crate::outset::OutputSet::begin(out)?;
+    let files = write_outputs(set.dir(), &text, &res)?;
+    let files = set.commit(
+        crate::sweep::set_info(crate::sweep::SWEEP_SET, &cfg, &text),
+        &files,
+    )?;
     Ok(summary_text(
         &cfg,
         &res,

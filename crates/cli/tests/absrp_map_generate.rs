@@ -211,8 +211,9 @@ fn concurrent_runs_without_overwrite_have_one_winner() {
 }
 
 /// `generate --shard I/N` (or a Slurm array task) then `merge` writes the set one unsharded
-/// run writes: every map, plot and the manifest byte for byte; summary.json and summary.txt
-/// differ only in the wall-clock fields `seconds_generate` and `seconds_total`.
+/// run writes: every map and plot byte for byte; summary.json and summary.txt differ only in
+/// the wall-clock fields `seconds_generate` and `seconds_total`, the manifest only in those
+/// two files' digests.
 #[test]
 fn sharded_generation_merges_into_the_unsharded_set() {
     let d = tmpdir("shards");
@@ -299,6 +300,18 @@ fn sharded_generation_merges_into_the_unsharded_set() {
                         .join("\n")
                 };
                 assert_eq!(rest(&x), rest(&y));
+            }
+            "manifest.json" => {
+                // the summaries' digests carry their wall clocks; every other entry is equal
+                let strip = |v: &[u8]| {
+                    let mut j: serde_json::Value = serde_json::from_slice(v).unwrap();
+                    j["files"]
+                        .as_array_mut()
+                        .unwrap()
+                        .retain(|f| !f["path"].as_str().unwrap().starts_with("summary."));
+                    j
+                };
+                assert_eq!(strip(&x), strip(&y));
             }
             other => assert!(x == y, "{other} differs"),
         }

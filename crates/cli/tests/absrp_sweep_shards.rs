@@ -153,6 +153,7 @@ fn sweep_shards_merge_into_the_unsharded_files() {
     let corrupt = d.join("corrupt");
     std::fs::create_dir_all(&corrupt).unwrap();
     std::fs::copy(dirs[2].join("shard.json"), corrupt.join("shard.json")).unwrap();
+    std::fs::copy(dirs[2].join("manifest.json"), corrupt.join("manifest.json")).unwrap();
     let mut bytes = std::fs::read(dirs[2].join("designs.cbor")).unwrap();
     bytes.truncate(bytes.len() / 2);
     std::fs::write(corrupt.join("designs.cbor"), bytes).unwrap();
@@ -165,7 +166,8 @@ fn sweep_shards_merge_into_the_unsharded_files() {
             "duplicated [2/3]",
         ),
         (vec![&dirs[0], &dirs[1], &mc_kind], "not absrp.sweep.shard"),
-        (vec![&dirs[0], &dirs[1], &corrupt], "corrupt shard results"),
+        // its manifest says what designs.cbor held when its run wrote it
+        (vec![&dirs[0], &dirs[1], &corrupt], "changed after its run"),
         (vec![&whole], "shard.json"),
     ] {
         let ds: Vec<&Path> = ds.iter().map(|p| p.as_path()).collect();

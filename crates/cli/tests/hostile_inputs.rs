@@ -495,6 +495,92 @@ fn data_file_cases(out: &mut Vec<Case>) {
     });
 }
 
+/// Output directories a set must not be published into, and sets and shards that are not
+/// whole: each refused before any work with a one-line error (exit 2).
+fn output_set_cases(out: &mut Vec<Case>) {
+    let mc = data("config/mc_rocket_only.toml").display().to_string();
+    let args = |v: &[&str]| v.iter().map(|s| s.to_string()).collect::<Vec<_>>();
+    // a valid one-run Monte Carlo shard directory is not at hand: these shards are hand-made
+    // and lack what a published one has
+    let shard_json = br#"{"kind":"absrp.mc.shard","tool_version":"0.1.0","config_hash":"0","seed":1,"shard":{"index":1,"count":1},"total":1,"covers":[0],"inputs":{},"extra":{}}"#;
+    let manifest = br#"{"format":"absrp-output-set/1","job":"absrp.mc.shard","tool_version":"0.1.0","config_hash":"0","seed":1,"files":[{"path":"runs.csv","bytes":3,"sha256":"00"}]}"#;
+    for (label, a, files) in [
+        (
+            "mc --out a regular file",
+            args(&[
+                "mc",
+                "--config",
+                &mc,
+                "--runs",
+                "1",
+                "--out",
+                "{dir}/file.txt",
+            ]),
+            vec![("file.txt", b"mine".to_vec())],
+        ),
+        (
+            "mc --out a directory of the user's files",
+            args(&[
+                "mc",
+                "--config",
+                &mc,
+                "--runs",
+                "1",
+                "--out",
+                "{dir}/theirs",
+            ]),
+            vec![("theirs", Vec::new())],
+        ),
+        (
+            "mc --out the current directory",
+            args(&["mc", "--config", &mc, "--runs", "1", "--out", "."]),
+            vec![],
+        ),
+        (
+            "mc --out locked by a live run",
+            args(&["mc", "--config", &mc, "--runs", "1", "--out", "{dir}/set"]),
+            vec![(".set.lock", b"1".to_vec())],
+        ),
+        (
+            "merge a shard without a manifest",
+            args(&["merge", "{dir}/s1", "--out", "{out}"]),
+            vec![("s1", Vec::new()), ("s1/shard.json", shard_json.to_vec())],
+        ),
+        (
+            "merge a shard whose data differs from its manifest",
+            args(&["merge", "{dir}/s1", "--out", "{out}"]),
+            vec![
+                ("s1", Vec::new()),
+                ("s1/shard.json", shard_json.to_vec()),
+                ("s1/runs.csv", b"run".to_vec()),
+                ("s1/manifest.json", manifest.to_vec()),
+            ],
+        ),
+        (
+            "verify a directory without a manifest",
+            args(&["verify", "{dir}"]),
+            vec![],
+        ),
+        (
+            "verify a manifest that is not JSON",
+            args(&["verify", "{dir}/m"]),
+            vec![
+                ("m", Vec::new()),
+                ("m/manifest.json", b"{ not json".to_vec()),
+            ],
+        ),
+    ] {
+        out.push(Case {
+            label: format!("output set: {label}"),
+            bin: SWEEP,
+            args: a,
+            config: None,
+            files: files.into_iter().map(|(n, b)| (n.to_string(), b)).collect(),
+            expect: 2,
+        });
+    }
+}
+
 /// Dispersions of impossible vehicles: refused before the first run (they used to fly and die
 /// late, leaving partial outputs), and an engine dispersion for an engine the mission lacks.
 fn mc_dispersion_cases(out: &mut Vec<Case>) {
@@ -533,7 +619,17 @@ fn run_case(root: &Path, k: usize, c: &Case) -> Result<(), String> {
     let out_dir = dir.join("out");
     std::fs::create_dir_all(&dir).unwrap();
     for (name, bytes) in &c.files {
-        std::fs::write(dir.join(name), bytes).unwrap();
+        // a name without an extension and without bytes is a directory (a user's, with a
+        // file in it, unless it is a shard or set directory filled by later entries)
+        let p = dir.join(name);
+        if bytes.is_empty() && !name.contains('.') {
+            std::fs::create_dir_all(&p).unwrap();
+            if name == "theirs" {
+                std::fs::write(p.join("notes.txt"), "keep").unwrap();
+            }
+        } else {
+            std::fs::write(p, bytes).unwrap();
+        }
     }
     let sub = |s: &str| {
         s.replace("{config}", &dir.join("config.toml").display().to_string())
@@ -701,6 +797,7 @@ fn every_hostile_input_is_one_line_and_a_clean_exit() {
     map_cases(&root, &mut cases);
     flag_cases(&mut cases);
     data_file_cases(&mut cases);
+    output_set_cases(&mut cases);
     // the malformed-TOML flag case reads {dir}/broken.toml too
     for c in cases
         .iter_mut()

@@ -126,6 +126,12 @@ enum Command {
         #[arg(long)]
         out: PathBuf,
     },
+    /// Check output sets (of run, mc, explore, their shards and merges, absrp-map generate):
+    /// every file its manifest.json lists present with its size and SHA-256; exit 2 if not.
+    Verify {
+        #[arg(required = true)]
+        dirs: Vec<PathBuf>,
+    },
     /// The ABSRP engine's subsystem models at one state (docs/SUBSYSTEMS.md): compressor
     /// power for a flow and pressure ratio, the tank for a mass of CO2.
     Subsystems {
@@ -229,6 +235,7 @@ fn main() {
             shard,
         }),
         Some(Command::Merge { dirs, out }) => absrp_cli::sweep_shard::merge_any(&dirs, &out),
+        Some(Command::Verify { dirs }) => absrp_cli::outset::verify_text(&dirs),
         Some(Command::Subsystems { what }) => absrp_cli::subsystems::run_subsystems(&what),
         Some(Command::Land { .. }) => unreachable!("handled above"),
     };

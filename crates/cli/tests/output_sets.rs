@@ -1,0 +1,309 @@
+//! End-to-end: the output set of every job that owns its `--out` (mc, sweep, explore, map
+//! generation) is whole or absent. Killed once staged (before publishing) the old set stays
+//! byte for byte; killed between the two renames of the non-Linux path `--out` is absent and
+//! the next run puts a whole set there; of concurrent writers one publishes and the others are
+//! refused up front (exit 2); `verify` passes every published set and names an edited file; a
+//! directory of someone else's files is never replaced.
+
+mod common;
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output, Stdio};
+
+fn sweep_bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_absrp-sweep"))
+}
+
+fn data(name: &str) -> String {
+    format!("{}/../../data/config/{name}", env!("CARGO_MANIFEST_DIR"))
+}
+
+/// The command writing variant B (else A) of a job into `out`.
+type JobCommand = Box<dyn Fn(&Path, bool) -> Command>;
+
+/// One job in two variants (A and B write different sets).
+struct Job {
+    name: &'static str,
+    cmd: JobCommand,
+}
+
+fn jobs(d: &Path) -> Vec<Job> {
+    let tiny_sweep = |seed: u64| {
+        include_str!("data/sweep_small_lhs.toml")
+            .replace(
+                "architectures = [\"rocket_impulsive\", \"rocket_only\"]",
+                "architectures = [\"rocket_only\"]",
+            )
+            .replace(
+                "kind = \"lhs\"\nsamples_per_variable = 2\nseed = 5\n",
+                "kind = \"table10\"\n",
+            )
+            .replace("seed = 3", &format!("seed = {seed}"))
+    };
+    let explore = |seed: u64| {
+        format!(
+            "name = \"tiny explore\"\ninlet_area_m2 = 22.0\nfolds = 2\nseed = {seed}\n[levels]\n\
+             of = [4.0, 12.0]\nexpansion_ratio = [5.0, 20.0]\nexit_area_m2 = [10.0]\n\
+             pressure_ratio = [5.0, 40.0]\naltitude_km = [4.0, 14.0]\nspeed_m_s = [500.0, 1100.0]\n"
+        )
+    };
+    let maps = |of: f64| {
+        format!(
+            "[grid]\nn_p_comb = 5\nn_p_exp = 5\nn_mdot = 5\n[propellant]\nof = [{of:.1}]\n\
+             models = [\"cp\"]\n[output]\ndir = \"unused\"\nplots = false\n"
+        )
+    };
+    let configs = d.join("configs");
+    std::fs::create_dir_all(&configs).unwrap();
+    let put = |name: &str, text: String| {
+        let p = configs.join(name);
+        std::fs::write(&p, text).unwrap();
+        p
+    };
+    let sweeps = [
+        put("sweep_a.toml", tiny_sweep(3)),
+        put("sweep_b.toml", tiny_sweep(4)),
+    ];
+    let explores = [
+        put("explore_a.toml", explore(7)),
+        put("explore_b.toml", explore(8)),
+    ];
+    let map_cfgs = [put("maps_a.toml", maps(4.0)), put("maps_b.toml", maps(8.0))];
+    vec![
+        Job {
+            name: "mc",
+            cmd: Box::new(|out, b| {
+                let mut c = sweep_bin();
+                c.args([
+                    "mc",
+                    "--config",
+                    &data("mc_rocket_only.toml"),
+                    "--runs",
+                    "3",
+                ])
+                .args(["--quiet", "--seed", if b { "2" } else { "1" }, "--out"])
+                .arg(out);
+                c
+            }),
+        },
+        Job {
+            name: "sweep",
+            cmd: Box::new(move |out, b| {
+                let mut c = sweep_bin();
+                c.args(["run", "--quiet", "--config"])
+                    .arg(&sweeps[b as usize])
+                    .arg("--out")
+                    .arg(out);
+                c
+            }),
+        },
+        Job {
+            name: "explore",
+            cmd: Box::new(move |out, b| {
+                let mut c = sweep_bin();
+                c.args(["explore", "--quiet", "--config"])
+                    .arg(&explores[b as usize])
+                    .arg("--out")
+                    .arg(out);
+                c
+            }),
+        },
+        Job {
+            name: "maps",
+            cmd: Box::new(move |out, b| {
+                let mut c = Command::new(env!("CARGO_BIN_EXE_absrp-map"));
+                c.args(["generate", "--quiet", "--config"])
+                    .arg(&map_cfgs[b as usize])
+                    .arg("--out")
+                    .arg(out);
+                c
+            }),
+        },
+    ]
+}
+
+/// Every file under `dir` with its bytes.
+fn snapshot(dir: &Path) -> BTreeMap<PathBuf, Vec<u8>> {
+    let mut m = BTreeMap::new();
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        for e in std::fs::read_dir(&d).unwrap().flatten() {
+            let p = e.path();
+            if p.is_dir() {
+                stack.push(p);
+            } else {
+                m.insert(
+                    p.strip_prefix(dir).unwrap().to_path_buf(),
+                    std::fs::read(&p).unwrap(),
+                );
+            }
+        }
+    }
+    m
+}
+
+fn verify(dir: &Path) -> Output {
+    sweep_bin().arg("verify").arg(dir).output().unwrap()
+}
+
+fn run(job: &Job, out: &Path, b: bool, fault: Option<&str>) -> Output {
+    let mut c = (job.cmd)(out, b);
+    if let Some(f) = fault {
+        c.env("ABSRP_FAULT_AT", f);
+    }
+    c.output().unwrap()
+}
+
+#[test]
+fn every_job_set_is_whole_or_absent_under_kills_and_concurrent_writers() {
+    let d = std::env::temp_dir().join(format!("absrp-outsets-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    for job in jobs(&d) {
+        let what = job.name;
+        let parent = d.join(what);
+        std::fs::create_dir_all(&parent).unwrap();
+        let out = parent.join("set");
+        common::assert_success(&run(&job, &out, false, None));
+        common::assert_success(&verify(&out));
+        let a = snapshot(&out);
+        assert!(a.contains_key(Path::new("manifest.json")), "{what}");
+
+        // killed once staged: the old set, byte for byte
+        let o = run(&job, &out, true, Some("staged"));
+        assert!(!o.status.success(), "{what}: the fault must kill the run");
+        assert_eq!(
+            snapshot(&out),
+            a,
+            "{what}: the old set after a kill before publishing"
+        );
+        common::assert_success(&verify(&out));
+
+        // killed between the renames: absent, never mixed
+        let o = run(&job, &out, true, Some("aside"));
+        assert!(!o.status.success(), "{what}");
+        assert!(!out.exists(), "{what}: --out is absent between the renames");
+
+        // the next run publishes a whole set and clears what the killed runs left
+        common::assert_success(&run(&job, &out, true, None));
+        common::assert_success(&verify(&out));
+        let b = snapshot(&out);
+        assert_ne!(b, a, "{what}: variant B writes another set");
+        assert_eq!(common::file_names(&parent), ["set"], "{what}: leftovers");
+
+        // concurrent writers into a fresh --out: one publishes, the others are refused
+        let race = parent.join("race");
+        let children: Vec<_> = [false, true, false]
+            .into_iter()
+            .map(|v| {
+                (job.cmd)(&race, v)
+                    .stdout(Stdio::null())
+                    .stderr(Stdio::piped())
+                    .spawn()
+                    .unwrap()
+            })
+            .collect();
+        let outs: Vec<Output> = children
+            .into_iter()
+            .map(|c| c.wait_with_output().unwrap())
+            .collect();
+        assert!(
+            outs.iter().any(|o| o.status.success()),
+            "{what}: no writer won"
+        );
+        for o in outs.iter().filter(|o| !o.status.success()) {
+            let err = String::from_utf8_lossy(&o.stderr);
+            assert_eq!(o.status.code(), Some(2), "{what}: {err}");
+            assert!(err.contains("another run"), "{what}: {err}");
+        }
+        common::assert_success(&verify(&race));
+        let got = snapshot(&race);
+        // the set of A or of B (outputs that name their directory aside)
+        let m = |s: &BTreeMap<PathBuf, Vec<u8>>| s[Path::new("manifest.json")].clone();
+        if what != "maps" {
+            assert!(m(&got) == m(&a) || m(&got) == m(&b), "{what}: a mixed set");
+        }
+
+        // an edited file is named; a directory of other files is not replaced
+        let (name, _) = b
+            .iter()
+            .find(|(p, _)| p.as_path() != Path::new("manifest.json"))
+            .unwrap();
+        let p = out.join(name);
+        let mut bytes = std::fs::read(&p).unwrap();
+        bytes[0] ^= 1;
+        std::fs::write(&p, &bytes).unwrap();
+        let o = verify(&out);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{what}: {err}");
+        assert!(err.contains(&name.display().to_string()), "{what}: {err}");
+        let theirs = parent.join("theirs");
+        std::fs::create_dir_all(&theirs).unwrap();
+        std::fs::write(theirs.join("notes.txt"), "keep").unwrap();
+        let o = run(&job, &theirs, false, None);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{what}: {err}");
+        assert!(err.contains("not an output set"), "{what}: {err}");
+        assert_eq!(common::file_names(&theirs), ["notes.txt"], "{what}");
+    }
+    std::fs::remove_dir_all(&d).unwrap();
+}
+
+/// A shard killed after its run, re-run with another seed and killed before publishing, keeps
+/// the first run's files (its shard.json cannot describe data of another run), and `merge`
+/// refuses a shard whose data was edited after its run.
+#[test]
+fn shards_are_sets_and_merge_checks_their_data() {
+    let d = std::env::temp_dir().join(format!("absrp-outsets-shards-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    let mc = |out: &Path, shard: &str, seed: &str, fault: Option<&str>| {
+        let mut c = sweep_bin();
+        c.args([
+            "mc",
+            "--config",
+            &data("mc_rocket_only.toml"),
+            "--runs",
+            "4",
+        ])
+        .args(["--quiet", "--seed", seed, "--shard", shard, "--out"])
+        .arg(out);
+        if let Some(f) = fault {
+            c.env("ABSRP_FAULT_AT", f);
+        }
+        c.output().unwrap()
+    };
+    let s1 = d.join("s1");
+    let s2 = d.join("s2");
+    common::assert_success(&mc(&s1, "1/2", "1", None));
+    common::assert_success(&mc(&s2, "2/2", "1", None));
+    let before = snapshot(&s1);
+    assert!(!mc(&s1, "1/2", "9", Some("staged")).status.success());
+    assert_eq!(snapshot(&s1), before);
+    let merge = |out: &Path| {
+        sweep_bin()
+            .arg("merge")
+            .arg(&s1)
+            .arg(&s2)
+            .arg("--out")
+            .arg(out)
+            .output()
+            .unwrap()
+    };
+    common::assert_success(&merge(&d.join("merged")));
+    common::assert_success(&verify(&d.join("merged")));
+    // a run's propellant edited in the shard's data
+    let csv = s2.join("runs.csv");
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let edited = text.replacen(",1", ",-5", 1);
+    assert_ne!(edited, text);
+    std::fs::write(&csv, edited).unwrap();
+    let out = d.join("refused");
+    let o = merge(&out);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("runs.csv") && err.contains("changed"), "{err}");
+    assert!(!out.exists(), "nothing merged");
+    std::fs::remove_dir_all(&d).unwrap();
+}
