@@ -119,6 +119,8 @@ impl PropMap {
             ));
         }
         let mut tables: Vec<Vec<f64>> = Vec::with_capacity(ARRAYS.len());
+        // the arrays tile the payload in order: each starts where the one before ends
+        let mut next = 0usize;
         for (a, (name, _)) in header.arrays.iter().zip(ARRAYS) {
             if a.name != name {
                 return Err(fmt_err(
@@ -126,12 +128,38 @@ impl PropMap {
                     format!("array \"{}\" where \"{name}\" was expected", a.name),
                 ));
             }
-            let len: usize = a.shape.iter().product();
+            let len = a
+                .shape
+                .iter()
+                .try_fold(1usize, |p, &d| p.checked_mul(d))
+                .ok_or_else(|| {
+                    fmt_err(path, format!("array {name}: shape {:?} overflows", a.shape))
+                })?;
+            if a.offset != next {
+                return Err(fmt_err(
+                    path,
+                    format!(
+                        "array {name} starts at value {}, expected {next} (the arrays follow one \
+                         another in the payload)",
+                        a.offset
+                    ),
+                ));
+            }
+            next = next.saturating_add(len);
             let end = a.offset.checked_add(len).filter(|&e| e <= values.len());
             let Some(end) = end else {
                 return Err(fmt_err(path, format!("array {name} runs past the payload")));
             };
             tables.push(values[a.offset..end].to_vec());
+        }
+        if next != values.len() {
+            return Err(fmt_err(
+                path,
+                format!(
+                    "the arrays hold {next} values, the payload {}",
+                    values.len()
+                ),
+            ));
         }
         let tables: [Vec<f64>; 9] = tables.try_into().expect("nine arrays");
         PropMap::from_tables(header, tables).map_err(|e| match e {

@@ -332,6 +332,48 @@ fn absurd_tables_are_refused_with_their_array() {
     }
 }
 
+/// A header re-sealed with a valid checksum whose arrays overlap (every offset 0, as a
+/// hand-edited file had) or leave payload unread is refused, naming the array.
+#[test]
+fn overlapping_or_gapped_arrays_are_refused() {
+    let m = map(MapModel::Mean);
+    let bytes = m.to_bytes().unwrap();
+    let reseal = |edit: &dyn Fn(&mut serde_json::Value)| {
+        let hlen = u32::from_le_bytes(bytes[12..16].try_into().unwrap()) as usize;
+        let mut header: serde_json::Value = serde_json::from_slice(&bytes[16..16 + hlen]).unwrap();
+        edit(&mut header);
+        let h = serde_json::to_vec(&header).unwrap();
+        let payload = &bytes[16 + hlen + 8..bytes.len() - 4];
+        let mut out = bytes[..12].to_vec();
+        out.extend_from_slice(&(h.len() as u32).to_le_bytes());
+        out.extend_from_slice(&h);
+        out.extend_from_slice(&(payload.len() as u64).to_le_bytes());
+        out.extend_from_slice(payload);
+        let mut c = crc32fast::Hasher::new();
+        c.update(&h);
+        c.update(payload);
+        out.extend_from_slice(&c.finalize().to_le_bytes());
+        out
+    };
+    // unchanged, the re-sealed map reads back
+    assert!(PropMap::from_bytes(&reseal(&|_| {}), "x").is_ok());
+    let zero = reseal(&|h| {
+        for a in h["arrays"].as_array_mut().unwrap() {
+            a["offset"] = 0.into();
+        }
+    });
+    let e = PropMap::from_bytes(&zero, "x").unwrap_err().to_string();
+    assert!(e.contains("p_chamber_pa starts at value 0"), "{e}");
+    // the last array one row short: values left over
+    let short = reseal(&|h| {
+        let a = h["arrays"].as_array_mut().unwrap().last_mut().unwrap();
+        let rows = a["shape"][0].as_u64().unwrap();
+        a["shape"][0] = (rows - 1).into();
+    });
+    let e = PropMap::from_bytes(&short, "x").unwrap_err().to_string();
+    assert!(e.contains("the arrays hold"), "{e}");
+}
+
 /// docs/map-format.md's Python reader (numpy) reads a map; skipped cleanly without Python.
 #[test]
 fn python_reader_snippet() {
