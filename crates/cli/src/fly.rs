@@ -555,6 +555,9 @@ pub(crate) fn trajectory_plots(
         ),
     )?;
     let mut out = vec![p1, p2];
+    if let Some(p) = landing_plot(dir, stem, title, tr)? {
+        out.push(p);
+    }
     // thesis Fig 55: compressor power over the ABSRP phases
     let absrp: Vec<&Sample> = s
         .iter()
@@ -593,6 +596,78 @@ pub(crate) fn trajectory_plots(
         out.push(p3);
     }
     Ok(out)
+}
+
+/// Seconds before touchdown the landing plot shows at most.
+const LANDING_WINDOW_S: f64 = 60.0;
+
+/// Highest altitude the landing plot shows, m.
+const LANDING_WINDOW_M: f64 = 2000.0;
+
+/// Altitude at the end of a flight that counts as on the ground for the landing plot, m.
+const GROUND_M: f64 = 50.0;
+
+/// The end of a flight that reaches the ground (its last [`LANDING_WINDOW_S`], from where it
+/// last came below [`LANDING_WINDOW_M`]), at a scale where the final metres show (an 8 m
+/// hover is invisible on the full trajectory): altitude, speed and descent rate against time
+/// to touchdown, with the events of that window. None when the flight ends in the air.
+fn landing_plot(
+    dir: &Path,
+    stem: &str,
+    title: &str,
+    tr: &absrp_traj::Trajectory,
+) -> Result<Option<PathBuf>, CliError> {
+    let Some(end) = tr.samples.last() else {
+        return Ok(None);
+    };
+    if end.altitude_m > GROUND_M {
+        return Ok(None);
+    }
+    let t_end = end.t_s;
+    // from the last time the flight came below the window's top, at most the window's time
+    let below_since = tr
+        .samples
+        .iter()
+        .rposition(|x| x.altitude_m > LANDING_WINDOW_M)
+        .map_or(f64::NEG_INFINITY, |k| tr.samples[k].t_s);
+    let t_start = (t_end - LANDING_WINDOW_S).max(below_since);
+    let window: Vec<&Sample> = tr.samples.iter().filter(|x| x.t_s >= t_start).collect();
+    if window.len() < 2 {
+        return Ok(None);
+    }
+    let at = |g: &dyn Fn(&Sample) -> f64| {
+        window
+            .iter()
+            .map(|x| (x.t_s - t_end, g(x)))
+            .collect::<Vec<_>>()
+    };
+    let markers: Vec<plots::Marker> = event_markers(tr, |x| (x.t_s - t_end, x.altitude_m))
+        .into_iter()
+        .filter(|m| m.x >= t_start - t_end)
+        .collect();
+    let p = dir.join(format!("{stem}_landing.png"));
+    plots::line_plot(
+        &p,
+        &plots::Lines::new(
+            &format!(
+                "{title}: the last {:.0} s to touchdown (below {:.0} km)",
+                t_end - t_start,
+                LANDING_WINDOW_M * 1e-3
+            ),
+            "time to touchdown (s)",
+            "altitude (m), speed (m/s)",
+            vec![
+                ("altitude (m)", at(&|x| x.altitude_m)),
+                ("speed (m/s)", at(&|x| x.speed_m_s)),
+                (
+                    "descent rate (m/s)",
+                    at(&|x| -x.speed_m_s * x.gamma_deg.to_radians().sin()),
+                ),
+            ],
+        )
+        .markers(markers),
+    )?;
+    Ok(Some(p))
 }
 
 /// How the landing was sequenced and flown: the ignition rule, the thrust margin, the

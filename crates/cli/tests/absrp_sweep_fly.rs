@@ -86,6 +86,9 @@ fn fly_bundled_configs_write_csv_mcap_png() {
         assert!(l["touchdown_vertical_m_s"].as_f64().unwrap().abs() <= 2.0);
         assert!(l["touchdown_horizontal_m_s"].as_f64().unwrap() <= 1.0);
         assert!(s["final_altitude_m"].as_f64().unwrap().abs() < 0.5);
+        // the landing drawn at a scale where its last metres show
+        let b = std::fs::read(d.join(format!("{stem}_landing.png"))).unwrap();
+        assert_eq!(&b[..4], b"\x89PNG", "{stem}: landing plot");
     }
     let a = summary("absrp_only_slender_table10");
     let stored = a["landing"]["stored_oxidizer_kg"].as_f64().unwrap();
