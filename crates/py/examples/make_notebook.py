@@ -1,8 +1,10 @@
 """Make a Jupyter notebook from a script with `# %%` cell markers (`# %% [markdown]` cells
-have their `# ` comment prefixes removed). `--check` compares instead of writing and exits 1
-when the notebook is out of date.
+have their `# ` comment prefixes removed). `--execute` runs the code cells in order (one
+namespace, in a temporary directory, no Jupyter needed) and stores what each printed and the
+matplotlib figures it left open as inline PNG outputs. `--check` compares the cells' sources
+instead of writing (outputs are not compared) and exits 1 when the notebook is out of date.
 
-    python crates/py/examples/make_notebook.py crates/py/examples/isp_vs_of.py docs/python_isp_vs_of.ipynb
+    python crates/py/examples/make_notebook.py --execute crates/py/examples/isp_vs_of.py docs/python_isp_vs_of.ipynb
 """
 
 import json
@@ -45,17 +47,73 @@ def notebook(text):
     return json.dumps(nb, indent=1) + "\n"
 
 
+def execute(nb, name):
+    """Run the code cells of `nb` in order and fill in their outputs."""
+    import base64
+    import contextlib
+    import io
+    import os
+    import tempfile
+
+    ns = {"__name__": "__main__"}
+    argv, cwd = sys.argv, os.getcwd()
+    count = 0
+    with tempfile.TemporaryDirectory() as tmp:
+        os.chdir(tmp)
+        sys.argv = [name]
+        try:
+            for cell in nb["cells"]:
+                if cell["cell_type"] != "code":
+                    continue
+                count += 1
+                buf = io.StringIO()
+                with contextlib.redirect_stdout(buf):
+                    exec(compile("".join(cell["source"]), f"{name} cell {count}", "exec"), ns)
+                outputs = []
+                if buf.getvalue():
+                    outputs.append({"name": "stdout", "output_type": "stream", "text": buf.getvalue().splitlines(keepends=True)})
+                plt = sys.modules.get("matplotlib.pyplot")
+                for k in plt.get_fignums() if plt else []:
+                    png = io.BytesIO()
+                    plt.figure(k).savefig(png, format="png", dpi=80)
+                    plt.close(k)
+                    outputs.append(
+                        {
+                            "data": {"image/png": base64.b64encode(png.getvalue()).decode(), "text/plain": ["<Figure>"]},
+                            "metadata": {},
+                            "output_type": "display_data",
+                        }
+                    )
+                cell["execution_count"] = count
+                cell["outputs"] = outputs
+        finally:
+            os.chdir(cwd)
+            sys.argv = argv
+
+
+def sources(text):
+    """What --check compares: each cell's kind and source."""
+    return [(c["cell_type"], "".join(c["source"])) for c in json.loads(text)["cells"]]
+
+
 def main(argv):
+    import os
+
     check = "--check" in argv
-    args = [a for a in argv if a != "--check"]
+    run = "--execute" in argv
+    args = [a for a in argv if a not in ("--check", "--execute")]
     script, target = args
     want = notebook(open(script).read())
     if check:
-        have = open(target).read() if __import__("os").path.exists(target) else ""
-        if have != want:
-            print(f"{target} is out of date: python {__file__} {script} {target}")
+        have = open(target).read() if os.path.exists(target) else ""
+        if not have or sources(have) != sources(want):
+            print(f"{target} is out of date: python {__file__} --execute {script} {target}")
             return 1
         return 0
+    if run:
+        nb = json.loads(want)
+        execute(nb, os.path.basename(script))
+        want = json.dumps(nb, indent=1) + "\n"
     open(target, "w").write(want)
     return 0
 
