@@ -39,6 +39,30 @@ fn bad(msg: String) -> PyErr {
     AbsrpError::new_err(msg)
 }
 
+/// `FileNotFoundError` (Python's own, with errno and filename) when `path` is not there, as
+/// `open()` raises; `what` names the argument.
+fn must_exist(path: &std::path::Path, what: &str) -> PyResult<()> {
+    if path.exists() {
+        return Ok(());
+    }
+    Err(pyo3::exceptions::PyFileNotFoundError::new_err((
+        2,
+        format!("{what}: no such file or directory"),
+        path.display().to_string(),
+    )))
+}
+
+/// A float argument that must be finite (NaN and infinities raise, naming it).
+fn finite(name: &str, v: f64) -> PyResult<f64> {
+    if v.is_finite() {
+        Ok(v)
+    } else {
+        Err(bad(format!(
+            "invalid {name} = {v}: expected a finite number"
+        )))
+    }
+}
+
 /// A JSON value as Python objects (objects → dict, arrays → list, null → None).
 fn to_py(py: Python<'_>, v: &serde_json::Value) -> PyResult<PyObject> {
     use serde_json::Value as V;
@@ -145,6 +169,7 @@ fn config_text(obj: &Bound<'_, PyAny>) -> PyResult<(String, String, Option<PathB
         let s = p.to_string_lossy().to_string();
         let looks_like_path = !s.contains('\n') && (s.ends_with(".toml") || p.is_file());
         if looks_like_path {
+            must_exist(&p, "config")?;
             let text = absrp_cli::read_text(&p).map_err(err)?;
             return Ok((text, p.display().to_string(), Some(p)));
         }
@@ -187,11 +212,11 @@ fn rocket(
     fuel_phase: &str,
 ) -> PyResult<PyObject> {
     let args = PointArgs {
-        of,
-        p_comb,
-        p_exp,
-        t_fuel,
-        t_ox,
+        of: finite("of", of)?,
+        p_comb: finite("p_comb", p_comb)?,
+        p_exp: finite("p_exp", p_exp)?,
+        t_fuel: finite("t_fuel", t_fuel)?,
+        t_ox: finite("t_ox", t_ox)?,
         fuel_phase: choice(
             "fuel_phase",
             fuel_phase,
@@ -351,6 +376,7 @@ impl Map {
     /// Open a map file (checksum and header checked).
     #[staticmethod]
     fn open(py: Python<'_>, path: PathBuf) -> PyResult<Self> {
+        must_exist(&path, "path")?;
         let m = py
             .allow_threads(|| PropMap::open(&path))
             .map_err(|e| err(CliError::from(e)))?;
@@ -533,6 +559,9 @@ fn map2<'py>(
 #[pyo3(signature = (config, map=None))]
 fn fly(py: Python<'_>, config: &Bound<'_, PyAny>, map: Option<PathBuf>) -> PyResult<PyObject> {
     let (text, source, _) = config_text(config)?;
+    if let Some(m) = &map {
+        must_exist(m, "map")?;
+    }
     let (cfg, res) = py
         .allow_threads(|| absrp_cli::fly::fly_mission(&text, &source, map.as_deref()))
         .map_err(err)?;
@@ -583,6 +612,9 @@ fn sweep(
     maps: Option<PathBuf>,
 ) -> PyResult<PyObject> {
     let (text, source, path) = config_text(config)?;
+    if let Some(m) = &maps {
+        must_exist(m, "maps")?;
+    }
     let res = py
         .allow_threads(|| {
             absrp_cli::sweep::sweep_text(&text, &source, path.as_deref(), maps.as_deref(), threads)

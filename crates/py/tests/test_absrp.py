@@ -231,6 +231,24 @@ def test_bad_configs_and_files_raise_one_line(tmp_path):
         absrp.Map.open(junk)
     with pytest.raises(absrp.AbsrpError, match="needs p_pa"):
         absrp.equilibrium("tp", 4.0, t_k=3000.0)
+    # missing files raise Python's own FileNotFoundError, naming the argument and the file
+    missing = tmp_path / "nowhere.toml"
+    for call, arg in [
+        (lambda: absrp.fly(missing), "config"),
+        (lambda: absrp.fly(DATA / "fly_rocket_only.toml", map=tmp_path / "no.map"), "map"),
+        (lambda: absrp.Map.open(tmp_path / "no.map"), "path"),
+    ]:
+        with pytest.raises(FileNotFoundError, match=arg) as e:
+            call()
+        assert e.value.filename and "no" in e.value.filename
+    # NaN and infinite arguments raise with the Python argument's name
+    for name in ["of", "p_comb", "p_exp", "t_fuel", "t_ox"]:
+        kw = dict(of=4.0, p_comb=1e6, p_exp=1e3)
+        kw[name] = float("nan")
+        with pytest.raises(absrp.AbsrpError, match=f"invalid {name} = NaN"):
+            absrp.rocket(**kw)
+    with pytest.raises(absrp.AbsrpError, match="invalid p_comb = inf"):
+        absrp.rocket(of=4.0, p_comb=float("inf"), p_exp=1e3)
     for t in [float("nan"), -1e-6, 1.0]:
         with pytest.raises(absrp.AbsrpError, match="threshold"):
             absrp.equilibrium("tp", 4.0, t_k=3000.0, p_pa=1e6, threshold=t)
