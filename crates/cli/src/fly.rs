@@ -30,9 +30,13 @@ impl From<TrajError> for CliError {
 
 pub struct FlyOptions {
     pub config: PathBuf,
-    pub out_dir: PathBuf,
+    /// The flight's output set (default: `out/fly/<name>`).
+    pub out_dir: Option<PathBuf>,
     pub map: Option<PathBuf>,
 }
+
+/// Where `fly` writes a flight's set when `--out` is not given: `out/fly/<name>`.
+pub const DEFAULT_FLY_ROOT: &str = "out/fly";
 
 #[derive(Serialize)]
 struct FlySummary<'a> {
@@ -100,26 +104,46 @@ pub fn fly_mission(
 pub fn run_fly(o: FlyOptions) -> Result<(String, bool), CliError> {
     let text = std::fs::read_to_string(&o.config)
         .map_err(|e| CliError::input(format!("cannot read config {}: {e}", o.config.display())))?;
-    let (cfg, res) = fly_mission(&text, &o.config.display().to_string(), o.map.as_deref())?;
-    crate::clean_stale_temps(&o.out_dir);
-    std::fs::create_dir_all(&o.out_dir)
-        .map_err(|e| CliError::input(format!("cannot create {}: {e}", o.out_dir.display())))?;
-    let stem = sanitize(&cfg.name);
+    let source = o.config.display().to_string();
+    // the set is named (and locked) before the flight: a concurrent run into it is refused now
+    let name = MissionConfig::from_toml(&text)
+        .map_err(|e| CliError::from(e).context(&source))?
+        .name;
+    let stem = sanitize(&name);
+    let out_dir = o
+        .out_dir
+        .clone()
+        .unwrap_or_else(|| Path::new(DEFAULT_FLY_ROOT).join(&stem));
+    let set = crate::outset::OutputSet::begin(&out_dir)?;
+    let (cfg, res) = fly_mission(&text, &source, o.map.as_deref())?;
+    let dir = set.dir().to_path_buf();
+    // the files as they will be named once published
+    let shown = |p: &Path| {
+        out_dir
+            .join(p.strip_prefix(&dir).unwrap_or(p))
+            .display()
+            .to_string()
+    };
     let mut files = Vec::new();
-    let csv_path = o.out_dir.join(format!("{stem}.csv"));
+    let csv_path = dir.join(format!("{stem}.csv"));
     write_csv(&csv_path, &res.trajectory.samples)?;
-    files.push(csv_path.display().to_string());
-    let mcap_path = o.out_dir.join(format!("{stem}.mcap"));
+    files.push(shown(&csv_path));
+    let mcap_path = dir.join(format!("{stem}.mcap"));
     write_mcap(&mcap_path, &text, &res)?;
-    files.push(mcap_path.display().to_string());
+    files.push(shown(&mcap_path));
     let names: Vec<String> = cfg.phases.iter().map(|p| p.name.clone()).collect();
-    for p in trajectory_plots(&o.out_dir, &stem, &cfg.name, &names, &res.trajectory)? {
-        files.push(p.display().to_string());
+    for p in trajectory_plots(&dir, &stem, &cfg.name, &names, &res.trajectory)? {
+        files.push(shown(&p));
     }
     let summary = summary_value(&cfg, &res, files.clone())?;
     let json = serde_json::to_vec_pretty(&summary).map_err(|e| CliError::failed(e.to_string()))?;
-    let jpath = o.out_dir.join(format!("{stem}_summary.json"));
+    let jpath = dir.join(format!("{stem}_summary.json"));
     crate::write_file(&jpath, &json)?;
+    files.push(shown(&jpath));
+    set.commit(
+        crate::outset::SetInfo::new("fly", crate::shard::inputs_hash(&[&text]), None),
+        &[],
+    )?;
     let tr = &res.trajectory;
     let end = tr.last();
     let landed_reason = summary["landed_reason"]

@@ -25,7 +25,7 @@ fn fly_bundled_configs_write_csv_mcap_png() {
         let svg = stem == "first_order_study";
         let out = bin()
             .args(["fly", "--config", &data(cfg), "--out"])
-            .arg(&d)
+            .arg(d.join(stem))
             .args(svg.then_some("--svg"))
             .output()
             .unwrap();
@@ -36,14 +36,14 @@ fn fly_bundled_configs_write_csv_mcap_png() {
         );
         let text = String::from_utf8_lossy(&out.stdout);
         assert!(text.contains("peak heating"), "{text}");
-        let csv = std::fs::read_to_string(d.join(format!("{stem}.csv"))).unwrap();
+        let csv = std::fs::read_to_string(d.join(stem).join(format!("{stem}.csv"))).unwrap();
         let mut lines = csv.lines();
         let header = lines.next().unwrap();
         assert!(
             header.contains("altitude_m") && header.contains("thrust_n") && header.contains("mach")
         );
         assert!(lines.count() > 5);
-        let mcap = std::fs::read(d.join(format!("{stem}.mcap"))).unwrap();
+        let mcap = std::fs::read(d.join(stem).join(format!("{stem}.mcap"))).unwrap();
         assert_eq!(&mcap[..8], b"\x89MCAP0\r\n", "MCAP magic");
         assert_eq!(
             &mcap[mcap.len() - 8..],
@@ -55,29 +55,33 @@ fn fly_bundled_configs_write_csv_mcap_png() {
             "{cfg}: MCAP messages"
         );
         for png in ["altitude_mach", "forces_mach"] {
-            let b = std::fs::read(d.join(format!("{stem}_{png}.png"))).unwrap();
+            let b = std::fs::read(d.join(stem).join(format!("{stem}_{png}.png"))).unwrap();
             assert_eq!(&b[..4], b"\x89PNG");
-            let twin = d.join(format!("{stem}_{png}.svg"));
+            let twin = d.join(stem).join(format!("{stem}_{png}.svg"));
             assert_eq!(twin.is_file(), svg, "{}", twin.display());
         }
         if svg {
             // the altitude-Mach plot numbers each phase end and lists the events
-            let t = std::fs::read_to_string(d.join(format!("{stem}_altitude_mach.svg"))).unwrap();
+            let t = std::fs::read_to_string(d.join(stem).join(format!("{stem}_altitude_mach.svg")))
+                .unwrap();
             assert!(
                 t.contains("<svg") && t.contains("1  "),
                 "event list missing"
             );
         }
-        let s: serde_json::Value =
-            serde_json::from_slice(&std::fs::read(d.join(format!("{stem}_summary.json"))).unwrap())
-                .unwrap();
+        let s: serde_json::Value = serde_json::from_slice(
+            &std::fs::read(d.join(stem).join(format!("{stem}_summary.json"))).unwrap(),
+        )
+        .unwrap();
         assert!(s["peak_heat_flux_w_cm2"].as_f64().is_some());
     }
     // both landing configs touch down within the criteria; the ABSRP-Only landing burns its
     // stored oxidizer; the first-order study is a demonstration, not a landing
     let summary = |stem: &str| -> serde_json::Value {
-        serde_json::from_slice(&std::fs::read(d.join(format!("{stem}_summary.json"))).unwrap())
-            .unwrap()
+        serde_json::from_slice(
+            &std::fs::read(d.join(stem).join(format!("{stem}_summary.json"))).unwrap(),
+        )
+        .unwrap()
     };
     for stem in ["absrp_only_slender_table10", "rocket_only_blunt_table10"] {
         let s = summary(stem);
@@ -87,7 +91,7 @@ fn fly_bundled_configs_write_csv_mcap_png() {
         assert!(l["touchdown_horizontal_m_s"].as_f64().unwrap() <= 1.0);
         assert!(s["final_altitude_m"].as_f64().unwrap().abs() < 0.5);
         // the landing drawn at a scale where its last metres show
-        let b = std::fs::read(d.join(format!("{stem}_landing.png"))).unwrap();
+        let b = std::fs::read(d.join(stem).join(format!("{stem}_landing.png"))).unwrap();
         assert_eq!(&b[..4], b"\x89PNG", "{stem}: landing plot");
     }
     let a = summary("absrp_only_slender_table10");

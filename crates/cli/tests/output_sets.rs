@@ -1,4 +1,4 @@
-//! End-to-end: the output set of every job that owns its `--out` (mc, sweep, explore, map
+//! End-to-end: the output set of every job that owns its `--out` (fly, mc, sweep, explore, map
 //! generation) is whole or absent. Killed once staged (before publishing) the old set stays
 //! byte for byte; killed between the two renames of the non-Linux path `--out` is absent and
 //! the next run puts a whole set there; of concurrent writers one publishes and the others are
@@ -70,7 +70,23 @@ fn jobs(d: &Path) -> Vec<Job> {
         put("explore_b.toml", explore(8)),
     ];
     let map_cfgs = [put("maps_a.toml", maps(4.0)), put("maps_b.toml", maps(8.0))];
+    let fly = std::fs::read_to_string(data("fly_rocket_only.toml")).unwrap();
+    let flies = [
+        put("fly_a.toml", fly.clone()),
+        put("fly_b.toml", fly.replacen("name = \"", "name = \"b_", 1)),
+    ];
     vec![
+        Job {
+            name: "fly",
+            cmd: Box::new(move |out, b| {
+                let mut c = sweep_bin();
+                c.args(["fly", "--config"])
+                    .arg(&flies[b as usize])
+                    .arg("--out")
+                    .arg(out);
+                c
+            }),
+        },
         Job {
             name: "mc",
             cmd: Box::new(|out, b| {
@@ -221,7 +237,7 @@ fn every_job_set_is_whole_or_absent_under_kills_and_concurrent_writers() {
         let got = snapshot(&race);
         // the set of A or of B (outputs that name their directory aside)
         let m = |s: &BTreeMap<PathBuf, Vec<u8>>| s[Path::new("manifest.json")].clone();
-        if what != "maps" {
+        if what != "maps" && what != "fly" {
             assert!(m(&got) == m(&a) || m(&got) == m(&b), "{what}: a mixed set");
         }
 

@@ -59,9 +59,10 @@ enum Command {
     Fly {
         #[arg(long)]
         config: PathBuf,
-        /// Output directory for CSV, MCAP, PNG and the JSON summary.
-        #[arg(long, default_value = "out/fly")]
-        out: PathBuf,
+        /// The flight's output set: CSV, MCAP, PNG, the JSON summary and manifest.json
+        /// (default: out/fly/<name>, one directory per flight).
+        #[arg(long)]
+        out: Option<PathBuf>,
         /// Propulsion map file for the ABSRP engine (overrides engine.map_file).
         #[arg(long)]
         map: Option<PathBuf>,
