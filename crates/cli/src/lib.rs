@@ -131,7 +131,7 @@ pub fn clean_stale_temps(dir: &std::path::Path) {
 }
 
 /// The process id in a temporary file's name `.<name>.tmp-<pid>[.png|.svg]`.
-fn temp_pid(name: &str) -> Option<u32> {
+pub(crate) fn temp_pid(name: &str) -> Option<u32> {
     if !name.starts_with('.') {
         return None;
     }

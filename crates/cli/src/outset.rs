@@ -374,7 +374,7 @@ fn has_user_files(dir: &Path) -> bool {
     std::fs::read_dir(dir).is_ok_and(|entries| {
         entries.flatten().any(|e| {
             let n = e.file_name().to_string_lossy().into_owned();
-            !(n.starts_with('.') && n.contains(crate::TEMP_MARK))
+            crate::temp_pid(&n).is_none()
         })
     })
 }
@@ -414,7 +414,7 @@ fn entries(root: &Path) -> Result<Vec<FileEntry>, CliError> {
             }
             let rel = rel_path(root, &p);
             let n = e.file_name().to_string_lossy().into_owned();
-            if rel == MANIFEST_FILE || (n.starts_with('.') && n.contains(crate::TEMP_MARK)) {
+            if rel == MANIFEST_FILE || crate::temp_pid(&n).is_some() {
                 continue;
             }
             let bytes = std::fs::read(&p)

@@ -15,6 +15,31 @@ fn sweep_bin() -> Command {
     Command::new(env!("CARGO_BIN_EXE_absrp-sweep"))
 }
 
+fn map_bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_absrp-map"))
+}
+
+/// A job run as `bin ARGS --config CONFIG --out OUT`, variant B on the second config.
+fn config_job(
+    name: &'static str,
+    bin: fn() -> Command,
+    args: &'static [&'static str],
+    configs: [PathBuf; 2],
+) -> Job {
+    Job {
+        name,
+        cmd: Box::new(move |out, b| {
+            let mut c = bin();
+            c.args(args)
+                .arg("--config")
+                .arg(&configs[b as usize])
+                .arg("--out")
+                .arg(out);
+            c
+        }),
+    }
+}
+
 fn data(name: &str) -> String {
     format!("{}/../../data/config/{name}", env!("CARGO_MANIFEST_DIR"))
 }
@@ -76,17 +101,7 @@ fn jobs(d: &Path) -> Vec<Job> {
         put("fly_b.toml", fly.replacen("name = \"", "name = \"b_", 1)),
     ];
     vec![
-        Job {
-            name: "fly",
-            cmd: Box::new(move |out, b| {
-                let mut c = sweep_bin();
-                c.args(["fly", "--config"])
-                    .arg(&flies[b as usize])
-                    .arg("--out")
-                    .arg(out);
-                c
-            }),
-        },
+        config_job("fly", sweep_bin, &["fly"], flies),
         Job {
             name: "mc",
             cmd: Box::new(|out, b| {
@@ -103,39 +118,9 @@ fn jobs(d: &Path) -> Vec<Job> {
                 c
             }),
         },
-        Job {
-            name: "sweep",
-            cmd: Box::new(move |out, b| {
-                let mut c = sweep_bin();
-                c.args(["run", "--quiet", "--config"])
-                    .arg(&sweeps[b as usize])
-                    .arg("--out")
-                    .arg(out);
-                c
-            }),
-        },
-        Job {
-            name: "explore",
-            cmd: Box::new(move |out, b| {
-                let mut c = sweep_bin();
-                c.args(["explore", "--quiet", "--config"])
-                    .arg(&explores[b as usize])
-                    .arg("--out")
-                    .arg(out);
-                c
-            }),
-        },
-        Job {
-            name: "maps",
-            cmd: Box::new(move |out, b| {
-                let mut c = Command::new(env!("CARGO_BIN_EXE_absrp-map"));
-                c.args(["generate", "--quiet", "--config"])
-                    .arg(&map_cfgs[b as usize])
-                    .arg("--out")
-                    .arg(out);
-                c
-            }),
-        },
+        config_job("sweep", sweep_bin, &["run", "--quiet"], sweeps),
+        config_job("explore", sweep_bin, &["explore", "--quiet"], explores),
+        config_job("maps", map_bin, &["generate", "--quiet"], map_cfgs),
     ]
 }
 
