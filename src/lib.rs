@@ -20,6 +20,9 @@
 pub use absrp_core as core;
 /// Single Mg particle burning in CO2: quasi-steady two-zone model, burn time, d² law.
 pub use absrp_droplet as droplet;
+/// The studies as a library: sweeps, Monte Carlo, exploration, map sets, flights, landings,
+/// and the driver that runs them (threads, shards, output sets, merges, progress).
+pub use absrp_jobs as jobs;
 /// Finite-rate Mg/CO2 chemistry: mechanisms, 0-D reactor, ignition delay, burning time.
 pub use absrp_kinetics as kinetics;
 /// Propulsion maps: supersonic-only I_SP, mass flux and expansion-pressure tables.

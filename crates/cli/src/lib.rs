@@ -1,170 +1,60 @@
 #![doc = include_str!("../README.md")]
 
-pub mod droplet;
-pub mod explore;
-pub mod fly;
-pub mod kinetics;
-pub mod land;
-pub mod maps;
-pub mod mc;
-mod mcap_out;
-pub mod outset;
-pub mod plots;
-pub mod point;
-pub mod shard;
-pub mod subsystems;
-pub mod sweep;
-pub mod sweep_shard;
-
-use absrp_thermo::ThermoError;
+pub use absrp_jobs::{one_line, ErrorKind, JobError};
 
 /// Exit code for invalid input (unknown species, malformed value, out-of-range parameter).
 pub const EXIT_BAD_INPUT: i32 = 2;
 /// Exit code for a computation that failed on valid input.
 pub const EXIT_FAILED: i32 = 1;
 
-/// An error with the exit code it maps to.
-#[derive(Debug)]
-pub struct CliError {
-    pub code: i32,
-    pub message: String,
+/// The exit code of a job's error: [`EXIT_BAD_INPUT`] for input errors, else [`EXIT_FAILED`].
+pub fn exit_code(e: &JobError) -> i32 {
+    match e.kind {
+        ErrorKind::Input => EXIT_BAD_INPUT,
+        ErrorKind::Failed => EXIT_FAILED,
+    }
 }
 
-impl CliError {
-    pub fn input(message: impl Into<String>) -> Self {
+/// A progress bar on standard error for a job's [`absrp_jobs::Observe`] reports (hidden with
+/// `--quiet`). The bar shows the job's name, the units done of the total and the time left.
+pub struct Bar {
+    bar: indicatif::ProgressBar,
+    shown: bool,
+}
+
+impl Bar {
+    /// A bar (`shown = false`: nothing is drawn).
+    pub fn new(shown: bool) -> Self {
         Self {
-            code: EXIT_BAD_INPUT,
-            message: message.into(),
-        }
-    }
-    pub fn failed(message: impl Into<String>) -> Self {
-        Self {
-            code: EXIT_FAILED,
-            message: message.into(),
-        }
-    }
-    /// The same error with `prefix: ` before its message (which case failed).
-    pub fn context(mut self, prefix: impl std::fmt::Display) -> Self {
-        self.message = format!("{prefix}: {}", self.message);
-        self
-    }
-}
-
-impl From<ThermoError> for CliError {
-    fn from(e: ThermoError) -> Self {
-        let code = match e {
-            ThermoError::NoConvergence { .. } | ThermoError::Infeasible(_) => EXIT_FAILED,
-            _ => EXIT_BAD_INPUT,
-        };
-        Self {
-            code,
-            message: e.to_string(),
+            bar: indicatif::ProgressBar::hidden(),
+            shown,
         }
     }
 }
 
-impl From<std::io::Error> for CliError {
-    fn from(e: std::io::Error) -> Self {
-        Self::failed(format!("i/o: {e}"))
-    }
-}
-
-/// Read a TOML config file into `T`: unreadable file, malformed TOML, unknown keys, wrong
-/// types and non-finite numbers are one-line input errors naming the file and the field.
-pub fn read_toml<T: serde::de::DeserializeOwned>(path: &std::path::Path) -> Result<T, CliError> {
-    let text = read_text(path)?;
-    absrp_core::parse_toml(&text).map_err(|e| CliError::input(format!("{}: {e}", path.display())))
-}
-
-/// A config file's text (an unreadable file is an input error).
-pub fn read_text(path: &std::path::Path) -> Result<String, CliError> {
-    std::fs::read_to_string(path)
-        .map_err(|e| CliError::input(format!("cannot read config {}: {e}", path.display())))
-}
-
-/// The mark in the names of temporary output files: `.<name>.tmp-<pid>` (and `.png` after
-/// it for plots), renamed to `<name>` when whole.
-pub const TEMP_MARK: &str = ".tmp-";
-
-/// Write an output file atomically (temporary name, then rename); a failure (full disk,
-/// read-only directory) is a one-line error naming the file, exit 1.
-pub fn write_file(path: &std::path::Path, bytes: &[u8]) -> Result<(), CliError> {
-    absrp_core::write_atomic(path, bytes, true).map_err(|e| match e {
-        absrp_core::WriteError::Io { source, .. } => {
-            CliError::failed(format!("cannot write {}: {source}", path.display()))
+impl absrp_jobs::Observe for Bar {
+    fn begin(&self, job: &str, unit: &str, total: usize) {
+        if self.shown {
+            self.bar
+                .set_draw_target(indicatif::ProgressDrawTarget::stderr());
         }
-        other => CliError::failed(other.to_string()),
-    })
-}
-
-/// Remove the temporary files that killed runs left in `dir` (those whose process is gone;
-/// without a process table, those older than a day). Errors are ignored: cleaning is a
-/// courtesy, never a reason to fail.
-pub fn clean_stale_temps(dir: &std::path::Path) {
-    let Ok(entries) = std::fs::read_dir(dir) else {
-        return;
-    };
-    let me = std::process::id();
-    for e in entries.flatten() {
-        let name = e.file_name().to_string_lossy().into_owned();
-        let Some(pid) = temp_pid(&name) else {
-            continue;
-        };
-        let proc_dir = std::path::Path::new("/proc");
-        let gone = if proc_dir.is_dir() {
-            pid != me && !proc_dir.join(pid.to_string()).exists()
-        } else {
-            e.metadata()
-                .and_then(|m| m.modified())
-                .ok()
-                .and_then(|t| t.elapsed().ok())
-                .is_some_and(|age| age.as_secs() > 86_400)
-        };
-        if gone {
-            let _ = std::fs::remove_file(e.path());
-        }
+        self.bar.set_length(total as u64);
+        self.bar.set_position(0);
+        let template =
+            format!("{{msg:>10}} [{{bar:40}}] {{pos}}/{{len}} {unit} ({{elapsed}}, {{eta}} left)");
+        self.bar.set_style(
+            indicatif::ProgressStyle::with_template(&template)
+                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
+                .progress_chars("=> "),
+        );
+        self.bar.set_message(job.to_string());
     }
-}
-
-/// The process id in a temporary file's name `.<name>.tmp-<pid>[.png|.svg]`.
-pub(crate) fn temp_pid(name: &str) -> Option<u32> {
-    if !name.starts_with('.') {
-        return None;
+    fn progress(&self, done: usize) {
+        self.bar.set_position(done as u64);
     }
-    let (_, tail) = name.rsplit_once(TEMP_MARK)?;
-    let digits = tail
-        .strip_suffix(".png")
-        .or_else(|| tail.strip_suffix(".svg"))
-        .unwrap_or(tail);
-    digits.parse().ok()
-}
-
-/// Run `work` on a rayon pool of `threads` workers (None: the global pool, all cores).
-pub fn in_pool<T: Send>(
-    threads: Option<usize>,
-    work: impl FnOnce() -> Result<T, CliError> + Send,
-) -> Result<T, CliError> {
-    match threads {
-        Some(n) => rayon::ThreadPoolBuilder::new()
-            .num_threads(n)
-            .build()
-            .map_err(|e| CliError::failed(format!("thread pool: {e}")))?
-            .install(work),
-        None => work(),
+    fn end(&self) {
+        self.bar.finish_and_clear();
     }
-}
-
-/// Serialize rows (serde structs) to CSV bytes with a header row.
-pub fn csv_bytes<T: serde::Serialize>(
-    rows: impl IntoIterator<Item = T>,
-) -> Result<Vec<u8>, CliError> {
-    let mut w = csv::Writer::from_writer(Vec::new());
-    for r in rows {
-        w.serialize(r)
-            .map_err(|e| CliError::failed(format!("csv: {e}")))?;
-    }
-    w.into_inner()
-        .map_err(|e| CliError::failed(format!("csv: {e}")))
 }
 
 /// Print a command's text result on standard output. A closed pipe (`| head`) ends the
@@ -177,17 +67,17 @@ pub fn print_out(text: &str) {
     match r {
         Ok(()) => {}
         Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => std::process::exit(0),
-        Err(e) => exit_with(CliError::failed(format!(
+        Err(e) => exit_with(JobError::failed(format!(
             "cannot write to standard output: {e}"
         ))),
     }
 }
 
 /// Print a one-line error and exit with its code.
-pub fn exit_with(e: CliError) -> ! {
+pub fn exit_with(e: JobError) -> ! {
     let line = e.message.lines().next().unwrap_or("").trim();
     eprintln!("error: {line}");
-    std::process::exit(e.code)
+    std::process::exit(exit_code(&e))
 }
 
 /// Parse CLI arguments with clap. A usage error keeps all of clap's message (what is wrong,
@@ -216,61 +106,19 @@ pub fn parse_args<T: clap::Parser>() -> T {
                     .filter_map(|l| l.split_whitespace().next())
                     .filter(|c| *c != "help")
                     .collect();
-                exit_with(CliError::input(format!(
+                exit_with(JobError::input(format!(
                     "a subcommand is required: {}; {usage}; more with --help",
                     commands.join(", ")
                 )))
             }
-            _ => exit_with(CliError::input(one_line(&e.render().to_string()))),
+            _ => exit_with(JobError::input(one_line(&e.render().to_string()))),
         },
-    }
-}
-
-/// A multi-line message as one line: trimmed non-empty lines joined by "; ", the leading
-/// "error:" dropped.
-pub fn one_line(text: &str) -> String {
-    let parts: Vec<&str> = text
-        .lines()
-        .map(str::trim)
-        .filter(|l| !l.is_empty())
-        .collect();
-    let joined = parts.join("; ");
-    let joined = joined.trim_start_matches("error:").trim();
-    if joined.is_empty() {
-        "invalid arguments".into()
-    } else {
-        joined.to_string()
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn temporary_names_are_recognised() {
-        assert_eq!(temp_pid(".summary.csv.tmp-123"), Some(123));
-        assert_eq!(temp_pid(".plot.png.tmp-77.png"), Some(77));
-        assert_eq!(temp_pid("summary.csv"), None);
-        assert_eq!(temp_pid(".hidden"), None);
-        assert_eq!(temp_pid(".a.tmp-x"), None);
-    }
-
-    #[test]
-    fn stale_temporaries_are_removed_live_ones_kept() {
-        let d = std::env::temp_dir().join(format!("absrp-clean-{}", std::process::id()));
-        std::fs::create_dir_all(&d).unwrap();
-        // a pid far above any pid_max is never alive
-        let stale = d.join(".a.csv.tmp-4294967");
-        let mine = d.join(format!(".b.csv.tmp-{}", std::process::id()));
-        let keep = d.join("a.csv");
-        for f in [&stale, &mine, &keep] {
-            std::fs::write(f, b"x").unwrap();
-        }
-        clean_stale_temps(&d);
-        assert!(!stale.exists() && mine.exists() && keep.exists());
-        let _ = std::fs::remove_dir_all(&d);
-    }
 
     #[test]
     fn multi_line_messages_become_one() {

@@ -87,7 +87,7 @@ fn jobs() -> Vec<Job> {
         Job {
             heading: "## `absrp-sweep land`",
             parse: |t| {
-                absrp_cli::land::land_value(t, "probe")
+                absrp_jobs::land::land_value(t, "probe")
                     .map(|_| ())
                     .map_err(|e| e.message)
             },
@@ -116,19 +116,21 @@ fn jobs() -> Vec<Job> {
         },
         Job {
             heading: "## `absrp-map droplet`",
-            parse: |t| absrp_core::parse_toml::<absrp_cli::droplet::DropletConfig>(t).map(|_| ()),
+            parse: |t| absrp_core::parse_toml::<absrp_jobs::droplet::DropletConfig>(t).map(|_| ()),
             examples: &["droplet_fig26.toml", "droplet_fig27.toml"],
             extra: &[],
         },
         Job {
             heading: "## `absrp-map kinetics ignition`",
-            parse: |t| absrp_core::parse_toml::<absrp_cli::kinetics::IgnitionConfig>(t).map(|_| ()),
+            parse: |t| {
+                absrp_core::parse_toml::<absrp_jobs::kinetics::IgnitionConfig>(t).map(|_| ())
+            },
             examples: &["kinetics_fig22.toml"],
             extra: &[],
         },
         Job {
             heading: "## `absrp-map kinetics burn`",
-            parse: |t| absrp_core::parse_toml::<absrp_cli::kinetics::BurnConfig>(t).map(|_| ()),
+            parse: |t| absrp_core::parse_toml::<absrp_jobs::kinetics::BurnConfig>(t).map(|_| ()),
             examples: &["kinetics_fig23.toml"],
             extra: &[],
         },

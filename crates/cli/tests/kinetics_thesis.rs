@@ -3,7 +3,7 @@
 //! (see the kinetics crate docs: the magnesium steps run at the hard-sphere collision limit,
 //! an upper bound, so the model ignites and burns faster than the thesis's rate set).
 
-use absrp_cli::kinetics::{compressed_oxidizer, TrajectoryPoint};
+use absrp_jobs::kinetics::{compressed_oxidizer, TrajectoryPoint};
 use absrp_kinetics::{burn_time, ignition, Feed, Magnesium, Mechanism, StudyOptions};
 use absrp_thermo::ThermoDb;
 use rayon::prelude::*;

@@ -298,3 +298,48 @@ fn shards_are_sets_and_merge_checks_their_data() {
     assert!(!out.exists(), "nothing merged");
     std::fs::remove_dir_all(&d).unwrap();
 }
+
+#[test]
+fn resume_skips_only_a_verified_set_of_the_same_job() {
+    let d = std::env::temp_dir().join(format!("absrp-outsets-resume-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    let mc = |out: &Path, shard: &str, seed: &str| {
+        let o = sweep_bin()
+            .args([
+                "mc",
+                "--config",
+                &data("mc_rocket_only.toml"),
+                "--runs",
+                "4",
+            ])
+            .args([
+                "--quiet", "--resume", "--seed", seed, "--shard", shard, "--out",
+            ])
+            .arg(out)
+            .output()
+            .unwrap();
+        common::assert_success(&o);
+        String::from_utf8_lossy(&o.stdout).into_owned()
+    };
+    let s1 = d.join("s1");
+    let first = mc(&s1, "1/2", "1");
+    assert!(first.contains("shard 1/2: 2 of 4 runs"), "{first}");
+    let before = snapshot(&s1);
+    // the same job, inputs, seed and shard: nothing run, nothing touched
+    let again = mc(&s1, "1/2", "1");
+    assert!(again.contains("nothing to do (--resume)"), "{again}");
+    assert_eq!(snapshot(&s1), before);
+    // another seed, or another shard, is another job: it runs and replaces the set
+    let reseeded = mc(&s1, "1/2", "2");
+    assert!(reseeded.contains("shard 1/2: 2 of 4 runs"), "{reseeded}");
+    assert_ne!(snapshot(&s1), before);
+    let other = mc(&s1, "2/2", "2");
+    assert!(other.contains("shard 2/2"), "{other}");
+    // a damaged set is run again and comes out whole
+    std::fs::write(s1.join("runs.csv"), "edited").unwrap();
+    let repaired = mc(&s1, "2/2", "2");
+    assert!(repaired.contains("shard 2/2: 2 of 4 runs"), "{repaired}");
+    common::assert_success(&verify(&s1));
+    std::fs::remove_dir_all(&d).unwrap();
+}

@@ -3,10 +3,11 @@
 //! With no arguments it generates the default map set (the values of
 //! `data/config/maps.toml`, built in) into `out/maps/`.
 
-use absrp_cli::droplet::DropletOptions;
-use absrp_cli::kinetics::{run_burn, run_ignition, run_profile, KineticsOptions, ProfileOptions};
-use absrp_cli::maps::{load_config, run_generate, run_inspect, GenerateOptions};
-use absrp_cli::{exit_with, parse_args, point};
+use absrp_cli::{exit_with, parse_args, Bar};
+use absrp_jobs::droplet::DropletOptions;
+use absrp_jobs::kinetics::{run_burn, run_ignition, run_profile, KineticsOptions, ProfileOptions};
+use absrp_jobs::maps::{load_config, run_generate, run_inspect, GenerateOptions};
+use absrp_jobs::point;
 use absrp_kinetics::{Feed, Magnesium, StudyOptions};
 use absrp_propmap::MapConfig;
 use clap::{Parser, Subcommand};
@@ -43,6 +44,10 @@ enum Command {
         /// (default: the Slurm array task from SLURM_ARRAY_TASK_ID, when set).
         #[arg(long)]
         shard: Option<String>,
+        /// Do nothing when --out already holds this job's verified set (same config, thermo
+        /// data and shard): for re-queued array tasks.
+        #[arg(long)]
+        resume: bool,
     },
     /// Join the shard directories of one sharded `generate` into the map set one unsharded
     /// run writes.
@@ -144,52 +149,65 @@ struct KineticsArgs {
 }
 
 impl KineticsArgs {
-    fn options(self) -> KineticsOptions {
-        KineticsOptions {
+    fn options(self) -> (KineticsOptions, Bar) {
+        let o = KineticsOptions {
             config: self.config,
             out_dir: self.out,
-            progress: !self.quiet,
-        }
+        };
+        (o, Bar::new(!self.quiet))
     }
 }
 
 fn main() {
     let cli: Cli = parse_args();
-    absrp_cli::plots::set_svg(cli.svg);
+    absrp_jobs::plots::set_svg(cli.svg);
     let out = match cli.command {
-        None => run_generate(GenerateOptions {
-            config: MapConfig::default(),
-            out_dir: None,
-            thermo: None,
-            progress: true,
-            shard: None,
-        }),
+        None => run_generate(
+            GenerateOptions {
+                config: MapConfig::default(),
+                out_dir: None,
+                thermo: None,
+                shard: None,
+                resume: false,
+            },
+            &Bar::new(true),
+        ),
         Some(Command::Generate {
             config,
             out,
             thermo,
             quiet,
             shard,
+            resume,
         }) => match config.as_deref().map(load_config).transpose() {
-            Ok(c) => run_generate(GenerateOptions {
-                config: c.unwrap_or_default(),
-                out_dir: out,
-                thermo,
-                progress: !quiet,
-                shard,
-            }),
+            Ok(c) => run_generate(
+                GenerateOptions {
+                    config: c.unwrap_or_default(),
+                    out_dir: out,
+                    thermo,
+                    shard,
+                    resume,
+                },
+                &Bar::new(!quiet),
+            ),
             Err(e) => Err(e),
         },
-        Some(Command::Merge { dirs, out }) => absrp_cli::maps::run_merge(&dirs, &out),
+        Some(Command::Merge { dirs, out }) => absrp_jobs::maps::run_merge(&dirs, &out),
         Some(Command::Inspect { file, json }) => run_inspect(&file, json),
         Some(Command::Point(a)) => point::run(&a),
-        Some(Command::Droplet { config, out }) => absrp_cli::droplet::run(DropletOptions {
+        Some(Command::Droplet { config, out }) => absrp_jobs::droplet::run(DropletOptions {
             config,
             out_dir: out,
         }),
         Some(Command::Kinetics { study }) => match study {
-            KineticsStudy::Ignition(a) => run_ignition(a.options()),
-            KineticsStudy::Burn(a) => run_burn(a.options()),
+            KineticsStudy::Ignition(a) => {
+                let (o, bar) = a.options();
+                run_ignition(o, &bar)
+            }
+            KineticsStudy::Burn(a) => {
+                let (o, bar) = a.options();
+                run_burn(o, &bar)
+            }
             KineticsStudy::Profile(a) => run_profile(ProfileOptions {
                 feed: Feed {
                     of_ratio: a.of,

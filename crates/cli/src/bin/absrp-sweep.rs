@@ -5,11 +5,11 @@
 // The `///` comments here are the --help text (clap): <out> there names the user's output directory, not an HTML tag.
 #![allow(rustdoc::invalid_html_tags)]
 
-use absrp_cli::fly::{run_fly, FlyOptions};
-use absrp_cli::land::{run_land, LandOptions};
-use absrp_cli::mc::{run_mc, McOptions};
-use absrp_cli::sweep::{run, SweepOptions};
-use absrp_cli::{exit_with, parse_args};
+use absrp_cli::{exit_with, parse_args, Bar};
+use absrp_jobs::fly::{run_fly, FlyOptions};
+use absrp_jobs::land::{run_land, LandOptions};
+use absrp_jobs::mc::{run_mc, McOptions};
+use absrp_jobs::sweep::{run, SweepOptions};
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
 
@@ -41,6 +41,10 @@ struct JobArgs {
     /// array task from SLURM_ARRAY_TASK_ID, when set).
     #[arg(long)]
     shard: Option<String>,
+    /// Do nothing when --out already holds this job's verified set (same inputs, seed and
+    /// shard): for re-queued array tasks.
+    #[arg(long)]
+    resume: bool,
 }
 
 #[derive(Debug, Subcommand)]
@@ -139,7 +143,7 @@ enum Command {
     /// power for a flow and pressure ratio, the tank for a mass of CO2.
     Subsystems {
         #[command(subcommand)]
-        what: absrp_cli::subsystems::SubsystemsCommand,
+        what: absrp_jobs::subsystems::SubsystemsCommand,
     },
     /// One fuel-optimal landing-guidance solve from a state over a flat planet
     /// (bundled: data/config/land_example.toml); exits 1 when no landing exists.
@@ -154,7 +158,7 @@ enum Command {
 
 fn main() {
     let cli: Cli = parse_args();
-    absrp_cli::plots::set_svg(cli.svg);
+    absrp_jobs::plots::set_svg(cli.svg);
     if let Some(Command::Land { config, json }) = &cli.command {
         match run_land(&LandOptions {
             config: config.clone(),
@@ -168,22 +172,28 @@ fn main() {
         }
     }
     let out = match cli.command {
-        None => run(SweepOptions {
-            config: None,
-            out_dir: "out/sweep".into(),
-            threads: None,
-            quiet: false,
-            maps: None,
-            shard: None,
-        }),
-        Some(Command::Run { config, out, job }) => run(SweepOptions {
-            config,
-            out_dir: out,
-            threads: job.threads,
-            quiet: job.quiet,
-            maps: job.maps,
-            shard: job.shard,
-        }),
+        None => run(
+            SweepOptions {
+                config: None,
+                out_dir: "out/sweep".into(),
+                threads: None,
+                maps: None,
+                shard: None,
+                resume: false,
+            },
+            &Bar::new(true),
+        ),
+        Some(Command::Run { config, out, job }) => run(
+            SweepOptions {
+                config,
+                out_dir: out,
+                threads: job.threads,
+                maps: job.maps,
+                shard: job.shard,
+                resume: job.resume,
+            },
+            &Bar::new(!job.quiet),
+        ),
         Some(Command::Fly { config, out, map }) => match run_fly(FlyOptions {
             config,
             out_dir: out,
@@ -203,43 +213,49 @@ fn main() {
             out,
             replay,
             job,
-        }) => run_mc(McOptions {
-            config,
-            runs,
-            seed,
-            out_dir: out,
-            threads: job.threads,
-            quiet: job.quiet,
-            maps: job.maps,
-            shard: job.shard,
-            replay,
-        }),
-        Some(Command::Explore { config, out, job }) => {
-            absrp_cli::explore::run_explore(absrp_cli::explore::ExploreOptions {
+        }) => run_mc(
+            McOptions {
+                config,
+                runs,
+                seed,
+                out_dir: out,
+                threads: job.threads,
+                maps: job.maps,
+                shard: job.shard,
+                replay,
+                resume: job.resume,
+            },
+            &Bar::new(!job.quiet),
+        ),
+        Some(Command::Explore { config, out, job }) => absrp_jobs::explore::run_explore(
+            absrp_jobs::explore::ExploreOptions {
                 config,
                 out_dir: out,
                 threads: job.threads,
-                quiet: job.quiet,
                 maps: job.maps,
                 shard: job.shard,
-            })
-        }
+                resume: job.resume,
+            },
+            &Bar::new(!job.quiet),
+        ),
         Some(Command::Maps {
             config,
             out,
             threads,
             quiet,
             shard,
-        }) => absrp_cli::sweep_shard::run_sweep_maps(absrp_cli::sweep_shard::SweepMapsOptions {
-            config,
-            out_dir: out,
-            threads,
-            quiet,
-            shard,
-        }),
-        Some(Command::Merge { dirs, out }) => absrp_cli::sweep_shard::merge_any(&dirs, &out),
-        Some(Command::Verify { dirs }) => absrp_cli::outset::verify_text(&dirs),
-        Some(Command::Subsystems { what }) => absrp_cli::subsystems::run_subsystems(&what),
+        }) => absrp_jobs::sweep_maps::run_sweep_maps(
+            absrp_jobs::sweep_maps::SweepMapsOptions {
+                config,
+                out_dir: out,
+                threads,
+                shard,
+            },
+            &Bar::new(!quiet),
+        ),
+        Some(Command::Merge { dirs, out }) => absrp_jobs::merge::merge_any(&dirs, &out),
+        Some(Command::Verify { dirs }) => absrp_jobs::outset::verify_text(&dirs),
+        Some(Command::Subsystems { what }) => absrp_jobs::subsystems::run_subsystems(&what),
         Some(Command::Land { .. }) => unreachable!("handled above"),
     };
     match out {

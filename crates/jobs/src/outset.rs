@@ -14,7 +14,7 @@
 //! run up front. A directory that holds files but no manifest is not replaced (it may be the
 //! user's), and readers ([`verify`], `merge`) check every file against its manifest.
 
-use crate::CliError;
+use crate::JobError;
 use serde::{Deserialize, Serialize};
 use sha2::{Digest, Sha256};
 use std::path::{Path, PathBuf};
@@ -85,8 +85,8 @@ pub struct OutputSet {
 }
 
 /// `out` made absolute and its parent created; `(parent, name)`.
-fn split_out(out: &Path) -> Result<(PathBuf, String), CliError> {
-    let bad = |why: &str| CliError::input(format!("--out {}: {why}", out.display()));
+fn split_out(out: &Path) -> Result<(PathBuf, String), JobError> {
+    let bad = |why: &str| JobError::input(format!("--out {}: {why}", out.display()));
     let abs = if out.is_absolute() {
         out.to_path_buf()
     } else {
@@ -132,7 +132,7 @@ fn split_out(out: &Path) -> Result<(PathBuf, String), CliError> {
         ));
     };
     std::fs::create_dir_all(parent)
-        .map_err(|e| CliError::input(format!("cannot create {}: {e}", parent.display())))?;
+        .map_err(|e| JobError::input(format!("cannot create {}: {e}", parent.display())))?;
     Ok((parent.to_path_buf(), name.to_string_lossy().into_owned()))
 }
 
@@ -155,7 +155,7 @@ impl OutputSet {
     /// holds it), clear what killed runs left (their staging directories; a set moved aside
     /// and never replaced is moved back), refuse an `out` that holds files but is no set, and
     /// create an empty staging directory.
-    pub fn begin(out: &Path) -> Result<Self, CliError> {
+    pub fn begin(out: &Path) -> Result<Self, JobError> {
         let (parent, name) = split_out(out)?;
         let target = parent.join(&name);
         let lock = parent.join(format!(".{name}.lock"));
@@ -169,13 +169,13 @@ impl OutputSet {
         set.recover(&parent, &name);
         if target.exists() {
             if !target.is_dir() {
-                return Err(CliError::input(format!(
+                return Err(JobError::input(format!(
                     "--out {}: is a file, not a directory",
                     out.display()
                 )));
             }
             if !target.join(MANIFEST_FILE).is_file() && has_user_files(&target) {
-                return Err(CliError::input(format!(
+                return Err(JobError::input(format!(
                     "--out {}: holds files but no {MANIFEST_FILE}, so it is not an output set \
                      this tool wrote (or one from before sets had manifests); it is not \
                      replaced: name a new or empty directory, or remove it",
@@ -187,7 +187,7 @@ impl OutputSet {
             let _ = std::fs::remove_dir_all(&set.staging);
         }
         std::fs::create_dir(&set.staging).map_err(|e| {
-            CliError::failed(format!("cannot create {}: {e}", set.staging.display()))
+            JobError::failed(format!("cannot create {}: {e}", set.staging.display()))
         })?;
         Ok(set)
     }
@@ -211,7 +211,7 @@ impl OutputSet {
     }
 
     /// Write the manifest and publish the set; returns `files` (staged paths) as published.
-    pub fn commit(mut self, info: SetInfo, files: &[String]) -> Result<Vec<String>, CliError> {
+    pub fn commit(mut self, info: SetInfo, files: &[String]) -> Result<Vec<String>, JobError> {
         let manifest = Manifest {
             format: FORMAT.into(),
             job: info.job,
@@ -222,7 +222,7 @@ impl OutputSet {
             extra: info.extra,
         };
         let json = serde_json::to_vec_pretty(&manifest)
-            .map_err(|e| CliError::failed(format!("cannot encode the manifest: {e}")))?;
+            .map_err(|e| JobError::failed(format!("cannot encode the manifest: {e}")))?;
         crate::write_file(&self.staging.join(MANIFEST_FILE), &json)?;
         self.publish()?;
         self.done = true;
@@ -231,9 +231,9 @@ impl OutputSet {
     }
 
     /// Swap the staging directory in for `out` and delete the old set.
-    fn publish(&self) -> Result<(), CliError> {
+    fn publish(&self) -> Result<(), JobError> {
         let fail = |e: std::io::Error| {
-            CliError::failed(format!("cannot publish {}: {e}", self.out.display()))
+            JobError::failed(format!("cannot publish {}: {e}", self.out.display()))
         };
         fault_point("staged");
         if !self.out.exists() {
@@ -316,7 +316,7 @@ fn fault_point(at: &str) {
 }
 
 /// Create the lock file holding this pid; a lock of a dead process is taken over.
-fn take_lock(lock: &Path, out: &Path) -> Result<(), CliError> {
+fn take_lock(lock: &Path, out: &Path) -> Result<(), JobError> {
     use std::io::Write;
     for _ in 0..3 {
         match std::fs::OpenOptions::new()
@@ -334,7 +334,7 @@ fn take_lock(lock: &Path, out: &Path) -> Result<(), CliError> {
                     .and_then(|s| s.trim().parse::<u32>().ok());
                 match holder {
                     Some(pid) if alive(pid) && pid != std::process::id() => {
-                        return Err(CliError::input(format!(
+                        return Err(JobError::input(format!(
                             "--out {}: another run (pid {pid}) is writing it; wait for it or \
                              choose another --out",
                             out.display()
@@ -354,7 +354,7 @@ fn take_lock(lock: &Path, out: &Path) -> Result<(), CliError> {
                 }
             }
             Err(e) => {
-                return Err(CliError::input(format!(
+                return Err(JobError::input(format!(
                     "--out {}: cannot create the lock {}: {e}",
                     out.display(),
                     lock.display()
@@ -362,7 +362,7 @@ fn take_lock(lock: &Path, out: &Path) -> Result<(), CliError> {
             }
         }
     }
-    Err(CliError::input(format!(
+    Err(JobError::input(format!(
         "--out {}: its lock {} could not be taken",
         out.display(),
         lock.display()
@@ -397,17 +397,17 @@ fn sha256_hex(bytes: &[u8]) -> String {
 }
 
 /// Every file under `root` (the manifest and temporary files excepted), sorted by path.
-fn entries(root: &Path) -> Result<Vec<FileEntry>, CliError> {
+fn entries(root: &Path) -> Result<Vec<FileEntry>, JobError> {
     let mut out = Vec::new();
     let mut stack = vec![root.to_path_buf()];
     while let Some(d) = stack.pop() {
         let rd = std::fs::read_dir(&d)
-            .map_err(|e| CliError::failed(format!("cannot list {}: {e}", d.display())))?;
+            .map_err(|e| JobError::failed(format!("cannot list {}: {e}", d.display())))?;
         for e in rd.flatten() {
             let p = e.path();
             let ft = e
                 .file_type()
-                .map_err(|err| CliError::failed(format!("{}: {err}", p.display())))?;
+                .map_err(|err| JobError::failed(format!("{}: {err}", p.display())))?;
             if ft.is_dir() {
                 stack.push(p);
                 continue;
@@ -418,7 +418,7 @@ fn entries(root: &Path) -> Result<Vec<FileEntry>, CliError> {
                 continue;
             }
             let bytes = std::fs::read(&p)
-                .map_err(|err| CliError::failed(format!("cannot read {}: {err}", p.display())))?;
+                .map_err(|err| JobError::failed(format!("cannot read {}: {err}", p.display())))?;
             out.push(FileEntry {
                 path: rel,
                 bytes: bytes.len() as u64,
@@ -444,17 +444,17 @@ const MAX_MANIFEST_BYTES: u64 = 64 << 20;
 
 /// Read `dir`'s manifest and check every file it lists: present, of its size and SHA-256,
 /// inside the set. Files the manifest does not list are allowed (e.g. `mc --replay` output).
-pub fn verify(dir: &Path) -> Result<Manifest, CliError> {
+pub fn verify(dir: &Path) -> Result<Manifest, JobError> {
     let p = dir.join(MANIFEST_FILE);
     let meta = std::fs::metadata(&p).map_err(|e| {
-        CliError::input(format!(
+        JobError::input(format!(
             "{}: no {MANIFEST_FILE} ({e}): not a whole output set (its run was killed, or it \
              predates manifests)",
             dir.display()
         ))
     })?;
     if meta.len() > MAX_MANIFEST_BYTES {
-        return Err(CliError::input(format!(
+        return Err(JobError::input(format!(
             "{}: {} bytes: needs <= {MAX_MANIFEST_BYTES} (a corrupt manifest)",
             p.display(),
             meta.len()
@@ -462,14 +462,14 @@ pub fn verify(dir: &Path) -> Result<Manifest, CliError> {
     }
     let text = crate::read_text(&p)?;
     let m: Manifest = serde_json::from_str(&text).map_err(|e| {
-        CliError::input(format!(
+        JobError::input(format!(
             "{}: not a manifest: {}",
             p.display(),
             crate::one_line(&e.to_string())
         ))
     })?;
     if m.format != FORMAT {
-        return Err(CliError::input(format!(
+        return Err(JobError::input(format!(
             "{}: format {:?}: this tool reads {FORMAT:?}",
             p.display(),
             crate::one_line(&m.format)
@@ -483,7 +483,7 @@ pub fn verify(dir: &Path) -> Result<Manifest, CliError> {
                 .components()
                 .any(|c| !matches!(c, std::path::Component::Normal(_)))
         {
-            return Err(CliError::input(format!(
+            return Err(JobError::input(format!(
                 "{}: lists {:?}, a path outside the set",
                 p.display(),
                 crate::one_line(&f.path)
@@ -491,14 +491,14 @@ pub fn verify(dir: &Path) -> Result<Manifest, CliError> {
         }
         let fp = dir.join(rel);
         let bytes = std::fs::read(&fp).map_err(|e| {
-            CliError::input(format!(
+            JobError::input(format!(
                 "{}: listed in its manifest but unreadable: {e}",
                 fp.display()
             ))
         })?;
         let sha = sha256_hex(&bytes);
         if bytes.len() as u64 != f.bytes || sha != f.sha256 {
-            return Err(CliError::input(format!(
+            return Err(JobError::input(format!(
                 "{}: {} bytes, SHA-256 {}…; its manifest says {} bytes, {}…: the file changed \
                  after its run wrote it",
                 fp.display(),
@@ -514,7 +514,7 @@ pub fn verify(dir: &Path) -> Result<Manifest, CliError> {
 
 /// `absrp-sweep verify DIRS...`: one line per whole set; the first set that is not whole is
 /// the error.
-pub fn verify_text(dirs: &[PathBuf]) -> Result<String, CliError> {
+pub fn verify_text(dirs: &[PathBuf]) -> Result<String, JobError> {
     let mut t = String::new();
     for d in dirs {
         let m = verify(d)?;
@@ -535,13 +535,13 @@ pub fn verify_text(dirs: &[PathBuf]) -> Result<String, CliError> {
 /// Add `name` with `bytes` to the published set `dir` (e.g. `mc --replay K`'s `run_K.csv`):
 /// the file is written atomically and, when `dir` is a set, its manifest re-written to list
 /// it (under the set's lock).
-pub fn add_file(dir: &Path, name: &str, bytes: &[u8]) -> Result<PathBuf, CliError> {
+pub fn add_file(dir: &Path, name: &str, bytes: &[u8]) -> Result<PathBuf, JobError> {
     let (parent, dname) = split_out(dir)?;
     let lock = parent.join(format!(".{dname}.lock"));
     take_lock(&lock, dir)?;
     let res = (|| {
         std::fs::create_dir_all(dir)
-            .map_err(|e| CliError::input(format!("cannot create {}: {e}", dir.display())))?;
+            .map_err(|e| JobError::input(format!("cannot create {}: {e}", dir.display())))?;
         let p = dir.join(name);
         crate::write_file(&p, bytes)?;
         let mp = dir.join(MANIFEST_FILE);
@@ -555,7 +555,7 @@ pub fn add_file(dir: &Path, name: &str, bytes: &[u8]) -> Result<PathBuf, CliErro
             });
             m.files.sort_by(|a, b| a.path.cmp(&b.path));
             let json = serde_json::to_vec_pretty(&m)
-                .map_err(|e| CliError::failed(format!("cannot encode the manifest: {e}")))?;
+                .map_err(|e| JobError::failed(format!("cannot encode the manifest: {e}")))?;
             crate::write_file(&mp, &json)?;
         }
         Ok(p)
@@ -638,7 +638,7 @@ mod tests {
         if Path::new("/proc/1").exists() {
             std::fs::write(d.join(".set.lock"), "1").unwrap();
             let e = OutputSet::begin(&out).unwrap_err();
-            assert_eq!(e.code, crate::EXIT_BAD_INPUT);
+            assert!(e.is_input());
             assert!(e.message.contains("another run (pid 1)"), "{}", e.message);
         }
         // a pid that cannot be running

@@ -2,7 +2,7 @@
 //! the self-describing partial results that `merge` joins into exactly what one unsharded run
 //! writes.
 
-use crate::CliError;
+use crate::JobError;
 use serde::{Deserialize, Serialize};
 
 /// One slice of N: work item k belongs to shard `index` when k mod N = index − 1 (round
@@ -22,9 +22,9 @@ impl Shard {
         k % self.count == self.index - 1
     }
 
-    fn new(index: usize, count: usize, what: &str) -> Result<Self, CliError> {
+    fn new(index: usize, count: usize, what: &str) -> Result<Self, JobError> {
         if count == 0 || count > MAX_SHARDS || index == 0 || index > count {
-            return Err(CliError::input(format!(
+            return Err(JobError::input(format!(
                 "invalid {what} = {index}/{count}: needs 1 <= I <= N <= {MAX_SHARDS}"
             )));
         }
@@ -34,10 +34,10 @@ impl Shard {
     /// `--shard I/N` when given; otherwise the Slurm array task this process runs as, if any
     /// (`SLURM_ARRAY_TASK_ID` − `SLURM_ARRAY_TASK_MIN` + 1 of `SLURM_ARRAY_TASK_COUNT`, or of
     /// `SLURM_ARRAY_TASK_MAX` − `SLURM_ARRAY_TASK_MIN` + 1); otherwise None (the whole job).
-    pub fn from_flag_or_env(flag: Option<&str>) -> Result<Option<Self>, CliError> {
+    pub fn from_flag_or_env(flag: Option<&str>) -> Result<Option<Self>, JobError> {
         if let Some(s) = flag {
             let bad = || {
-                CliError::input(format!(
+                JobError::input(format!(
                     "invalid --shard = {s}: expected I/N with 1 <= I <= N, e.g. 2/8"
                 ))
             };
@@ -50,10 +50,10 @@ impl Shard {
         let Some(id) = var("SLURM_ARRAY_TASK_ID") else {
             return Ok(None);
         };
-        let num = |k: &str, v: &str| -> Result<usize, CliError> {
+        let num = |k: &str, v: &str| -> Result<usize, JobError> {
             v.trim()
                 .parse()
-                .map_err(|_| CliError::input(format!("invalid {k} = {v}: expected a whole number")))
+                .map_err(|_| JobError::input(format!("invalid {k} = {v}: expected a whole number")))
         };
         let id = num("SLURM_ARRAY_TASK_ID", &id)?;
         // Slurm sets SLURM_ARRAY_TASK_MIN in every array job; without it the array is taken
@@ -61,7 +61,7 @@ impl Shard {
         let min = match var("SLURM_ARRAY_TASK_MIN") {
             Some(v) => num("SLURM_ARRAY_TASK_MIN", &v)?,
             None if id == 0 => {
-                return Err(CliError::input(
+                return Err(JobError::input(
                     "SLURM_ARRAY_TASK_ID = 0 without SLURM_ARRAY_TASK_MIN: pass --shard I/N",
                 ))
             }
@@ -71,14 +71,14 @@ impl Shard {
             (Some(c), _) => num("SLURM_ARRAY_TASK_COUNT", &c)?,
             (None, Some(max)) => (num("SLURM_ARRAY_TASK_MAX", &max)? + 1).saturating_sub(min),
             (None, None) => {
-                return Err(CliError::input(
+                return Err(JobError::input(
                     "SLURM_ARRAY_TASK_ID is set without SLURM_ARRAY_TASK_COUNT or \
                      SLURM_ARRAY_TASK_MAX: pass --shard I/N",
                 ))
             }
         };
         if id < min {
-            return Err(CliError::input(format!(
+            return Err(JobError::input(format!(
                 "invalid SLURM_ARRAY_TASK_ID = {id}: below SLURM_ARRAY_TASK_MIN = {min}"
             )));
         }
@@ -134,9 +134,9 @@ pub fn read_shards(
     dirs: &[std::path::PathBuf],
     kind: &str,
     merged_out: &std::path::Path,
-) -> Result<Vec<(std::path::PathBuf, ShardInfo)>, CliError> {
+) -> Result<Vec<(std::path::PathBuf, ShardInfo)>, JobError> {
     if dirs.is_empty() {
-        return Err(CliError::input("merge needs at least one shard directory"));
+        return Err(JobError::input("merge needs at least one shard directory"));
     }
     let same_dir =
         |a: &std::path::Path, b: &std::path::Path| match (a.canonicalize(), b.canonicalize()) {
@@ -146,7 +146,7 @@ pub fn read_shards(
     let mut out = Vec::new();
     for d in dirs {
         if same_dir(d, merged_out) {
-            return Err(CliError::input(format!(
+            return Err(JobError::input(format!(
                 "--out {} is one of the shard directories: the merge would overwrite that \
                  shard's data; write it elsewhere",
                 merged_out.display()
@@ -155,9 +155,9 @@ pub fn read_shards(
         let p = d.join(SHARD_FILE);
         let text = crate::read_text(&p)?;
         let info: ShardInfo = serde_json::from_str(&text)
-            .map_err(|e| CliError::input(format!("{}: not a shard file: {e}", p.display())))?;
+            .map_err(|e| JobError::input(format!("{}: not a shard file: {e}", p.display())))?;
         if info.kind != kind {
-            return Err(CliError::input(format!(
+            return Err(JobError::input(format!(
                 "{}: a {} shard, not {kind}",
                 p.display(),
                 info.kind
@@ -169,7 +169,7 @@ pub fn read_shards(
             &format!("{}: shard", p.display()),
         )?;
         if info.total > MAX_ITEMS {
-            return Err(CliError::input(format!(
+            return Err(JobError::input(format!(
                 "{}: total = {} work items: needs <= {MAX_ITEMS} (a corrupt shard file)",
                 p.display(),
                 info.total
@@ -181,7 +181,7 @@ pub fn read_shards(
             || m.config_hash != info.config_hash
             || m.seed.unwrap_or(0) != info.seed
         {
-            return Err(CliError::input(format!(
+            return Err(JobError::input(format!(
                 "{}: says {} (inputs {}, seed {}); its manifest says {} (inputs {}, seed {}): \
                  the shard's files are not those of one run",
                 p.display(),
@@ -198,7 +198,7 @@ pub fn read_shards(
     let first = out[0].1.clone();
     for (d, s) in &out[1..] {
         let differs = |what: &str, a: &dyn std::fmt::Display, b: &dyn std::fmt::Display| {
-            CliError::input(format!(
+            JobError::input(format!(
                 "{}: {what} {b} differs from {}'s {a}: shards of different jobs",
                 d.display(),
                 out[0].0.display()
@@ -235,7 +235,7 @@ pub fn read_shards(
         .map(|i| format!("{}/{n}", i + 1))
         .collect();
     if !missing.is_empty() || !dup.is_empty() {
-        return Err(CliError::input(format!(
+        return Err(JobError::input(format!(
             "incomplete shard set: missing [{}], duplicated [{}]",
             missing.join(", "),
             dup.join(", ")
@@ -245,7 +245,7 @@ pub fn read_shards(
     for (d, s) in &out {
         for &k in &s.covers {
             if k >= first.total || covered[k] || !s.shard.owns(k) {
-                return Err(CliError::input(format!(
+                return Err(JobError::input(format!(
                     "{}: item {k} is outside the shard's slice or covered twice",
                     d.display()
                 )));
@@ -254,7 +254,7 @@ pub fn read_shards(
         }
     }
     if let Some(k) = covered.iter().position(|c| !c) {
-        return Err(CliError::input(format!(
+        return Err(JobError::input(format!(
             "incomplete shard set: item {k} of {} is in no shard",
             first.total
         )));

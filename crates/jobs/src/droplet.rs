@@ -3,7 +3,7 @@
 //! of §2.5.3.
 
 use crate::fly::sanitize;
-use crate::{plots, CliError};
+use crate::{plots, JobError};
 use absrp_droplet::{
     burn, Ambient, DropletError, FlameModel, Problem, Properties, SurfaceReaction,
 };
@@ -13,11 +13,11 @@ use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
-impl From<DropletError> for CliError {
+impl From<DropletError> for JobError {
     fn from(e: DropletError) -> Self {
         match e {
-            DropletError::NoConvergence { .. } => CliError::failed(e.to_string()),
-            _ => CliError::input(e.to_string()),
+            DropletError::NoConvergence { .. } => JobError::failed(e.to_string()),
+            _ => JobError::input(e.to_string()),
         }
     }
 }
@@ -140,31 +140,31 @@ pub struct DropletOptions {
 }
 
 impl DropletConfig {
-    fn validate(&self) -> Result<(), CliError> {
+    fn validate(&self) -> Result<(), JobError> {
         let d = self.diameters;
         if !(d.min_um > 0.0
             && d.max_um >= d.min_um
             && d.max_um <= 10_000.0
             && (1..=10_000).contains(&d.n))
         {
-            return Err(CliError::input(format!(
+            return Err(JobError::input(format!(
                 "invalid diameters = {{ min_um = {}, max_um = {}, n = {} }}: need 0 < min_um <= max_um <= 10000 and n in 1..=10000",
                 d.min_um, d.max_um, d.n
             )));
         }
         if self.cases.is_empty() {
-            return Err(CliError::input(
+            return Err(JobError::input(
                 "invalid cases: at least one [[cases]] entry",
             ));
         }
         let r = self.residence;
         if !(r.chamber_length_m > 0.0 && r.mach > 0.0 && r.sound_speed_m_s > 0.0) {
-            return Err(CliError::input(
+            return Err(JobError::input(
                 "invalid residence: chamber_length_m, mach and sound_speed_m_s must be > 0",
             ));
         }
         if !(2..=10_000).contains(&self.steps) {
-            return Err(CliError::input(format!(
+            return Err(JobError::input(format!(
                 "invalid steps = {}: must be in 2..=10000",
                 self.steps
             )));
@@ -174,7 +174,7 @@ impl DropletConfig {
 }
 
 /// Run the burn-time study, write `<name>.csv` and `<name>.png`, return the summary.
-pub fn run(o: DropletOptions) -> Result<String, CliError> {
+pub fn run(o: DropletOptions) -> Result<String, JobError> {
     let cfg: DropletConfig = crate::read_toml(&o.config)?;
     cfg.validate()?;
     let props = Properties::embedded();
@@ -237,7 +237,7 @@ pub fn run(o: DropletOptions) -> Result<String, CliError> {
     let csv_bytes = crate::csv_bytes(&rows)?;
     crate::clean_stale_temps(&o.out_dir);
     std::fs::create_dir_all(&o.out_dir)
-        .map_err(|e| CliError::input(format!("cannot create {}: {e}", o.out_dir.display())))?;
+        .map_err(|e| JobError::input(format!("cannot create {}: {e}", o.out_dir.display())))?;
     let csv_path = o.out_dir.join(format!("{}.csv", sanitize(&cfg.name)));
     crate::write_file(&csv_path, &csv_bytes)?;
     let png_path = o.out_dir.join(format!("{}.png", sanitize(&cfg.name)));

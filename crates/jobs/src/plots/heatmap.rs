@@ -1,7 +1,7 @@
 //! Heat maps on log axes with a Viridis colour bar (thesis Figs 22, 35–37).
 
 use super::{perr, render, FLAGGED_COLOR};
-use crate::CliError;
+use crate::JobError;
 use absrp_propmap::PropMap;
 use plotters::prelude::*;
 use std::path::Path;
@@ -43,7 +43,7 @@ fn edges(nodes: &[f64]) -> Vec<f64> {
     e
 }
 
-pub fn heatmap(path: &Path, h: &Heatmap) -> Result<(), CliError> {
+pub fn heatmap(path: &Path, h: &Heatmap) -> Result<(), JobError> {
     super::init_font();
     let xe = edges(&h.x_nodes);
     let ye: Vec<Vec<f64>> = h.y_nodes.iter().map(|r| edges(r)).collect();
@@ -54,7 +54,7 @@ pub fn heatmap(path: &Path, h: &Heatmap) -> Result<(), CliError> {
         .fold((f64::INFINITY, 0.0f64), |(a, b), v| (a.min(v), b.max(v)));
     let (vmin, vmax) = finite_range(&h.values);
     if !(vmin.is_finite() && vmax.is_finite() && ymin < ymax) {
-        return Err(CliError::failed(format!(
+        return Err(JobError::failed(format!(
             "plot {}: no finite data",
             path.display()
         )));
@@ -108,7 +108,7 @@ fn colorbar<DB: DrawingBackend>(
     vmin: f64,
     vmax: f64,
     flagged: Option<&str>,
-) -> Result<(), CliError>
+) -> Result<(), JobError>
 where
     DB::ErrorType: 'static,
 {
@@ -204,10 +204,10 @@ fn linear_edges(nodes: &[f64]) -> Vec<f64> {
     e
 }
 
-pub fn grid_heatmap(path: &Path, h: &GridHeatmap) -> Result<(), CliError> {
+pub fn grid_heatmap(path: &Path, h: &GridHeatmap) -> Result<(), JobError> {
     super::init_font();
     if h.x_nodes.len() < 2 || h.y_nodes.len() < 2 {
-        return Err(CliError::failed(format!(
+        return Err(JobError::failed(format!(
             "plot {}: a heat map needs at least 2 x 2 nodes",
             path.display()
         )));
@@ -233,7 +233,7 @@ pub fn grid_heatmap(path: &Path, h: &GridHeatmap) -> Result<(), CliError> {
     let (vmin, vmax) = h.value_range.unwrap_or_else(|| finite_range(&shown));
     let any_flagged = (0..h.x_nodes.len()).any(|i| (0..h.y_nodes.len()).any(|j| is_flagged(i, j)));
     if !(any_flagged || vmin.is_finite() && vmax.is_finite()) {
-        return Err(CliError::failed(format!(
+        return Err(JobError::failed(format!(
             "plot {}: no finite data",
             path.display()
         )));
@@ -297,7 +297,7 @@ pub fn map_figures(
     dir: &Path,
     stem: &str,
     m: &PropMap,
-) -> Result<Vec<std::path::PathBuf>, CliError> {
+) -> Result<Vec<std::path::PathBuf>, JobError> {
     let h = &m.header;
     let (n1, n2, n3) = (h.p_comb_axis.n, h.p_exp_ratio_axis.n, h.mdot_ratio_axis.n);
     let pc: Vec<f64> = (0..n1).map(|i| h.p_comb_axis.value_at(i)).collect();

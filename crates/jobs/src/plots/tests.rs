@@ -16,7 +16,7 @@ fn hex(c: RGBColor) -> String {
 
 /// Draw with SVG on, return the SVG text and check both files exist and nothing temporary
 /// is left behind.
-fn drawn(dir: &Path, png: &Path, draw: impl FnOnce() -> Result<(), CliError>) -> String {
+fn drawn(dir: &Path, png: &Path, draw: impl FnOnce() -> Result<(), JobError>) -> String {
     // the SVG switch is process-wide: one drawing test at a time
     static SERIAL: std::sync::Mutex<()> = std::sync::Mutex::new(());
     let _one = SERIAL.lock().unwrap_or_else(|e| e.into_inner());

@@ -2,7 +2,7 @@
 //! lines dashed in colours of their own, and labelled event markers.
 
 use super::{perr, render, REFERENCE_COLORS, SERIES_COLORS};
-use crate::CliError;
+use crate::JobError;
 use plotters::prelude::*;
 use std::path::Path;
 
@@ -64,18 +64,18 @@ impl<'a> Lines<'a> {
 }
 
 /// Lines on linear axes.
-pub fn line_plot(path: &Path, l: &Lines) -> Result<(), CliError> {
+pub fn line_plot(path: &Path, l: &Lines) -> Result<(), JobError> {
     draw_lines(path, l, false, false)
 }
 
 /// Lines on log-log axes (non-positive points dropped), e.g. burning time against pressure
 /// (thesis Fig 23).
-pub fn log_log_plot(path: &Path, l: &Lines) -> Result<(), CliError> {
+pub fn log_log_plot(path: &Path, l: &Lines) -> Result<(), JobError> {
     draw_lines(path, l, true, true)
 }
 
 /// Lines on a log x axis and a linear y axis, e.g. temperature against time.
-pub fn log_x_plot(path: &Path, l: &Lines) -> Result<(), CliError> {
+pub fn log_x_plot(path: &Path, l: &Lines) -> Result<(), JobError> {
     draw_lines(path, l, true, false)
 }
 
@@ -122,7 +122,7 @@ fn axis_range(v: impl Iterator<Item = f64>, log: bool) -> Option<(f64, f64)> {
 fn event_list<DB: DrawingBackend>(
     root: &DrawingArea<DB, plotters::coord::Shift>,
     markers: &[Marker],
-) -> Result<(), CliError>
+) -> Result<(), JobError>
 where
     DB::ErrorType: 'static,
 {
@@ -159,7 +159,7 @@ where
     Ok(())
 }
 
-fn draw_lines(path: &Path, l: &Lines, x_log: bool, y_log: bool) -> Result<(), CliError> {
+fn draw_lines(path: &Path, l: &Lines, x_log: bool, y_log: bool) -> Result<(), JobError> {
     super::init_font();
     let ok = |&(x, y): &(f64, f64)| {
         x.is_finite() && y.is_finite() && (!x_log || x > 0.0) && (!y_log || y > 0.0)
@@ -176,7 +176,7 @@ fn draw_lines(path: &Path, l: &Lines, x_log: bool, y_log: bool) -> Result<(), Cl
         axis_range(all().map(|p| p.0), x_log),
         axis_range(all().map(|p| p.1), y_log),
     ) else {
-        return Err(CliError::failed(format!(
+        return Err(JobError::failed(format!(
             "plot {}: no plottable data",
             path.display()
         )));
@@ -286,7 +286,7 @@ pub fn scatter(
     x_label: &str,
     y_label: &str,
     groups: &[(&str, Vec<(f64, f64)>)],
-) -> Result<(), CliError> {
+) -> Result<(), JobError> {
     super::init_font();
     let ok = |p: &(f64, f64)| p.0.is_finite() && p.1.is_finite();
     let all = || groups.iter().flat_map(|g| g.1.iter().copied()).filter(ok);
@@ -294,7 +294,7 @@ pub fn scatter(
         axis_range(all().map(|p| p.0), false),
         axis_range(all().map(|p| p.1), false),
     ) else {
-        return Err(CliError::failed(format!(
+        return Err(JobError::failed(format!(
             "plot {}: no plottable data",
             path.display()
         )));

@@ -1,6 +1,6 @@
 //! The full bundled Fig 22 ignition sweep (4200 runs, rayon on all cores) and the Fig 23
 //! burning-time sweep (155 runs), outputs included: `cargo bench -p absrp-cli`.
-use absrp_cli::kinetics::{run_burn, run_ignition, KineticsOptions};
+use absrp_jobs::kinetics::{run_burn, run_ignition, KineticsOptions};
 use criterion::{criterion_group, criterion_main, Criterion};
 use std::path::PathBuf;
 
@@ -17,21 +17,25 @@ fn bench(c: &mut Criterion) {
     g.sample_size(10);
     g.bench_function("fig22_ignition_4200_runs", |b| {
         b.iter(|| {
-            run_ignition(KineticsOptions {
-                config: cfg("kinetics_fig22.toml"),
-                out_dir: out.clone(),
-                progress: false,
-            })
+            run_ignition(
+                KineticsOptions {
+                    config: cfg("kinetics_fig22.toml"),
+                    out_dir: out.clone(),
+                },
+                &absrp_jobs::Quiet,
+            )
             .unwrap()
         })
     });
     g.bench_function("fig23_burn_155_runs", |b| {
         b.iter(|| {
-            run_burn(KineticsOptions {
-                config: cfg("kinetics_fig23.toml"),
-                out_dir: out.clone(),
-                progress: false,
-            })
+            run_burn(
+                KineticsOptions {
+                    config: cfg("kinetics_fig23.toml"),
+                    out_dir: out.clone(),
+                },
+                &absrp_jobs::Quiet,
+            )
             .unwrap()
         })
     });

@@ -2,7 +2,7 @@
 //! request (`--svg`). Every figure is drawn under a temporary name and renamed into place
 //! only when it is whole.
 
-use crate::CliError;
+use crate::JobError;
 use plotters::drawing::DrawingAreaErrorKind;
 use plotters::style::{register_font, FontStyle, RGBColor};
 use plotters_backend::DrawingErrorKind;
@@ -40,19 +40,19 @@ pub(crate) fn svg_enabled() -> bool {
     SVG.load(Ordering::Relaxed)
 }
 
-fn perr(e: impl std::fmt::Display) -> CliError {
-    CliError::failed(format!("plot: {e}"))
+fn perr(e: impl std::fmt::Display) -> JobError {
+    JobError::failed(format!("plot: {e}"))
 }
 
 /// A plot that could not be written (full disk, read-only or missing directory): the file it
 /// was for and the operating system's reason (plotters formats its backend errors with
 /// `Debug`, naming no file).
-pub(crate) fn write_err<E: WriteReason>(dest: &Path, e: &DrawingAreaErrorKind<E>) -> CliError {
+pub(crate) fn write_err<E: WriteReason>(dest: &Path, e: &DrawingAreaErrorKind<E>) -> JobError {
     let why = match e {
         DrawingAreaErrorKind::BackendError(DrawingErrorKind::DrawingError(x)) => x.reason(),
         other => other.to_string(),
     };
-    CliError::failed(format!("cannot write {}: {why}", dest.display()))
+    JobError::failed(format!("cannot write {}: {why}", dest.display()))
 }
 
 /// The readable reason of a backend's write error.
@@ -128,9 +128,9 @@ impl TempFile {
     fn path(&self) -> PathBuf {
         self.tmp.clone()
     }
-    fn commit(mut self) -> Result<(), CliError> {
+    fn commit(mut self) -> Result<(), JobError> {
         std::fs::rename(&self.tmp, &self.dest)
-            .map_err(|e| CliError::failed(format!("cannot write {}: {e}", self.dest.display())))?;
+            .map_err(|e| JobError::failed(format!("cannot write {}: {e}", self.dest.display())))?;
         self.done = true;
         Ok(())
     }
@@ -146,7 +146,7 @@ impl Drop for TempFile {
 
 /// Draw `$body` on a white drawing area `$root` of `$size` pixels: once on the PNG at
 /// `$path` and, with SVG output on, once more on an SVG beside it. Both files are renamed
-/// into place only after every drawing succeeded. Evaluates to `Result<(), CliError>`.
+/// into place only after every drawing succeeded. Evaluates to `Result<(), JobError>`.
 macro_rules! render {
     ($path:expr, $size:expr, |$root:ident| $body:block) => {{
         let path: &std::path::Path = $path;
@@ -179,7 +179,7 @@ macro_rules! render {
         if let Some(s) = svg {
             s.commit()?;
         }
-        Ok::<(), CliError>(())
+        Ok::<(), JobError>(())
     }};
 }
 pub(crate) use render;

@@ -2,7 +2,7 @@
 //! state over a flat planet (the unit a user can check by hand), and the plan re-flown open
 //! loop by an integrator with the true drag.
 
-use crate::CliError;
+use crate::JobError;
 use absrp_traj::atmosphere::Exponential;
 use absrp_traj::guidance::{
     reflow, solve, GuidanceDrag, GuidanceSettings, GuidanceSolution, LandingProblem, Reflown,
@@ -143,8 +143,8 @@ struct LandOut {
     nodes: Vec<NodeOut>,
 }
 
-fn bad(field: &str, v: f64, exp: &str) -> CliError {
-    CliError::input(format!("invalid {field} = {v}: {exp}"))
+fn bad(field: &str, v: f64, exp: &str) -> JobError {
+    JobError::input(format!("invalid {field} = {v}: {exp}"))
 }
 
 /// Heaviest vehicle `land` takes, kg (a hundred times the heaviest Mars lander studied).
@@ -154,12 +154,12 @@ const MAX_LANDER_MASS_KG: f64 = 1e7;
 const ISP_RANGE_S: (f64, f64) = (10.0, 1000.0);
 
 /// Run one solve: (text or JSON, landed). The binary exits 1 when no landing exists.
-pub fn run_land(o: &LandOptions) -> Result<(String, bool), CliError> {
+pub fn run_land(o: &LandOptions) -> Result<(String, bool), JobError> {
     let text = crate::read_text(&o.config)?;
     let (out, landed) = land_out(&text, &o.config.display().to_string())?;
     if o.json {
         let j = serde_json::to_string_pretty(&out)
-            .map_err(|e| CliError::failed(format!("json: {e}")))?;
+            .map_err(|e| JobError::failed(format!("json: {e}")))?;
         return Ok((j, landed));
     }
     Ok((text_of(&out), landed))
@@ -167,16 +167,16 @@ pub fn run_land(o: &LandOptions) -> Result<(String, bool), CliError> {
 
 /// One solve from TOML `text` as the value `absrp-sweep land --json` prints, and whether a
 /// landing exists.
-pub fn land_value(text: &str, source: &str) -> Result<(serde_json::Value, bool), CliError> {
+pub fn land_value(text: &str, source: &str) -> Result<(serde_json::Value, bool), JobError> {
     let (out, landed) = land_out(text, source)?;
     serde_json::to_value(&out)
         .map(|v| (v, landed))
-        .map_err(|e| CliError::failed(format!("json: {e}")))
+        .map_err(|e| JobError::failed(format!("json: {e}")))
 }
 
-fn land_out(text: &str, source: &str) -> Result<(LandOut, bool), CliError> {
+fn land_out(text: &str, source: &str) -> Result<(LandOut, bool), JobError> {
     let cfg: LandConfig =
-        absrp_core::parse_toml(text).map_err(|e| CliError::input(format!("{source}: {e}")))?;
+        absrp_core::parse_toml(text).map_err(|e| JobError::input(format!("{source}: {e}")))?;
     let atm = match cfg.environment.atmosphere {
         Some(AtmCfg::Exponential {
             rho0_kg_m3,
@@ -251,7 +251,7 @@ fn land_out(text: &str, source: &str) -> Result<(LandOut, bool), CliError> {
         return Err(bad("vehicle.cd_area_m2", v.cd_area_m2, "must be >= 0"));
     }
     if v.cd_area_m2 > 0.0 && atm.is_none() {
-        return Err(CliError::input(
+        return Err(JobError::input(
             "vehicle.cd_area_m2 > 0 needs [environment] atmosphere = { model = \"exponential\", rho0_kg_m3, scale_height_m }",
         ));
     }
@@ -306,11 +306,11 @@ fn land_out(text: &str, source: &str) -> Result<(LandOut, bool), CliError> {
                 "state" => "state",
                 other => other,
             };
-            return Err(CliError::input(format!(
+            return Err(JobError::input(format!(
                 "invalid {f} = {value}: {expected}"
             )));
         }
-        Err(e) => return Err(CliError::failed(e.to_string())),
+        Err(e) => return Err(JobError::failed(e.to_string())),
     };
     let out = match &sol {
         Ok(s) => solved(&p, s),

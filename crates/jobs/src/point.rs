@@ -1,6 +1,6 @@
 //! `absrp-map point`: one rocket point, printed as a CEA-like table or JSON.
 
-use crate::CliError;
+use crate::JobError;
 use absrp_thermo::{
     CombustionModel, Expansion, FuelPhase, Oxidizer, Propellant, Rocket, RocketPerformance,
     Station, ThermoDb, CONDENSED_EXTRAPOLATION_K,
@@ -95,11 +95,11 @@ struct Inputs<'a> {
 /// Highest combustion pressure evaluated, Pa (1000 bar; the propulsion map's grid ceiling).
 const P_COMB_MAX_PA: f64 = 1e8;
 
-fn positive(field: &str, v: f64, what: &str) -> Result<(), CliError> {
+fn positive(field: &str, v: f64, what: &str) -> Result<(), JobError> {
     if v.is_finite() && v > 0.0 {
         Ok(())
     } else {
-        Err(CliError::input(format!(
+        Err(JobError::input(format!(
             "invalid {field} = {}: {what} must be finite and > 0",
             absrp_core::display_number(v)
         )))
@@ -107,15 +107,15 @@ fn positive(field: &str, v: f64, what: &str) -> Result<(), CliError> {
 }
 
 /// Run the point calculation; returns the text to print.
-pub fn run(a: &PointArgs) -> Result<String, CliError> {
+pub fn run(a: &PointArgs) -> Result<String, JobError> {
     match compute(a, false)? {
-        Computed::Value(_) => Err(CliError::failed("point: a value instead of text")),
+        Computed::Value(_) => Err(JobError::failed("point: a value instead of text")),
         Computed::Text(t) => Ok(t),
     }
 }
 
 /// The point as the JSON value `absrp-map point --json` prints (whatever `a.json` says).
-pub fn point_value(a: &PointArgs) -> Result<serde_json::Value, CliError> {
+pub fn point_value(a: &PointArgs) -> Result<serde_json::Value, JobError> {
     let a = PointArgs {
         json: true,
         thermo: a.thermo.clone(),
@@ -123,7 +123,7 @@ pub fn point_value(a: &PointArgs) -> Result<serde_json::Value, CliError> {
     };
     match compute(&a, true)? {
         Computed::Value(j) => Ok(j),
-        Computed::Text(_) => Err(CliError::failed("point: text instead of a value")),
+        Computed::Text(_) => Err(JobError::failed("point: text instead of a value")),
     }
 }
 
@@ -133,9 +133,9 @@ enum Computed {
 }
 
 /// The point as text (the table, or JSON with `a.json`) or, with `as_value`, as a value.
-fn compute(a: &PointArgs, as_value: bool) -> Result<Computed, CliError> {
+fn compute(a: &PointArgs, as_value: bool) -> Result<Computed, JobError> {
     if !(absrp_core::OF_MIN..=absrp_core::OF_MAX).contains(&a.of) {
-        return Err(CliError::input(format!(
+        return Err(JobError::input(format!(
             "invalid --of = {}: the oxidizer-to-fuel mass ratio must be in {}..={}",
             absrp_core::display_number(a.of),
             absrp_core::OF_MIN,
@@ -145,7 +145,7 @@ fn compute(a: &PointArgs, as_value: bool) -> Result<Computed, CliError> {
     positive("--p-comb", a.p_comb, "combustion pressure (Pa)")?;
     // the same ceiling as a propulsion map's grid (`grid.p_comb_max_pa`)
     if a.p_comb > P_COMB_MAX_PA {
-        return Err(CliError::input(format!(
+        return Err(JobError::input(format!(
             "invalid --p-comb = {} Pa: the combustion pressure must be in (0, {P_COMB_MAX_PA:e}] Pa",
             absrp_core::display_number(a.p_comb)
         )));
@@ -154,7 +154,7 @@ fn compute(a: &PointArgs, as_value: bool) -> Result<Computed, CliError> {
     positive("--t-fuel", a.t_fuel, "fuel temperature (K)")?;
     positive("--t-ox", a.t_ox, "oxidizer temperature (K)")?;
     if a.p_exp >= a.p_comb {
-        return Err(CliError::input(format!(
+        return Err(JobError::input(format!(
             "invalid --p-exp = {} Pa: must be below --p-comb = {} Pa for a supersonic nozzle",
             a.p_exp, a.p_comb
         )));
@@ -214,7 +214,7 @@ fn compute(a: &PointArgs, as_value: bool) -> Result<Computed, CliError> {
             converged: perf.converged,
             iterations: perf.iterations,
         };
-        let e = |e: serde_json::Error| CliError::failed(e.to_string());
+        let e = |e: serde_json::Error| JobError::failed(e.to_string());
         return if as_value {
             serde_json::to_value(&j).map(Computed::Value).map_err(e)
         } else {

@@ -1,7 +1,7 @@
 //! Stacked bars per design with a secondary-axis marker series (thesis Figs 46–48).
 
 use super::{perr, render, SERIES_COLORS};
-use crate::CliError;
+use crate::JobError;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 use std::path::Path;
@@ -23,11 +23,11 @@ pub struct Bars<'a> {
 /// More bars than this get their labels written vertically.
 const HORIZONTAL_LABELS_MAX: usize = 10;
 
-pub fn stacked_bars(path: &Path, b: &Bars) -> Result<(), CliError> {
+pub fn stacked_bars(path: &Path, b: &Bars) -> Result<(), JobError> {
     super::init_font();
     let n = b.labels.len();
     if n == 0 || b.components.iter().any(|c| c.1.len() != n) {
-        return Err(CliError::failed(format!(
+        return Err(JobError::failed(format!(
             "plot {}: every component needs one value per bar ({n} bars)",
             path.display()
         )));
@@ -147,11 +147,11 @@ pub fn histogram(
     x_label: &str,
     values: &[f64],
     bins: usize,
-) -> Result<(), CliError> {
+) -> Result<(), JobError> {
     super::init_font();
     let v: Vec<f64> = values.iter().copied().filter(|x| x.is_finite()).collect();
     if v.is_empty() || bins == 0 {
-        return Err(CliError::failed(format!(
+        return Err(JobError::failed(format!(
             "plot {}: no finite values",
             path.display()
         )));

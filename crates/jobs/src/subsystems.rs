@@ -2,7 +2,7 @@
 //! user can check by hand (`docs/SUBSYSTEMS.md`): the on-board compressor's power for a flow,
 //! inlet temperature and pressure ratio; the tank for a mass of CO2 in a given state.
 
-use crate::CliError;
+use crate::JobError;
 use absrp_sizing::subsystems::storage::{StorageConfig, StoredState, TankShape};
 use absrp_sizing::subsystems::{compressor_point, oxidizer_tank};
 use clap::{Args, Subcommand, ValueEnum};
@@ -67,13 +67,13 @@ pub struct TankArgs {
 }
 
 /// Run one `subsystems` subcommand: its text (or JSON) output.
-pub fn run_subsystems(cmd: &SubsystemsCommand) -> Result<String, CliError> {
+pub fn run_subsystems(cmd: &SubsystemsCommand) -> Result<String, JobError> {
     match cmd {
         SubsystemsCommand::Compressor(a) => {
             let c = compressor_point(a.mdot_kg_s, a.t_in_k, a.pressure_ratio, a.efficiency)?;
             if a.json {
                 return serde_json::to_string_pretty(&c)
-                    .map_err(|e| CliError::failed(format!("JSON: {e}")));
+                    .map_err(|e| JobError::failed(format!("JSON: {e}")));
             }
             let mut s = String::new();
             let _ = writeln!(
@@ -110,7 +110,7 @@ pub fn run_subsystems(cmd: &SubsystemsCommand) -> Result<String, CliError> {
             let t = oxidizer_tank(&cfg, a.mass_kg, a.pressure_pa)?;
             if a.json {
                 return serde_json::to_string_pretty(&t)
-                    .map_err(|e| CliError::failed(format!("JSON: {e}")));
+                    .map_err(|e| JobError::failed(format!("JSON: {e}")));
             }
             let mut s = String::new();
             let _ = writeln!(

@@ -1,22 +1,22 @@
 //! `absrp-map` (default job), `absrp-map generate`, `absrp-map inspect`.
 
-use crate::{plots, CliError};
+use crate::driver::{Identity, Job, Observe, Outcome, RunOptions, SetJob, Work, Written};
+use crate::{plots, JobError};
 use absrp_propmap::{generate, map_file_name, MapConfig, PropMap, PropMapError};
 use absrp_thermo::ThermoDb;
-use indicatif::{ProgressBar, ProgressStyle};
 use serde::Serialize;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-impl From<PropMapError> for CliError {
+impl From<PropMapError> for JobError {
     fn from(e: PropMapError) -> Self {
         match e {
             PropMapError::Config(_) | PropMapError::Exists(_) | PropMapError::Format { .. } => {
-                CliError::input(e.to_string())
+                JobError::input(e.to_string())
             }
-            PropMapError::Io { .. } => CliError::input(e.to_string()),
-            _ => CliError::failed(e.to_string()),
+            PropMapError::Io { .. } => JobError::input(e.to_string()),
+            _ => JobError::failed(e.to_string()),
         }
     }
 }
@@ -26,10 +26,11 @@ pub struct GenerateOptions {
     pub config: MapConfig,
     pub out_dir: Option<PathBuf>,
     pub thermo: Option<PathBuf>,
-    pub progress: bool,
     /// `--shard I/N` (else the Slurm array task, if any): this run makes the maps of every
     /// N-th O/F value only.
     pub shard: Option<String>,
+    /// `--resume`: do nothing when the set directory already holds this job's verified set.
+    pub resume: bool,
 }
 
 /// The set directory a shard's maps record until `merge` names the real one.
@@ -70,171 +71,253 @@ struct Summary {
 pub const MANIFEST: &str = crate::outset::MANIFEST_FILE;
 
 /// Read and validate a map config file.
-pub fn load_config(path: &Path) -> Result<MapConfig, CliError> {
+pub fn load_config(path: &Path) -> Result<MapConfig, JobError> {
     let text = std::fs::read_to_string(path)
-        .map_err(|e| CliError::input(format!("cannot read config {}: {e}", path.display())))?;
-    MapConfig::from_toml(&text).map_err(|e| CliError::input(format!("{}: {e}", path.display())))
+        .map_err(|e| JobError::input(format!("cannot read config {}: {e}", path.display())))?;
+    MapConfig::from_toml(&text).map_err(|e| JobError::input(format!("{}: {e}", path.display())))
 }
 
-/// Generate, write, plot and summarise a map set; returns the text summary.
-pub fn run_generate(opts: GenerateOptions) -> Result<String, CliError> {
-    let t0 = Instant::now();
-    let mut cfg = opts.config;
-    if let Some(d) = &opts.out_dir {
-        cfg.output.dir = d.display().to_string();
+/// Map generation as a job: one item per O/F value (each makes a map per model).
+pub struct MapsJob {
+    /// The whole set's config (every O/F value; its output directory).
+    pub cfg: MapConfig,
+    /// The thermo data maps are made from (None for a merge, which makes none).
+    db: Option<ThermoDb>,
+    /// Its source hash, hex (part of the set's identity).
+    thermo_hash: String,
+    /// When the job started (None for a merge: its summary reports 0 s).
+    t0: Option<Instant>,
+}
+
+/// The maps a run made, with their encoded bytes.
+pub struct MapsOutput {
+    pub maps: Vec<(PropMap, Vec<u8>)>,
+    pub seconds_generate: f64,
+}
+
+impl MapsJob {
+    /// The job of a validated map config, its thermo data from `thermo` (else the embedded
+    /// data) and its set directory from `out_dir` (else the config's `output.dir`).
+    pub fn new(
+        mut cfg: MapConfig,
+        out_dir: Option<&Path>,
+        thermo: Option<&Path>,
+    ) -> Result<Self, JobError> {
+        let t0 = Instant::now();
+        if let Some(d) = out_dir {
+            cfg.output.dir = d.display().to_string();
+        }
+        cfg.validate()?;
+        let db = match thermo {
+            Some(p) => ThermoDb::from_path(p)?,
+            None => ThermoDb::embedded(),
+        };
+        Ok(Self {
+            cfg,
+            thermo_hash: format!("{:016x}", db.source_hash()),
+            db: Some(db),
+            t0: Some(t0),
+        })
     }
-    cfg.validate()?;
-    let db = match &opts.thermo {
-        Some(p) => ThermoDb::from_path(p)?,
-        None => ThermoDb::embedded(),
-    };
-    let dir = PathBuf::from(&cfg.output.dir);
-    let shard = crate::shard::Shard::from_flag_or_env(opts.shard.as_deref())?;
-    let whole = cfg.clone();
-    let mine: Vec<usize> = (0..cfg.propellant.of.len())
-        .filter(|&k| shard.is_none_or(|s| s.owns(k)))
-        .collect();
-    cfg.propellant.of = mine.iter().map(|&k| whole.propellant.of[k]).collect();
-    // the output set is locked before the work: a concurrent run into it is refused now
-    let set = crate::outset::OutputSet::begin(&dir)?;
-    // refuse before any work if a map would be overwritten against the config
-    if !cfg.output.overwrite {
-        for &of in &cfg.propellant.of {
-            for &m in &cfg.propellant.models {
-                let p = dir.join(absrp_propmap::generate::map_file_name_for(
-                    cfg.propellant.oxidizer,
-                    of,
+
+    /// The set directory.
+    pub fn dir(&self) -> PathBuf {
+        PathBuf::from(&self.cfg.output.dir)
+    }
+}
+
+impl Job for MapsJob {
+    type Output = MapsOutput;
+
+    fn name(&self) -> &'static str {
+        "solving"
+    }
+
+    fn unit(&self) -> &'static str {
+        "rows"
+    }
+
+    fn items(&self) -> usize {
+        self.cfg.propellant.of.len()
+    }
+
+    fn progress_total(&self, owned: &[usize]) -> usize {
+        owned.len() * self.cfg.grid.n_p_comb
+    }
+
+    /// Refuse before any work if a map would be overwritten against the config.
+    fn check_out(&self, out: &Path, work: &Work) -> Result<(), JobError> {
+        if self.cfg.output.overwrite {
+            return Ok(());
+        }
+        for &k in work.owned {
+            for &m in &self.cfg.propellant.models {
+                let p = out.join(absrp_propmap::generate::map_file_name_for(
+                    self.cfg.propellant.oxidizer,
+                    self.cfg.propellant.of[k],
                     m,
                 ));
                 if p.exists() {
-                    return Err(CliError::input(format!(
+                    return Err(JobError::input(format!(
                         "{} exists and output.overwrite = false; remove it or set overwrite = true",
                         p.display()
                     )));
                 }
             }
         }
+        Ok(())
     }
-    let total_rows = cfg.propellant.of.len() * cfg.grid.n_p_comb;
-    let bar = if opts.progress {
-        ProgressBar::new(total_rows as u64)
-    } else {
-        ProgressBar::hidden()
-    };
-    bar.set_style(
-        ProgressStyle::with_template("{msg:>10} [{bar:40}] {pos}/{len} rows ({eta} left)")
-            .unwrap_or_else(|_| ProgressStyle::default_bar())
-            .progress_chars("=> "),
-    );
-    bar.set_message("solving");
-    let maps = if cfg.propellant.of.is_empty() {
-        Vec::new() // more shards than O/F values: this one has nothing to make
-    } else {
-        generate(&db, &cfg, &|done, _| bar.set_position(done as u64))?
-    };
-    bar.finish_and_clear();
-    let t_gen = t0.elapsed().as_secs_f64();
-    // a shard's maps record the whole job's config (the set they belong to), as the maps of
-    // an unsharded run do; merge fills in the set's directory
-    let stamp = shard.map(|_| {
-        let mut c = whole.clone();
-        c.output.dir = SHARDED_SET_DIR.into();
-        c
-    });
-    let maps: Vec<(PropMap, Vec<u8>)> = maps
-        .into_iter()
-        .map(|mut m| {
-            if let Some(c) = &stamp {
-                m.header.config = c.clone();
-            }
-            m.to_bytes().map(|b| (m, b))
+
+    fn run(&self, work: &Work) -> Result<MapsOutput, JobError> {
+        let t0 = Instant::now();
+        let mut cfg = self.cfg.clone();
+        cfg.propellant.of = work
+            .owned
+            .iter()
+            .map(|&k| self.cfg.propellant.of[k])
+            .collect();
+        let maps = if cfg.propellant.of.is_empty() {
+            Vec::new() // more shards than O/F values: this one has nothing to make
+        } else {
+            let db = self.db.as_ref().ok_or_else(|| {
+                JobError::failed("a merged map set has no thermo data to generate maps from")
+            })?;
+            generate(db, &cfg, &|done, _| (work.progress)(done))?
+        };
+        let seconds_generate = t0.elapsed().as_secs_f64();
+        // a shard's maps record the whole job's config (the set they belong to), as the maps
+        // of an unsharded run do; merge fills in the set's directory
+        let stamp = work.sharded.then(|| {
+            let mut c = self.cfg.clone();
+            c.output.dir = SHARDED_SET_DIR.into();
+            c
+        });
+        let maps = maps
+            .into_iter()
+            .map(|mut m| {
+                if let Some(c) = &stamp {
+                    m.header.config = c.clone();
+                }
+                m.to_bytes().map(|b| (m, b))
+            })
+            .collect::<Result<_, _>>()?;
+        Ok(MapsOutput {
+            maps,
+            seconds_generate,
         })
-        .collect::<Result<_, _>>()?;
-    let info = set_info(&whole, &db)?;
-    if let Some(s) = shard {
-        return write_maps_shard(set, info, &whole, &db, s, &mine, &maps, t_gen);
     }
-    write_set(set, info, &dir, &cfg, &maps, t_gen, t0)
+}
+
+impl SetJob for MapsJob {
+    /// The text summary (also the set's summary.txt).
+    type Summary = String;
+
+    /// The config's and thermo data's hash (that of its shards); no seed.
+    fn identity(&self) -> Identity {
+        let config = job_config(&self.cfg);
+        let thermo = &self.thermo_hash;
+        let mut inputs = std::collections::BTreeMap::new();
+        inputs.insert("config".to_string(), config.clone());
+        Identity {
+            set: MAPS_SET,
+            shard_kind: MAPS_SHARD,
+            config_hash: crate::shard::inputs_hash(&[&config, thermo]),
+            seed: None,
+            inputs,
+        }
+    }
+
+    fn write_set(&self, dir: &Path, out: &MapsOutput) -> Result<Written<String>, JobError> {
+        write_set(dir, self, out)
+    }
+
+    /// The shard's maps; `shard.json` keeps the thermo data's hash.
+    fn write_shard(
+        &self,
+        dir: &Path,
+        out: &MapsOutput,
+    ) -> Result<std::collections::BTreeMap<String, String>, JobError> {
+        for (m, bytes) in &out.maps {
+            crate::write_file(&dir.join(map_file_name(m)), bytes)?;
+        }
+        let mut extra = std::collections::BTreeMap::new();
+        extra.insert("thermo_hash".to_string(), self.thermo_hash.clone());
+        Ok(extra)
+    }
+
+    fn from_shards(
+        shards: &[(PathBuf, crate::shard::ShardInfo)],
+        out: &Path,
+    ) -> Result<(Self, MapsOutput), JobError> {
+        merged_maps(shards, out)
+    }
+}
+
+/// Generate, write, plot and summarise a map set; returns the text summary.
+pub fn run_generate(opts: GenerateOptions, obs: &dyn Observe) -> Result<String, JobError> {
+    let job = MapsJob::new(opts.config, opts.out_dir.as_deref(), opts.thermo.as_deref())?;
+    let shard = crate::shard::Shard::from_flag_or_env(opts.shard.as_deref())?;
+    let run = RunOptions {
+        out_dir: job.dir(),
+        threads: None,
+        shard,
+        resume: opts.resume,
+    };
+    Ok(match crate::driver::run(&job, &run, obs)? {
+        Outcome::Set { summary, .. } => summary,
+        Outcome::Shard {
+            shard,
+            owned,
+            output,
+            seconds,
+        } => format!(
+            "absrp-map generate: shard {}/{}: {} maps ({} of {} O/F values) in {seconds:.2} s \
+             into {}; join the shards with absrp-map merge DIRS... --out DIR\n",
+            shard.index,
+            shard.count,
+            output.maps.len(),
+            owned,
+            job.items(),
+            job.dir().display()
+        ),
+        Outcome::Resumed { files } => format!(
+            "absrp-map: {} already holds this run's verified set ({} files); nothing to do \
+             (--resume)\n",
+            job.dir().display(),
+            files.len()
+        ),
+    })
 }
 
 /// The map set's config as its shards record it (the set directory left to merge).
-fn job_config(whole: &MapConfig) -> Result<String, CliError> {
+fn job_config(whole: &MapConfig) -> String {
     let mut job = whole.clone();
     job.output.dir = SHARDED_SET_DIR.into();
-    serde_json::to_string(&job).map_err(|e| CliError::failed(e.to_string()))
-}
-
-/// The manifest's description of a map set: its config's and thermo data's hash (that of its
-/// shards); no seed.
-fn set_info(whole: &MapConfig, db: &ThermoDb) -> Result<crate::outset::SetInfo, CliError> {
-    let thermo = format!("{:016x}", db.source_hash());
-    Ok(crate::outset::SetInfo::new(
-        MAPS_SET,
-        crate::shard::inputs_hash(&[&job_config(whole)?, &thermo]),
-        None,
-    ))
+    serde_json::to_string(&job).expect("a map config serialises to JSON")
 }
 
 /// The job name in a whole map set's manifest.
 pub const MAPS_SET: &str = "maps";
 
-/// A shard's directory: its maps and `shard.json`.
-#[allow(clippy::too_many_arguments)]
-fn write_maps_shard(
-    set: crate::outset::OutputSet,
-    mut set_info: crate::outset::SetInfo,
-    whole: &MapConfig,
-    db: &ThermoDb,
-    shard: crate::shard::Shard,
-    mine: &[usize],
-    maps: &[(PropMap, Vec<u8>)],
-    seconds: f64,
-) -> Result<String, CliError> {
-    for (m, bytes) in maps {
-        crate::write_file(&set.dir().join(map_file_name(m)), bytes)?;
-    }
-    // where the merged set goes is merge's choice
-    let config = job_config(whole)?;
-    let thermo = format!("{:016x}", db.source_hash());
-    let mut inputs = std::collections::BTreeMap::new();
-    inputs.insert("config".to_string(), config.clone());
-    let mut extra = std::collections::BTreeMap::new();
-    extra.insert("thermo_hash".to_string(), thermo.clone());
-    let info = crate::shard::ShardInfo {
-        kind: MAPS_SHARD.into(),
-        tool_version: env!("CARGO_PKG_VERSION").into(),
-        config_hash: crate::shard::inputs_hash(&[&config, &thermo]),
-        seed: 0,
-        shard,
-        total: whole.propellant.of.len(),
-        covers: mine.to_vec(),
-        inputs,
-        extra,
-    };
-    let json = serde_json::to_vec_pretty(&info).map_err(|e| CliError::failed(e.to_string()))?;
-    crate::write_file(&set.dir().join(crate::shard::SHARD_FILE), &json)?;
-    let dir = PathBuf::from(&whole.output.dir);
-    set_info.job = MAPS_SHARD.into();
-    set.commit(set_info, &[])?;
-    Ok(format!(
-        "absrp-map generate: shard {}/{}: {} maps ({} of {} O/F values) in {seconds:.2} s into \
-         {}; join the shards with absrp-map merge DIRS... --out DIR\n",
-        shard.index,
-        shard.count,
-        maps.len(),
-        mine.len(),
-        whole.propellant.of.len(),
-        dir.display()
-    ))
-}
-
 /// `absrp-map merge`: the map set, plots, summaries and manifest one unsharded run writes
 /// (`seconds_generate`/`seconds_total` are 0: the shards' wall clocks are not summed).
-pub fn run_merge(dirs: &[PathBuf], out: &Path) -> Result<String, CliError> {
-    let shards = crate::shard::read_shards(dirs, MAPS_SHARD, out)?;
+pub fn run_merge(dirs: &[PathBuf], out: &Path) -> Result<String, JobError> {
+    let (_, outcome, _) = crate::driver::merge::<MapsJob>(dirs, out, MAPS_SHARD)?;
+    Ok(match outcome {
+        Outcome::Set { summary, .. } => summary,
+        _ => unreachable!("a merge publishes a whole set"),
+    })
+}
+
+/// The whole set's job and maps from verified shards, every map checked against the set.
+/// Its output directory is the one the shards' `merge --out` names.
+fn merged_maps(
+    shards: &[(PathBuf, crate::shard::ShardInfo)],
+    out: &Path,
+) -> Result<(MapsJob, MapsOutput), JobError> {
     let info = &shards[0].1;
     let mut cfg: MapConfig = serde_json::from_str(info.inputs.get("config").map_or("", |s| s))
-        .map_err(|e| CliError::input(format!("shard config: {e}")))?;
+        .map_err(|e| JobError::input(format!("shard config: {e}")))?;
     cfg.output.dir = out.display().to_string();
     cfg.validate()?;
     let mut maps = Vec::new();
@@ -248,12 +331,12 @@ pub fn run_merge(dirs: &[PathBuf], out: &Path) -> Result<String, CliError> {
                 absrp_propmap::generate::map_file_name_for(cfg.propellant.oxidizer, of, model);
             let p = d.join(&name);
             let bytes = std::fs::read(&p)
-                .map_err(|e| CliError::input(format!("shard map {}: {e}", p.display())))?;
+                .map_err(|e| JobError::input(format!("shard map {}: {e}", p.display())))?;
             let mut m = PropMap::from_bytes(&bytes, &p.display().to_string())?;
             let mut shard_cfg = cfg.clone();
             shard_cfg.output.dir = SHARDED_SET_DIR.into();
             if m.header.config != shard_cfg {
-                return Err(CliError::input(format!(
+                return Err(JobError::input(format!(
                     "{}: made for another map set than its shard.json says",
                     p.display()
                 )));
@@ -263,24 +346,31 @@ pub fn run_merge(dirs: &[PathBuf], out: &Path) -> Result<String, CliError> {
             maps.push((m, bytes));
         }
     }
-    let set = crate::outset::OutputSet::begin(out)?;
-    let set_info = crate::outset::SetInfo::new(MAPS_SET, info.config_hash.clone(), None);
-    write_set(set, set_info, out, &cfg, &maps, 0.0, Instant::now())
+    // the maps are kept as made: no thermo data is needed, only its hash for the identity
+    let thermo_hash = info.extra.get("thermo_hash").cloned().unwrap_or_default();
+    let job = MapsJob {
+        cfg,
+        db: None,
+        thermo_hash,
+        t0: None,
+    };
+    Ok((
+        job,
+        MapsOutput {
+            maps,
+            seconds_generate: 0.0,
+        },
+    ))
 }
 
 /// Write a whole map set: the maps, their plots, summary.json and summary.txt into the
 /// staging directory, published with the manifest (which also lists the maps with their
 /// CRC-32). `shown` is the set's directory as the user named it (what the summaries print).
-fn write_set(
-    set: crate::outset::OutputSet,
-    mut set_info: crate::outset::SetInfo,
-    shown: &Path,
-    cfg: &MapConfig,
-    maps: &[(PropMap, Vec<u8>)],
-    t_gen: f64,
-    t0: Instant,
-) -> Result<String, CliError> {
-    let dir = set.dir().to_path_buf();
+fn write_set(dir: &Path, job: &MapsJob, out: &MapsOutput) -> Result<Written<String>, JobError> {
+    let shown = job.dir();
+    let shown = shown.as_path();
+    let cfg = &job.cfg;
+    let maps = &out.maps;
     let mut summaries = Vec::new();
     let mut manifest_maps = Vec::new();
     for (m, bytes) in maps {
@@ -312,11 +402,11 @@ fn write_set(
     if cfg.output.plots {
         let pdir = dir.join("plots");
         std::fs::create_dir_all(&pdir)
-            .map_err(|e| CliError::failed(format!("cannot create {}: {e}", pdir.display())))?;
+            .map_err(|e| JobError::failed(format!("cannot create {}: {e}", pdir.display())))?;
         for (m, _) in maps {
             let stem = map_file_name(m).trim_end_matches(".map").to_string();
             for p in plots::map_figures(&pdir, &stem, m)? {
-                let rel = p.strip_prefix(&dir).unwrap_or(&p);
+                let rel = p.strip_prefix(dir).unwrap_or(&p);
                 plot_files.push(shown.join(rel).display().to_string());
             }
         }
@@ -328,22 +418,20 @@ fn write_set(
         points_solved: summaries.iter().map(|s| s.points_solved).sum(),
         failures: summaries.iter().map(|s| s.failures).sum(),
         maps: summaries,
-        seconds_generate: t_gen,
-        seconds_total: t0.elapsed().as_secs_f64(),
+        seconds_generate: out.seconds_generate,
+        seconds_total: job.t0.map_or(0.0, |t| t.elapsed().as_secs_f64()),
         plots: plot_files,
     };
-    let json = serde_json::to_vec_pretty(&summary).map_err(|e| CliError::failed(e.to_string()))?;
+    let json = serde_json::to_vec_pretty(&summary).map_err(|e| JobError::failed(e.to_string()))?;
     crate::write_file(&dir.join("summary.json"), &json)?;
     let text = summary_text(&summary);
     crate::write_file(&dir.join("summary.txt"), text.as_bytes())?;
-    set_info
-        .extra
+    let mut w = Written::new(text, Vec::new());
+    w.manifest_extra
         .insert("complete".into(), serde_json::Value::Bool(true));
-    set_info
-        .extra
+    w.manifest_extra
         .insert("maps".into(), serde_json::Value::Array(manifest_maps));
-    set.commit(set_info, &[])?;
-    Ok(text)
+    Ok(w)
 }
 
 fn summary_text(s: &Summary) -> String {
@@ -400,11 +488,11 @@ fn summary_text(s: &Summary) -> String {
 }
 
 /// `absrp-map inspect FILE`: the header of a map file.
-pub fn run_inspect(path: &Path, json: bool) -> Result<String, CliError> {
+pub fn run_inspect(path: &Path, json: bool) -> Result<String, JobError> {
     let m = PropMap::open(path)?;
     let h = &m.header;
     if json {
-        return serde_json::to_string_pretty(h).map_err(|e| CliError::failed(e.to_string()));
+        return serde_json::to_string_pretty(h).map_err(|e| JobError::failed(e.to_string()));
     }
     let mut t = String::new();
     let (lo, hi) = m.p_comb_range_pa();

@@ -3,28 +3,28 @@
 //! (Fig 22, §2.4.2) and burning time of an established flame over temperature and pressure
 //! (Fig 23, §2.4.3) — as CSV and PNG.
 
+use crate::driver::{Observe, Ticker};
 use crate::fly::sanitize;
-use crate::{csv_bytes, plots, CliError};
+use crate::{csv_bytes, plots, JobError};
 use absrp_kinetics::{
     burn_time, ignition, Feed, Ignition, KineticsError, Magnesium, Mechanism, NoIgnition,
     StudyOptions,
 };
 use absrp_thermo::ThermoDb;
 use absrp_traj::shock::normal_shock;
-use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-impl From<KineticsError> for CliError {
+impl From<KineticsError> for JobError {
     fn from(e: KineticsError) -> Self {
         match e {
             KineticsError::Integration { .. } | KineticsError::NoConvergence { .. } => {
-                CliError::failed(e.to_string())
+                JobError::failed(e.to_string())
             }
             KineticsError::Thermo(t) => t.into(),
-            _ => CliError::input(e.to_string()),
+            _ => JobError::input(e.to_string()),
         }
     }
 }
@@ -54,13 +54,13 @@ impl Range {
             })
             .collect()
     }
-    fn check(&self, field: &str, lo: f64, hi: f64) -> Result<(), CliError> {
+    fn check(&self, field: &str, lo: f64, hi: f64) -> Result<(), JobError> {
         if !(self.min >= lo
             && self.max <= hi
             && self.min <= self.max
             && (1..=1000).contains(&self.n))
         {
-            return Err(CliError::input(format!(
+            return Err(JobError::input(format!(
                 "invalid {field} = {{ min = {}, max = {}, n = {} }}: need {lo} <= min <= max <= {hi} and 1 <= n <= 1000",
                 self.min, self.max, self.n
             )));
@@ -139,22 +139,21 @@ pub struct BurnConfig {
 pub struct KineticsOptions {
     pub config: PathBuf,
     pub out_dir: PathBuf,
-    pub progress: bool,
 }
 
-fn read_config<T: for<'de> Deserialize<'de>>(path: &Path) -> Result<T, CliError> {
+fn read_config<T: for<'de> Deserialize<'de>>(path: &Path) -> Result<T, JobError> {
     crate::read_toml(path)
 }
 
-fn load_mechanism(path: &Option<PathBuf>, db: &ThermoDb) -> Result<Mechanism, CliError> {
+fn load_mechanism(path: &Option<PathBuf>, db: &ThermoDb) -> Result<Mechanism, JobError> {
     Ok(match path {
         Some(p) => Mechanism::from_path(p, db)?,
         None => Mechanism::from_toml(absrp_kinetics::MG_CO2_MECHANISM, db)?,
     })
 }
 
-fn check_options(o: &StudyOptions) -> Result<(), CliError> {
-    let bad = |f: &str, v: f64, r: &str| CliError::input(format!("invalid options.{f} = {v}: {r}"));
+fn check_options(o: &StudyOptions) -> Result<(), JobError> {
+    let bad = |f: &str, v: f64, r: &str| JobError::input(format!("invalid options.{f} = {v}: {r}"));
     if !(o.t_cap_s > 0.0 && o.t_cap_s <= 100.0) {
         return Err(bad("t_cap_s", o.t_cap_s, "must be in (0, 100] s"));
     }
@@ -185,29 +184,14 @@ fn check_options(o: &StudyOptions) -> Result<(), CliError> {
     Ok(())
 }
 
-fn check_of(of: f64) -> Result<(), CliError> {
+fn check_of(of: f64) -> Result<(), JobError> {
     let (lo, hi) = absrp_kinetics::combustion::OF_RANGE;
     if !(of >= lo && of <= hi) {
-        return Err(CliError::input(format!(
+        return Err(JobError::input(format!(
             "invalid of_ratio = {of}: must be in {lo}-{hi}"
         )));
     }
     Ok(())
-}
-
-fn bar(n: usize, progress: bool, what: &str) -> ProgressBar {
-    let b = if progress {
-        ProgressBar::new(n as u64)
-    } else {
-        ProgressBar::hidden()
-    };
-    b.set_style(
-        ProgressStyle::with_template("{msg:>10} [{bar:40}] {pos}/{len} runs ({eta} left)")
-            .unwrap_or_else(|_| ProgressStyle::default_bar())
-            .progress_chars("=> "),
-    );
-    b.set_message(what.to_string());
-    b
 }
 
 /// Oxidizer state entering the combustor: normal shock (if supersonic) then isentropic
@@ -246,42 +230,42 @@ fn mg_name(m: Magnesium) -> &'static str {
 }
 
 /// Create the output directory and write `<name>.csv` there atomically; returns its path.
-fn write_rows<T: Serialize>(out_dir: &Path, name: &str, rows: &[T]) -> Result<PathBuf, CliError> {
+fn write_rows<T: Serialize>(out_dir: &Path, name: &str, rows: &[T]) -> Result<PathBuf, JobError> {
     crate::clean_stale_temps(out_dir);
     std::fs::create_dir_all(out_dir)
-        .map_err(|e| CliError::input(format!("cannot create {}: {e}", out_dir.display())))?;
+        .map_err(|e| JobError::input(format!("cannot create {}: {e}", out_dir.display())))?;
     let path = out_dir.join(format!("{name}.csv"));
     crate::write_file(&path, &csv_bytes(rows)?)?;
     Ok(path)
 }
 
 /// Run the ignition study; write `<name>.csv` and one PNG per point and fuel phase.
-pub fn run_ignition(o: KineticsOptions) -> Result<String, CliError> {
+pub fn run_ignition(o: KineticsOptions, obs: &dyn Observe) -> Result<String, JobError> {
     let cfg: IgnitionConfig = read_config(&o.config)?;
     check_of(cfg.of_ratio)?;
     check_options(&cfg.options)?;
     cfg.pressure_ratio.check("pressure_ratio", 1.0, 1.0e4)?;
     cfg.preheat.check("preheat", 0.0, 1.0)?;
     if !(cfg.gamma > 1.0 && cfg.gamma < 2.0) {
-        return Err(CliError::input(format!(
+        return Err(JobError::input(format!(
             "invalid gamma = {}: must be in (1, 2)",
             cfg.gamma
         )));
     }
     if !(cfg.fuel_storage_t_k >= 150.0 && cfg.fuel_storage_t_k <= 900.0) {
-        return Err(CliError::input(format!(
+        return Err(JobError::input(format!(
             "invalid fuel_storage_t_k = {}: must be in 150-900 K (solid magnesium)",
             cfg.fuel_storage_t_k
         )));
     }
     if cfg.points.is_empty() || cfg.magnesium.is_empty() {
-        return Err(CliError::input(
+        return Err(JobError::input(
             "invalid points/magnesium: at least one [[points]] entry and one magnesium phase",
         ));
     }
     for p in &cfg.points {
         if !(p.mach > 0.0 && p.mach < 30.0 && p.p_pa > 0.0 && p.t_k >= 150.0 && p.t_k <= 1000.0) {
-            return Err(CliError::input(format!(
+            return Err(JobError::input(format!(
                 "invalid points `{}`: need 0 < mach < 30, p_pa > 0, 150 <= t_k <= 1000",
                 p.label
             )));
@@ -302,7 +286,7 @@ pub fn run_ignition(o: KineticsOptions) -> Result<String, CliError> {
         }
     }
     let t0 = std::time::Instant::now();
-    let pb = bar(jobs.len(), o.progress, "ignition");
+    let pb = Ticker::begin(obs, "ignition", "runs", jobs.len());
     let rows = jobs
         .par_iter()
         .map(|&(ip, mg, ir, ia)| {
@@ -317,9 +301,9 @@ pub fn run_ignition(o: KineticsOptions) -> Result<String, CliError> {
                 magnesium: mg,
             };
             let r = ignition(&mech, &db, &feed, &cfg.options);
-            pb.inc(1);
+            pb.tick();
             let r = r.map_err(|e| {
-                CliError::from(e).context(format!(
+                JobError::from(e).context(format!(
                     "point {} Mg({}) pressure ratio {:.3} preheat {:.3}",
                     pt.label,
                     mg_name(mg),
@@ -354,8 +338,8 @@ pub fn run_ignition(o: KineticsOptions) -> Result<String, CliError> {
                 steps: r.stats.steps,
             })
         })
-        .collect::<Result<Vec<_>, CliError>>()?;
-    pb.finish_and_clear();
+        .collect::<Result<Vec<_>, JobError>>()?;
+    drop(pb);
     let elapsed = t0.elapsed().as_secs_f64();
     // all work done: write outputs
     let name = sanitize(&cfg.name);
@@ -494,7 +478,7 @@ struct BurnRow {
 const ATM_PA: f64 = 101_325.0;
 
 /// Run the burning-time study; write `<name>.csv` and `<name>.png`.
-pub fn run_burn(o: KineticsOptions) -> Result<String, CliError> {
+pub fn run_burn(o: KineticsOptions, obs: &dyn Observe) -> Result<String, JobError> {
     let cfg: BurnConfig = read_config(&o.config)?;
     check_of(cfg.of_ratio)?;
     check_options(&cfg.options)?;
@@ -505,14 +489,14 @@ pub fn run_burn(o: KineticsOptions) -> Result<String, CliError> {
             .iter()
             .any(|t| !(*t >= 300.0 && *t <= 5000.0))
     {
-        return Err(CliError::input(format!(
+        return Err(JobError::input(format!(
             "invalid temperatures_k = {:?}: need at least one, each in 300-5000 K",
             cfg.temperatures_k
         )));
     }
     if let Some(t) = cfg.residence_time_s {
         if !(t > 0.0 && t < 10.0) {
-            return Err(CliError::input(format!(
+            return Err(JobError::input(format!(
                 "invalid residence_time_s = {t}: must be in (0, 10) s"
             )));
         }
@@ -526,13 +510,13 @@ pub fn run_burn(o: KineticsOptions) -> Result<String, CliError> {
         .flat_map(|&t| ps.iter().map(move |&p| (t, p)))
         .collect();
     let t0 = std::time::Instant::now();
-    let pb = bar(jobs.len(), o.progress, "burn");
+    let pb = Ticker::begin(obs, "burn", "runs", jobs.len());
     let rows = jobs
         .par_iter()
         .map(|&(t, p)| {
             let r = burn_time(&mech, &db, t, p, cfg.of_ratio, cfg.magnesium, &cfg.options);
-            pb.inc(1);
-            let r = r.map_err(|e| CliError::from(e).context(format!("T {t} K, p {p:.1} Pa")))?;
+            pb.tick();
+            let r = r.map_err(|e| JobError::from(e).context(format!("T {t} K, p {p:.1} Pa")))?;
             Ok(BurnRow {
                 t_initial_k: t,
                 p_pa: p,
@@ -547,8 +531,8 @@ pub fn run_burn(o: KineticsOptions) -> Result<String, CliError> {
                 steps: r.stats.steps,
             })
         })
-        .collect::<Result<Vec<_>, CliError>>()?;
-    pb.finish_and_clear();
+        .collect::<Result<Vec<_>, JobError>>()?;
+    drop(pb);
     let elapsed = t0.elapsed().as_secs_f64();
     let name = sanitize(&cfg.name);
     let csv_path = write_rows(&o.out_dir, &name, &rows)?;
@@ -639,7 +623,7 @@ pub struct ProfileOptions {
 
 /// Integrate one feed and write `<name>.csv` (time, T, amounts and gas mole fractions at
 /// every accepted step) and `<name>.png` (T against time), with the Eq 21 times.
-pub fn run_profile(o: ProfileOptions) -> Result<String, CliError> {
+pub fn run_profile(o: ProfileOptions) -> Result<String, JobError> {
     check_of(o.feed.of_ratio)?;
     check_options(&o.options)?;
     let db = ThermoDb::embedded();
@@ -656,7 +640,7 @@ pub fn run_profile(o: ProfileOptions) -> Result<String, CliError> {
         header.push(format!("x_{}", s.name));
     }
     let mut w = csv::Writer::from_writer(Vec::new());
-    let csv_err = |e: csv::Error| CliError::failed(format!("csv: {e}"));
+    let csv_err = |e: csv::Error| JobError::failed(format!("csv: {e}"));
     w.write_record(&header).map_err(csv_err)?;
     for k in 0..sol.len() {
         let y = sol.state(k);
@@ -679,10 +663,10 @@ pub fn run_profile(o: ProfileOptions) -> Result<String, CliError> {
     }
     let bytes = w
         .into_inner()
-        .map_err(|e| CliError::failed(format!("csv: {e}")))?;
+        .map_err(|e| JobError::failed(format!("csv: {e}")))?;
     crate::clean_stale_temps(&o.out_dir);
     std::fs::create_dir_all(&o.out_dir)
-        .map_err(|e| CliError::input(format!("cannot create {}: {e}", o.out_dir.display())))?;
+        .map_err(|e| JobError::input(format!("cannot create {}: {e}", o.out_dir.display())))?;
     let name = sanitize(&o.name);
     let csv_path = o.out_dir.join(format!("{name}.csv"));
     crate::write_file(&csv_path, &bytes)?;

@@ -1,12 +1,12 @@
 //! MCAP run logs of JSON messages (viewable in Foxglove): one schema per channel, inferred
 //! from every message the channel carries, zstd-compressed chunks.
 
-use crate::CliError;
+use crate::JobError;
 use std::collections::BTreeMap;
 use std::io::Cursor;
 
-fn err(e: mcap::McapError) -> CliError {
-    CliError::failed(format!("mcap: {e}"))
+fn err(e: mcap::McapError) -> JobError {
+    JobError::failed(format!("mcap: {e}"))
 }
 
 /// An MCAP file being built in memory.
@@ -16,7 +16,7 @@ pub(crate) struct JsonMcap {
 
 impl JsonMcap {
     /// A new log with one metadata record `name` (e.g. the config texts).
-    pub fn new(name: &str, metadata: BTreeMap<String, String>) -> Result<Self, CliError> {
+    pub fn new(name: &str, metadata: BTreeMap<String, String>) -> Result<Self, JobError> {
         let mut w = mcap::WriteOptions::new()
             .compression(Some(mcap::Compression::Zstd))
             .profile("")
@@ -36,7 +36,7 @@ impl JsonMcap {
         schema: &str,
         topic: &str,
         msgs: &[(u64, serde_json::Value)],
-    ) -> Result<(), CliError> {
+    ) -> Result<(), JobError> {
         if msgs.is_empty() {
             return Ok(());
         }
@@ -53,7 +53,7 @@ impl JsonMcap {
             .add_channel(sid, topic, "json", &BTreeMap::new())
             .map_err(err)?;
         for (k, (ns, v)) in msgs.iter().enumerate() {
-            let data = serde_json::to_vec(v).map_err(|e| CliError::failed(e.to_string()))?;
+            let data = serde_json::to_vec(v).map_err(|e| JobError::failed(e.to_string()))?;
             self.w
                 .write_to_known_channel(
                     &mcap::records::MessageHeader {
@@ -70,7 +70,7 @@ impl JsonMcap {
     }
 
     /// The finished file's bytes.
-    pub fn finish(mut self) -> Result<Vec<u8>, CliError> {
+    pub fn finish(mut self) -> Result<Vec<u8>, JobError> {
         self.w.finish().map_err(err)?;
         Ok(self.w.into_inner().into_inner())
     }

@@ -4,13 +4,14 @@
 //! written atomically.
 
 use crate::csv_bytes;
+use crate::driver::{Identity, Job, Observe, Outcome, RunOptions, SetJob, Work, Written};
 use crate::fly::{sample_parts, trajectory_plots, write_csv};
-use crate::{plots, CliError};
+use crate::shard::{Shard, ShardInfo};
+use crate::{plots, JobError};
 use absrp_propmap::MapSource;
 use absrp_sizing::design::Architecture;
 use absrp_sizing::sweep::{ConvergenceRow, DesignResult, Sweep, SweepConfig, SweepResult};
 use absrp_sizing::SizingError;
-use indicatif::{ProgressBar, ProgressStyle};
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
@@ -20,34 +21,19 @@ use std::path::{Path, PathBuf};
 /// thesis Table 10 for every architecture and aeroshell.
 pub const DEFAULT_SWEEP_TOML: &str = include_str!("../data/sweep_default.toml");
 
-impl From<SizingError> for CliError {
+impl From<SizingError> for JobError {
     fn from(e: SizingError) -> Self {
         match e {
             SizingError::InvalidInput { .. } | SizingError::Config(_) => {
-                CliError::input(e.to_string())
+                JobError::input(e.to_string())
             }
             SizingError::Numerical(_) | SizingError::Point { .. } => {
-                CliError::failed(e.to_string())
+                JobError::failed(e.to_string())
             }
-            SizingError::Map { .. } => CliError::failed(e.to_string()),
+            SizingError::Map { .. } => JobError::failed(e.to_string()),
             // a flight's own error keeps its kind (bad input or a failed computation)
-            SizingError::Trajectory(t) => CliError::from(t).context("flight"),
+            SizingError::Trajectory(t) => JobError::from(t).context("flight"),
         }
-    }
-}
-
-/// Most worker threads a run accepts.
-pub const MAX_THREADS: usize = 256;
-
-/// `--threads` must be in 1..=[`MAX_THREADS`].
-pub fn check_threads(n: usize) -> Result<(), CliError> {
-    if (1..=MAX_THREADS).contains(&n) {
-        Ok(())
-    } else {
-        Err(CliError::input(format!(
-            "invalid --threads = {n}: must be in 1..={MAX_THREADS} (this machine has {} cores)",
-            std::thread::available_parallelism().map_or(1, |n| n.get())
-        )))
     }
 }
 
@@ -56,38 +42,12 @@ pub struct SweepOptions {
     pub config: Option<PathBuf>,
     pub out_dir: PathBuf,
     pub threads: Option<usize>,
-    pub quiet: bool,
     /// A directory of maps from `absrp-map generate` (overrides the config's `[maps] dir`).
     pub maps: Option<PathBuf>,
     /// `--shard I/N` (else the Slurm array task, if any).
     pub shard: Option<String>,
-}
-
-/// The map source of a run: `--maps DIR`, else the config's `dir` (relative to the config
-/// file), else the content-addressed cache ([`MapSource::default_cache`]).
-pub fn map_source(
-    flag: Option<&Path>,
-    config_dir: Option<&str>,
-    config_path: Option<&Path>,
-) -> Result<MapSource, CliError> {
-    let dir = match (flag, config_dir) {
-        (Some(d), _) => Some(d.to_path_buf()),
-        (None, Some(d)) => Some(
-            config_path
-                .and_then(|p| p.parent())
-                .unwrap_or(Path::new("."))
-                .join(d),
-        ),
-        (None, None) => None,
-    };
-    match dir {
-        Some(d) if d.is_dir() => Ok(MapSource::Dir(d)),
-        Some(d) => Err(CliError::input(format!(
-            "invalid maps dir {}: not a directory (write one with absrp-map generate --out DIR)",
-            d.display()
-        ))),
-        None => Ok(MapSource::default_cache()),
-    }
+    /// `--resume`: do nothing when `--out` already holds this job's verified set.
+    pub resume: bool,
 }
 
 /// One CSV row per design.
@@ -358,10 +318,10 @@ fn row(r: &DesignResult) -> Row<'_> {
 }
 
 /// The rows of `summary.csv`, as values (one per design, the CSV's columns as keys).
-pub fn summary_rows(res: &SweepResult) -> Result<Vec<serde_json::Value>, CliError> {
+pub fn summary_rows(res: &SweepResult) -> Result<Vec<serde_json::Value>, JobError> {
     res.results
         .iter()
-        .map(|r| serde_json::to_value(row(r)).map_err(|e| CliError::failed(e.to_string())))
+        .map(|r| serde_json::to_value(row(r)).map_err(|e| JobError::failed(e.to_string())))
         .collect()
 }
 
@@ -373,23 +333,23 @@ pub fn sweep_text(
     config_path: Option<&Path>,
     maps: Option<&Path>,
     threads: Option<usize>,
-) -> Result<SweepResult, CliError> {
-    let cfg = SweepConfig::from_toml(text).map_err(|e| CliError::from(e).context(source))?;
+) -> Result<SweepResult, JobError> {
+    let cfg = SweepConfig::from_toml(text).map_err(|e| JobError::from(e).context(source))?;
     if let Some(n) = threads {
-        check_threads(n)?;
+        crate::driver::check_threads(n)?;
     }
-    let maps = map_source(maps, cfg.maps.dir.as_deref(), config_path)?;
+    let maps = crate::driver::map_source(maps, cfg.maps.dir.as_deref(), config_path)?;
     let atm = cfg
         .atmosphere
         .build()
-        .map_err(|e| CliError::input(format!("{source}: atmosphere: {e}")))?;
+        .map_err(|e| JobError::input(format!("{source}: atmosphere: {e}")))?;
     let db = absrp_thermo::ThermoDb::embedded();
     let work = || {
         Sweep::new(&cfg)
             .atmosphere(atm.as_ref())
             .maps(&maps)
             .run(&db)
-            .map_err(CliError::from)
+            .map_err(JobError::from)
     };
     crate::in_pool(threads, work)
 }
@@ -408,114 +368,208 @@ fn config_key(r: &DesignResult) -> String {
     format!("{a}_{k}")
 }
 
-/// Run the sweep (or one shard of it), write the files, return the summary text.
-pub fn run(o: SweepOptions) -> Result<String, CliError> {
-    let (text, source) = match &o.config {
-        Some(p) => (
-            std::fs::read_to_string(p)
-                .map_err(|e| CliError::input(format!("cannot read config {}: {e}", p.display())))?,
-            p.display().to_string(),
-        ),
-        None => (
-            DEFAULT_SWEEP_TOML.to_string(),
-            "bundled default (data/config/sweep_default.toml)".into(),
-        ),
-    };
-    let cfg = SweepConfig::from_toml(&text).map_err(|e| CliError::from(e).context(&source))?;
-    if let Some(n) = o.threads {
-        check_threads(n)?;
+/// A design sweep as a job: its work items are the sweep's designs (cases).
+pub struct SweepJob {
+    pub cfg: SweepConfig,
+    text: String,
+    source: String,
+    maps: MapSource,
+}
+
+impl SweepJob {
+    /// The job of a sweep config (None: the bundled default); `maps` overrides its `[maps]`.
+    pub fn load(config: Option<&Path>, maps: Option<&Path>) -> Result<Self, JobError> {
+        let (text, source) = crate::driver::config_text(
+            config,
+            DEFAULT_SWEEP_TOML,
+            "bundled default (data/config/sweep_default.toml)",
+        )?;
+        let cfg = SweepConfig::from_toml(&text).map_err(|e| JobError::from(e).context(&source))?;
+        let maps = crate::driver::map_source(maps, cfg.maps.dir.as_deref(), config)?;
+        Ok(Self {
+            cfg,
+            text,
+            source,
+            maps,
+        })
     }
-    let shard = crate::shard::Shard::from_flag_or_env(o.shard.as_deref())?;
-    let maps = map_source(
-        o.maps.as_deref(),
-        cfg.maps.dir.as_deref(),
-        o.config.as_deref(),
-    )?;
-    let n_cases = cfg.cases().len();
-    let owned = (0..n_cases)
-        .filter(|&k| shard.is_none_or(|s| s.owns(k)))
-        .count();
-    let bar = if o.quiet {
-        ProgressBar::hidden()
-    } else {
-        ProgressBar::new(owned as u64)
-    };
-    bar.set_style(
-        ProgressStyle::with_template(
-            "{msg:>8} [{bar:40}] {pos}/{len} designs ({elapsed}, {eta} left)",
-        )
-        .unwrap_or_else(|_| ProgressStyle::default_bar()),
-    );
-    bar.set_message("sweep");
-    let atm = cfg
-        .atmosphere
-        .build()
-        .map_err(|e| CliError::input(format!("{source}: atmosphere: {e}")))?;
-    let db = absrp_thermo::ThermoDb::embedded();
-    let t0 = std::time::Instant::now();
-    let owns = |k: usize| shard.is_none_or(|s| s.owns(k));
-    // the output set is locked before the work: a concurrent run into it is refused now
-    let set = crate::outset::OutputSet::begin(&o.out_dir)?;
-    let work = || {
-        Sweep::new(&cfg)
+}
+
+impl Job for SweepJob {
+    fn name(&self) -> &'static str {
+        "sweep"
+    }
+
+    type Output = Vec<DesignResult>;
+
+    fn unit(&self) -> &'static str {
+        "designs"
+    }
+
+    fn items(&self) -> usize {
+        self.cfg.cases().len()
+    }
+
+    fn run(&self, work: &Work) -> Result<Vec<DesignResult>, JobError> {
+        let atm = self
+            .cfg
+            .atmosphere
+            .build()
+            .map_err(|e| JobError::input(format!("{}: atmosphere: {e}", self.source)))?;
+        let db = absrp_thermo::ThermoDb::embedded();
+        let owns = |k: usize| work.owns(k);
+        Sweep::new(&self.cfg)
             .atmosphere(atm.as_ref())
-            .maps(&maps)
+            .maps(&self.maps)
             .shard(&owns)
-            .progress(&|done, _| bar.set_position(done as u64))
+            .progress(&|done, _| (work.progress)(done))
             .run_cases(&db)
-            .map_err(CliError::from)
-    };
-    let results = crate::in_pool(o.threads, work)?;
-    bar.finish_and_clear();
-    let seconds = t0.elapsed().as_secs_f64();
-    if let Some(s) = shard {
-        return crate::sweep_shard::write_shard(set, &cfg, &text, s, n_cases, &results).map(
-            |dir| {
-                format!(
-                    "absrp-sweep: {} — shard {}/{}: {} of {n_cases} designs in {seconds:.1} s into \
-                     {dir}; join the shards with absrp-sweep merge DIRS... --out DIR\n",
-                    cfg.name,
-                    s.index,
-                    s.count,
-                    results.len(),
-                )
-            },
-        );
+            .map_err(JobError::from)
     }
-    let res = SweepResult::assemble(&cfg, results);
-    let files = write_outputs(set.dir(), &text, &res)?;
-    let files = set.commit(set_info(SWEEP_SET, &cfg, &text), &files)?;
-    Ok(summary_text(
-        &cfg,
-        &res,
-        &format!("in {seconds:.1} s"),
-        &files,
-    ))
+}
+
+impl SetJob for SweepJob {
+    type Summary = SweepResult;
+
+    fn identity(&self) -> Identity {
+        let mut inputs = BTreeMap::new();
+        inputs.insert("config".to_string(), self.text.clone());
+        Identity {
+            set: SWEEP_SET,
+            shard_kind: crate::sweep_shard::SWEEP_SHARD,
+            config_hash: crate::shard::inputs_hash(&[&self.text]),
+            seed: Some(self.cfg.ga.seed),
+            inputs,
+        }
+    }
+
+    fn write_set(
+        &self,
+        dir: &Path,
+        results: &Vec<DesignResult>,
+    ) -> Result<Written<SweepResult>, JobError> {
+        let res = SweepResult::assemble(&self.cfg, results.clone());
+        let files = write_outputs(dir, &self.text, &res)?;
+        Ok(Written::new(res, files))
+    }
+
+    /// The shard's designs in `designs.cbor` (every f64 bit kept); `shard.json` keeps the
+    /// sweep's name.
+    fn write_shard(
+        &self,
+        dir: &Path,
+        results: &Vec<DesignResult>,
+    ) -> Result<BTreeMap<String, String>, JobError> {
+        crate::sweep_shard::write_designs(dir, results)?;
+        let mut extra = BTreeMap::new();
+        extra.insert("name".to_string(), self.cfg.name.clone());
+        Ok(extra)
+    }
+
+    fn from_shards(
+        shards: &[(PathBuf, ShardInfo)],
+        _out: &Path,
+    ) -> Result<(Self, Vec<DesignResult>), JobError> {
+        let text = shards[0]
+            .1
+            .inputs
+            .get("config")
+            .cloned()
+            .unwrap_or_default();
+        let cfg =
+            SweepConfig::from_toml(&text).map_err(|e| JobError::from(e).context("shard config"))?;
+        let results = crate::sweep_shard::read_designs(shards, cfg.cases().len())?;
+        let job = SweepJob {
+            cfg,
+            text,
+            source: "shard config".into(),
+            maps: MapSource::default_cache(),
+        };
+        Ok((job, results))
+    }
+}
+
+/// Run the sweep (or one shard of it), write the files, return the summary text.
+pub fn run(o: SweepOptions, obs: &dyn Observe) -> Result<String, JobError> {
+    let job = SweepJob::load(o.config.as_deref(), o.maps.as_deref())?;
+    let run = RunOptions {
+        out_dir: o.out_dir.clone(),
+        threads: o.threads,
+        shard: Shard::from_flag_or_env(o.shard.as_deref())?,
+        resume: o.resume,
+    };
+    let outcome = crate::driver::run(&job, &run, obs)?;
+    Ok(outcome_text(&job, &outcome, &o.out_dir, None))
+}
+
+/// `absrp-sweep merge` of sweep shards: the files one unsharded `absrp-sweep run` writes.
+pub fn merge_sweep(dirs: &[PathBuf], out: &Path) -> Result<String, JobError> {
+    let (job, outcome, n) =
+        crate::driver::merge::<SweepJob>(dirs, out, crate::sweep_shard::SWEEP_SHARD)?;
+    Ok(outcome_text(&job, &outcome, out, Some(n)))
+}
+
+/// The text of a sweep run, a shard or a merge (`merged`: the number of shards).
+fn outcome_text(
+    job: &SweepJob,
+    outcome: &Outcome<SweepJob>,
+    out: &Path,
+    merged: Option<usize>,
+) -> String {
+    let cfg = &job.cfg;
+    match outcome {
+        Outcome::Set {
+            summary,
+            files,
+            seconds,
+            ..
+        } => {
+            let how = match merged {
+                Some(n) => format!("merged from {n} shards"),
+                None => format!("in {seconds:.1} s"),
+            };
+            summary_text(cfg, summary, &how, files)
+        }
+        Outcome::Shard {
+            shard,
+            owned,
+            seconds,
+            ..
+        } => format!(
+            "absrp-sweep: {} — shard {}/{}: {owned} of {} designs in {seconds:.1} s into {}; \
+             join the shards with absrp-sweep merge DIRS... --out DIR\n",
+            cfg.name,
+            shard.index,
+            shard.count,
+            job.items(),
+            out.display()
+        ),
+        Outcome::Resumed { files } => format!(
+            "absrp-sweep: {} — {} already holds this run's verified set ({} files); nothing \
+             to do (--resume)\n",
+            cfg.name,
+            out.display(),
+            files.len()
+        ),
+    }
 }
 
 /// The job name in a whole sweep set's manifest.
 pub const SWEEP_SET: &str = "sweep";
 
-/// The manifest's description of a sweep's set: its config's hash (that of its shards) and
-/// the GA seed.
-pub(crate) fn set_info(job: &str, cfg: &SweepConfig, text: &str) -> crate::outset::SetInfo {
-    crate::outset::SetInfo::new(job, crate::shard::inputs_hash(&[text]), Some(cfg.ga.seed))
-}
-
 pub(crate) fn write_outputs(
     dir: &Path,
     config_text: &str,
     res: &SweepResult,
-) -> Result<Vec<String>, CliError> {
+) -> Result<Vec<String>, JobError> {
     // render everything into memory / temporary names first, then move into place
     let summary = csv_bytes(res.results.iter().map(row))?;
     let conv = csv_bytes(res.convergence.iter())?;
     let mcap = mcap_bytes(config_text, res)?;
-    crate::clean_stale_temps(dir);
     std::fs::create_dir_all(dir)
-        .map_err(|e| CliError::input(format!("cannot create {}: {e}", dir.display())))?;
+        .map_err(|e| JobError::input(format!("cannot create {}: {e}", dir.display())))?;
     let mut files = Vec::new();
-    let mut put = |name: &str, bytes: &[u8]| -> Result<(), CliError> {
+    let mut put = |name: &str, bytes: &[u8]| -> Result<(), JobError> {
         let p = dir.join(name);
         crate::write_file(&p, bytes)?;
         files.push(p.display().to_string());
@@ -611,7 +665,7 @@ fn compressor_power_plot(
     key: &str,
     tr: &absrp_traj::sim::Trajectory,
     sub: Option<&SubsystemsReport>,
-) -> Result<Option<std::path::PathBuf>, CliError> {
+) -> Result<Option<std::path::PathBuf>, JobError> {
     let mw = 1e-6;
     let eq81: Vec<(f64, f64)> = tr
         .samples
@@ -672,8 +726,8 @@ fn compressor_power_plot(
 }
 
 /// The verification flight of a design as an `absrp-sweep fly` config.
-pub fn fly_toml(m: &absrp_traj::mission::MissionConfig) -> Result<String, CliError> {
-    let body = toml::to_string(m).map_err(|e| CliError::failed(format!("fly config: {e}")))?;
+pub fn fly_toml(m: &absrp_traj::mission::MissionConfig) -> Result<String, JobError> {
+    let body = toml::to_string(m).map_err(|e| JobError::failed(format!("fly config: {e}")))?;
     Ok(format!(
         "# The verification flight of sweep design \"{}\": entry interface to touchdown at the\n\
          # design's own entry mass, flown by the design's triggers (staging Mach, stored-oxidizer\n\
@@ -686,7 +740,7 @@ pub fn fly_toml(m: &absrp_traj::mission::MissionConfig) -> Result<String, CliErr
 /// MCAP: config as metadata; /sweep/design (one message per design, log time = index µs),
 /// /sweep/convergence, and /best/<configuration>/{state,forces,engine,events} for every kept
 /// trajectory (log time = trajectory time).
-fn mcap_bytes(config_text: &str, res: &SweepResult) -> Result<Vec<u8>, CliError> {
+fn mcap_bytes(config_text: &str, res: &SweepResult) -> Result<Vec<u8>, JobError> {
     let mut meta = BTreeMap::new();
     meta.insert("config_toml".to_string(), config_text.to_string());
     let mut m = crate::mcap_out::JsonMcap::new("sweep", meta)?;

@@ -1,7 +1,7 @@
 //! One rocket point as `absrp-map point --json` computes it (propellant, reactants, rocket
 //! set-up, performance, JSON value): the Rust time the Python package's `absrp.rocket` is
 //! compared with (`python crates/py/bench/bench.py`). Run: `cargo bench -p absrp-cli --bench point`.
-use absrp_cli::point::{point_value, FuelPhaseArg, ModelArg, OxidizerArg, PointArgs};
+use absrp_jobs::point::{point_value, FuelPhaseArg, ModelArg, OxidizerArg, PointArgs};
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 
 fn bench(c: &mut Criterion) {

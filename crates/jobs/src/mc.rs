@@ -1,20 +1,20 @@
 //! `absrp-sweep mc`: Monte Carlo dispersion analysis of one flown design (runs.csv,
 //! mc_summary.json, mc.mcap and plots).
 
+use crate::driver::{Counter, Identity, Job, Observe, Outcome, RunOptions, SetJob, Work, Written};
 use crate::fly::sanitize;
-use crate::{plots, CliError};
+use crate::shard::{Shard, ShardInfo};
+use crate::{plots, JobError};
 use absrp_traj::montecarlo::{
     dispersed_inputs, fly_run, replay_run, sample_inputs, summarize, FailureCause, McConfig,
     RunInputs, RunOutcome, Summary, INPUT_NAMES, N_INPUTS,
 };
 use absrp_traj::MissionConfig;
-use indicatif::{ProgressBar, ProgressStyle};
 use rayon::prelude::*;
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Arc;
 
 pub struct McOptions {
@@ -23,17 +23,20 @@ pub struct McOptions {
     pub seed: Option<u64>,
     pub out_dir: PathBuf,
     pub threads: Option<usize>,
-    pub quiet: bool,
     /// A directory of maps from `absrp-map generate` (default: the map cache).
     pub maps: Option<PathBuf>,
     /// `--shard I/N` (else the Slurm array task, if any).
     pub shard: Option<String>,
     /// `--replay K`: fly only run K of the set again and write its whole flight.
     pub replay: Option<usize>,
+    /// `--resume`: do nothing when `--out` already holds this job's verified set.
+    pub resume: bool,
 }
 
 /// Kind of an mc shard directory's `shard.json`.
 pub const MC_SHARD: &str = "absrp.mc.shard";
+/// The job name in a whole Monte Carlo set's manifest.
+pub const MC_SET: &str = "mc";
 
 /// What `mc_summary.json` holds: the reduction plus what produced it.
 #[derive(Serialize)]
@@ -48,100 +51,315 @@ struct SummaryFile<'a> {
     dispersions: &'a absrp_traj::montecarlo::Dispersions,
 }
 
-pub fn run_mc(o: McOptions) -> Result<String, CliError> {
-    let text = crate::read_text(&o.config)?;
-    let ctx = o.config.display().to_string();
-    let mut cfg = McConfig::from_toml(&text).map_err(|e| CliError::from(e).context(&ctx))?;
-    if let Some(n) = o.runs {
-        cfg.runs = n;
-    }
-    if let Some(s) = o.seed {
-        cfg.seed = s;
-    }
-    cfg.validate()
-        .map_err(|e| CliError::from(e).context("--runs"))?;
-    if let Some(n) = o.threads {
-        crate::sweep::check_threads(n)?;
-    }
-    let mission_path = o
-        .config
-        .parent()
-        .unwrap_or(Path::new("."))
-        .join(&cfg.mission);
-    let mission_text = crate::read_text(&mission_path)?;
-    let mut mission = MissionConfig::from_toml(&mission_text)
-        .map_err(|e| CliError::from(e).context(mission_path.display()))?;
-    cfg.dispersions
-        .validate_for(&mission, true)
-        .map_err(|e| CliError::from(e).context(o.config.display()))?;
-    if cfg.entry_guidance {
-        mission = mission
-            .with_guided_entry()
-            .map_err(|e| CliError::from(e).context(mission_path.display()))?;
-    }
-    let map = match mission.engine.as_ref() {
-        Some(e) if e.map_file.is_none() => {
-            let db = absrp_thermo::ThermoDb::embedded();
-            let source = crate::sweep::map_source(o.maps.as_deref(), None, None)?;
-            let m = source.map(&db, e.of, e.model).map_err(|err| match source {
-                absrp_propmap::MapSource::Dir(_) => CliError::input(err.to_string()),
-                _ => CliError::from(err),
-            })?;
-            Some(Arc::new(m))
+/// A Monte Carlo job: one mission flown `runs` times on seeded draws of its dispersions.
+pub struct McJob {
+    pub cfg: McConfig,
+    config_text: String,
+    mission_text: String,
+    mission: MissionConfig,
+    map: Option<Arc<absrp_propmap::PropMap>>,
+}
+
+/// The runs a Monte Carlo job (or shard) flew.
+pub struct McRuns {
+    /// The undispersed flight of the same mission.
+    pub nominal: RunOutcome,
+    /// The draws of the runs, in run order.
+    pub inputs: Vec<RunInputs>,
+    pub runs: Vec<RunOutcome>,
+}
+
+impl McJob {
+    /// The job of an mc config file: the config with `--runs`/`--seed` applied, its mission
+    /// (relative to the config), validated against each other, and the mission's map.
+    pub fn load(o: &McOptions) -> Result<Self, JobError> {
+        let text = crate::read_text(&o.config)?;
+        let ctx = o.config.display().to_string();
+        let mut cfg = McConfig::from_toml(&text).map_err(|e| JobError::from(e).context(&ctx))?;
+        if let Some(n) = o.runs {
+            cfg.runs = n;
         }
-        _ => None,
-    };
-    if let Some(k) = o.replay {
-        return replay(&o.out_dir, &cfg, &mission, map, k);
+        if let Some(s) = o.seed {
+            cfg.seed = s;
+        }
+        cfg.validate()
+            .map_err(|e| JobError::from(e).context("--runs"))?;
+        if let Some(n) = o.threads {
+            crate::driver::check_threads(n)?;
+        }
+        let mission_path = o
+            .config
+            .parent()
+            .unwrap_or(Path::new("."))
+            .join(&cfg.mission);
+        let mission_text = crate::read_text(&mission_path)?;
+        let mut mission = MissionConfig::from_toml(&mission_text)
+            .map_err(|e| JobError::from(e).context(mission_path.display()))?;
+        cfg.dispersions
+            .validate_for(&mission, true)
+            .map_err(|e| JobError::from(e).context(o.config.display()))?;
+        if cfg.entry_guidance {
+            mission = mission
+                .with_guided_entry()
+                .map_err(|e| JobError::from(e).context(mission_path.display()))?;
+        }
+        let map = match mission.engine.as_ref() {
+            Some(e) if e.map_file.is_none() => {
+                let db = absrp_thermo::ThermoDb::embedded();
+                let source = crate::driver::map_source(o.maps.as_deref(), None, None)?;
+                let m = source.map(&db, e.of, e.model).map_err(|err| match source {
+                    absrp_propmap::MapSource::Dir(_) => JobError::input(err.to_string()),
+                    _ => JobError::from(err),
+                })?;
+                Some(Arc::new(m))
+            }
+            _ => None,
+        };
+        Ok(Self {
+            cfg,
+            config_text: text,
+            mission_text,
+            mission,
+            map,
+        })
     }
-    let shard = crate::shard::Shard::from_flag_or_env(o.shard.as_deref())?;
-    // the output set is locked before the work: a concurrent run into it is refused now
-    let set = crate::outset::OutputSet::begin(&o.out_dir)?;
-    let nominal = fly_run(&mission, map.clone(), &RunInputs::undispersed(), 0)?;
-    let inputs: Vec<RunInputs> = (0..cfg.runs)
-        .map(|k| sample_inputs(&cfg.dispersions, cfg.seed, k))
-        .collect();
-    let mine: Vec<usize> = (0..cfg.runs)
-        .filter(|&k| shard.is_none_or(|s| s.owns(k)))
-        .collect();
-    let bar = if o.quiet {
-        ProgressBar::hidden()
-    } else {
-        ProgressBar::new(mine.len() as u64)
-    };
-    bar.set_style(
-        ProgressStyle::with_template("{msg:>10} [{bar:40}] {pos}/{len} runs ({eta} left)")
-            .unwrap_or_else(|_| ProgressStyle::default_bar())
-            .progress_chars("=> "),
-    );
-    bar.set_message("mc");
-    let done = AtomicUsize::new(0);
-    let t0 = std::time::Instant::now();
-    let work = || -> Result<Vec<RunOutcome>, CliError> {
-        mine.par_iter()
-            .map(|&k| {
-                let r = fly_run(&mission, map.clone(), &inputs[k], k).map_err(CliError::from);
-                bar.set_position(done.fetch_add(1, Ordering::Relaxed) as u64 + 1);
+
+    fn summary_file<'a>(
+        &'a self,
+        summary: &'a Summary,
+        nominal: &'a RunOutcome,
+    ) -> SummaryFile<'a> {
+        SummaryFile {
+            name: &self.cfg.name,
+            mission: &self.cfg.mission,
+            seed: self.cfg.seed,
+            summary,
+            nominal,
+            dispersions: &self.cfg.dispersions,
+        }
+    }
+}
+
+impl Job for McJob {
+    fn name(&self) -> &'static str {
+        "mc"
+    }
+
+    type Output = McRuns;
+
+    fn unit(&self) -> &'static str {
+        "runs"
+    }
+
+    fn items(&self) -> usize {
+        self.cfg.runs
+    }
+
+    fn run(&self, work: &Work) -> Result<McRuns, JobError> {
+        let nominal = fly_run(
+            &self.mission,
+            self.map.clone(),
+            &RunInputs::undispersed(),
+            0,
+        )?;
+        let inputs: Vec<RunInputs> = work
+            .owned
+            .iter()
+            .map(|&k| sample_inputs(&self.cfg.dispersions, self.cfg.seed, k))
+            .collect();
+        let counter = Counter::new(work);
+        let runs = work
+            .owned
+            .par_iter()
+            .zip(&inputs)
+            .map(|(&k, x)| {
+                let r = fly_run(&self.mission, self.map.clone(), x, k).map_err(JobError::from);
+                counter.tick();
                 r
             })
-            .collect()
-    };
-    let runs = crate::in_pool(o.threads, work)?;
-    bar.finish_and_clear();
-    let seconds = t0.elapsed().as_secs_f64();
-    let job = McJob {
-        cfg: &cfg,
-        config_text: &text,
-        mission_text: &mission_text,
-        nominal: &nominal,
-    };
-    if let Some(s) = shard {
-        let mine_inputs: Vec<RunInputs> = mine.iter().map(|&k| inputs[k].clone()).collect();
-        return write_shard(set, &job, s, &mine, &mine_inputs, &runs, seconds);
+            .collect::<Result<Vec<_>, _>>()?;
+        Ok(McRuns {
+            nominal,
+            inputs,
+            runs,
+        })
     }
-    let (summary, files) = write_outputs(set.dir(), &job, &inputs, &runs)?;
-    let files = set.commit(job.set_info(MC_SET), &files)?;
-    Ok(summary_text(&cfg, &summary, &nominal, seconds, &files))
+}
+
+impl SetJob for McJob {
+    type Summary = Summary;
+
+    fn identity(&self) -> Identity {
+        let mut inputs = BTreeMap::new();
+        inputs.insert("config".to_string(), self.config_text.clone());
+        inputs.insert("mission".to_string(), self.mission_text.clone());
+        Identity {
+            set: MC_SET,
+            shard_kind: MC_SHARD,
+            config_hash: crate::shard::inputs_hash(&[&self.config_text, &self.mission_text]),
+            seed: Some(self.cfg.seed),
+            inputs,
+        }
+    }
+
+    /// runs.csv, mc_summary.json, mc.mcap and the plots.
+    fn write_set(&self, dir: &Path, out: &McRuns) -> Result<Written<Summary>, JobError> {
+        let cfg = &self.cfg;
+        let dispersed = dispersed_inputs(&cfg.dispersions);
+        let summary = summarize(&out.inputs, &out.runs, &dispersed);
+        let mut files = Vec::new();
+        let put = |name: &str, bytes: &[u8], files: &mut Vec<String>| -> Result<(), JobError> {
+            let p = dir.join(name);
+            crate::write_file(&p, bytes)?;
+            files.push(p.display().to_string());
+            Ok(())
+        };
+        put("runs.csv", &runs_csv(&out.inputs, &out.runs)?, &mut files)?;
+        let sf = self.summary_file(&summary, &out.nominal);
+        let json = serde_json::to_vec_pretty(&sf).map_err(|e| JobError::failed(e.to_string()))?;
+        put("mc_summary.json", &json, &mut files)?;
+        put(
+            "mc.mcap",
+            &mcap_bytes(
+                &self.config_text,
+                &self.mission_text,
+                &out.inputs,
+                &out.runs,
+                &sf,
+            )?,
+            &mut files,
+        )?;
+        for p in mc_plots(dir, &sanitize(&cfg.name), &out.inputs, &out.runs, &summary)? {
+            files.push(p.display().to_string());
+        }
+        Ok(Written::new(summary, files))
+    }
+
+    /// The rows of the shard's runs in `runs.csv`'s format; `shard.json` keeps the run count
+    /// and the nominal run.
+    fn write_shard(&self, dir: &Path, out: &McRuns) -> Result<BTreeMap<String, String>, JobError> {
+        crate::write_file(&dir.join("runs.csv"), &runs_csv(&out.inputs, &out.runs)?)?;
+        let mut extra = BTreeMap::new();
+        extra.insert("runs".to_string(), self.cfg.runs.to_string());
+        extra.insert(
+            "nominal".to_string(),
+            row_of(&RunInputs::undispersed(), &out.nominal).join("\u{1f}"),
+        );
+        Ok(extra)
+    }
+
+    fn from_shards(
+        shards: &[(PathBuf, ShardInfo)],
+        _out: &Path,
+    ) -> Result<(Self, McRuns), JobError> {
+        let info = &shards[0].1;
+        let text = info.inputs.get("config").cloned().unwrap_or_default();
+        let mission_text = info.inputs.get("mission").cloned().unwrap_or_default();
+        let mut cfg =
+            McConfig::from_toml(&text).map_err(|e| JobError::from(e).context("shard config"))?;
+        cfg.seed = info.seed;
+        cfg.runs = info.total;
+        let mission = MissionConfig::from_toml(&mission_text)
+            .map_err(|e| JobError::from(e).context("shard mission"))?;
+        let nominal_row: Vec<String> = info
+            .extra
+            .get("nominal")
+            .map(|r| r.split('\u{1f}').map(String::from).collect())
+            .unwrap_or_default();
+        let (_, nominal) = parse_row(&nominal_row)
+            .map_err(|e| JobError::input(format!("shard nominal run: {e}")))?;
+        let mut all: Vec<Option<(RunInputs, RunOutcome)>> = vec![None; cfg.runs];
+        for (d, _) in shards {
+            let p = d.join("runs.csv");
+            let body = crate::read_text(&p)?;
+            let mut rd = csv::Reader::from_reader(body.as_bytes());
+            for rec in rd.records() {
+                let rec = rec.map_err(|e| JobError::input(format!("{}: {e}", p.display())))?;
+                let row: Vec<String> = rec.iter().map(String::from).collect();
+                let (x, r) = parse_row(&row)
+                    .map_err(|e| JobError::input(format!("{}: {e}", p.display())))?;
+                let k = r.run;
+                if k >= cfg.runs || all[k].is_some() {
+                    return Err(JobError::input(format!(
+                        "{}: run {k} outside the set or given twice",
+                        p.display()
+                    )));
+                }
+                all[k] = Some((x, r));
+            }
+        }
+        if let Some(k) = all.iter().position(|v| v.is_none()) {
+            return Err(JobError::input(format!("merged shards lack run {k}")));
+        }
+        let (inputs, runs): (Vec<RunInputs>, Vec<RunOutcome>) = all.into_iter().flatten().unzip();
+        let job = McJob {
+            cfg,
+            config_text: text,
+            mission_text,
+            mission,
+            map: None,
+        };
+        Ok((
+            job,
+            McRuns {
+                nominal,
+                inputs,
+                runs,
+            },
+        ))
+    }
+}
+
+pub fn run_mc(o: McOptions, obs: &dyn Observe) -> Result<String, JobError> {
+    let job = McJob::load(&o)?;
+    if let Some(k) = o.replay {
+        return replay(&o.out_dir, &job.cfg, &job.mission, job.map.clone(), k);
+    }
+    let run = RunOptions {
+        out_dir: o.out_dir.clone(),
+        threads: o.threads,
+        shard: Shard::from_flag_or_env(o.shard.as_deref())?,
+        resume: o.resume,
+    };
+    Ok(outcome_text(
+        &job,
+        &crate::driver::run(&job, &run, obs)?,
+        &o.out_dir,
+    ))
+}
+
+/// The text of an mc run: the summary of a whole set, or what a shard holds.
+fn outcome_text(job: &McJob, outcome: &Outcome<McJob>, out: &Path) -> String {
+    let cfg = &job.cfg;
+    match outcome {
+        Outcome::Set {
+            summary,
+            output,
+            files,
+            seconds,
+        } => summary_text(cfg, summary, &output.nominal, *seconds, files),
+        Outcome::Shard {
+            shard,
+            owned,
+            seconds,
+            ..
+        } => format!(
+            "absrp-sweep mc: {} — shard {}/{}: {owned} of {} runs in {seconds:.1} s into {}; \
+             join the shards with absrp-sweep merge DIRS... --out DIR\n",
+            cfg.name,
+            shard.index,
+            shard.count,
+            cfg.runs,
+            out.display()
+        ),
+        Outcome::Resumed { files } => format!(
+            "absrp-sweep mc: {} — {} already holds this run's verified set ({} files); \
+             nothing to do (--resume)\n",
+            cfg.name,
+            out.display(),
+            files.len()
+        ),
+    }
 }
 
 /// `--replay K`: run K's inputs, its flight as `run_K.csv` (the trajectory columns of
@@ -152,9 +370,9 @@ fn replay(
     mission: &MissionConfig,
     map: Option<Arc<absrp_propmap::PropMap>>,
     k: usize,
-) -> Result<String, CliError> {
+) -> Result<String, JobError> {
     if k >= cfg.runs {
-        return Err(CliError::input(format!(
+        return Err(JobError::input(format!(
             "--replay: run {k} is not in the set (valid: 0..{} with runs = {})",
             cfg.runs, cfg.runs
         )));
@@ -208,180 +426,18 @@ fn replay(
     Ok(t)
 }
 
-/// Everything an mc job's outputs are made of besides the runs.
-struct McJob<'a> {
-    cfg: &'a McConfig,
-    config_text: &'a str,
-    mission_text: &'a str,
-    nominal: &'a RunOutcome,
-}
-
-/// The job name in a whole Monte Carlo set's manifest.
-pub const MC_SET: &str = "mc";
-
-impl McJob<'_> {
-    /// The manifest's description of this job's set: the inputs' hash (that of its shards)
-    /// and the seed.
-    fn set_info(&self, job: &str) -> crate::outset::SetInfo {
-        crate::outset::SetInfo::new(
-            job,
-            crate::shard::inputs_hash(&[self.config_text, self.mission_text]),
-            Some(self.cfg.seed),
-        )
-    }
-}
-
-/// The files of a whole set: runs.csv, mc_summary.json, mc.mcap and the plots.
-fn write_outputs(
-    dir: &Path,
-    job: &McJob,
-    inputs: &[RunInputs],
-    runs: &[RunOutcome],
-) -> Result<(Summary, Vec<String>), CliError> {
-    let cfg = job.cfg;
-    let dispersed = dispersed_inputs(&cfg.dispersions);
-    let summary = summarize(inputs, runs, &dispersed);
-    crate::clean_stale_temps(dir);
-    std::fs::create_dir_all(dir)
-        .map_err(|e| CliError::input(format!("cannot create {}: {e}", dir.display())))?;
-    let mut files = Vec::new();
-    let put = |name: &str, bytes: &[u8], files: &mut Vec<String>| -> Result<(), CliError> {
-        let p = dir.join(name);
-        crate::write_file(&p, bytes)?;
-        files.push(p.display().to_string());
-        Ok(())
-    };
-    put("runs.csv", &runs_csv(inputs, runs)?, &mut files)?;
-    let sf = SummaryFile {
-        name: &cfg.name,
-        mission: &cfg.mission,
-        seed: cfg.seed,
-        summary: &summary,
-        nominal: job.nominal,
-        dispersions: &cfg.dispersions,
-    };
-    let json = serde_json::to_vec_pretty(&sf).map_err(|e| CliError::failed(e.to_string()))?;
-    put("mc_summary.json", &json, &mut files)?;
-    put(
-        "mc.mcap",
-        &mcap_bytes(job.config_text, job.mission_text, inputs, runs, &sf)?,
-        &mut files,
-    )?;
-    for p in mc_plots(dir, &sanitize(&cfg.name), inputs, runs, &summary)? {
-        files.push(p.display().to_string());
-    }
-    Ok((summary, files))
-}
-
-/// A shard's directory: `shard.json` and the rows of its runs in `runs.csv`'s format.
-fn write_shard(
-    set: crate::outset::OutputSet,
-    job: &McJob,
-    shard: crate::shard::Shard,
-    mine: &[usize],
-    inputs: &[RunInputs],
-    runs: &[RunOutcome],
-    seconds: f64,
-) -> Result<String, CliError> {
-    let mut inputs_map = BTreeMap::new();
-    inputs_map.insert("config".to_string(), job.config_text.to_string());
-    inputs_map.insert("mission".to_string(), job.mission_text.to_string());
-    let mut extra = BTreeMap::new();
-    extra.insert("runs".to_string(), job.cfg.runs.to_string());
-    extra.insert(
-        "nominal".to_string(),
-        row_of(&RunInputs::undispersed(), job.nominal).join("\u{1f}"),
-    );
-    let info = crate::shard::ShardInfo {
-        kind: MC_SHARD.into(),
-        tool_version: env!("CARGO_PKG_VERSION").into(),
-        config_hash: crate::shard::inputs_hash(&[job.config_text, job.mission_text]),
-        seed: job.cfg.seed,
-        shard,
-        total: job.cfg.runs,
-        covers: mine.to_vec(),
-        inputs: inputs_map,
-        extra,
-    };
-    let dir = set.dir().to_path_buf();
-    crate::write_file(&dir.join("runs.csv"), &runs_csv(inputs, runs)?)?;
-    let json = serde_json::to_vec_pretty(&info).map_err(|e| CliError::failed(e.to_string()))?;
-    crate::write_file(&dir.join(crate::shard::SHARD_FILE), &json)?;
-    let out = set.out().to_path_buf();
-    set.commit(job.set_info(MC_SHARD), &[])?;
-    Ok(format!(
-        "absrp-sweep mc: {} — shard {}/{}: {} of {} runs in {seconds:.1} s into {}; join the \
-         shards with absrp-sweep merge DIRS... --out DIR\n",
-        job.cfg.name,
-        shard.index,
-        shard.count,
-        mine.len(),
-        job.cfg.runs,
-        out.display()
+/// `absrp-sweep merge` of mc shards: the files one unsharded run writes.
+pub fn merge_mc(dirs: &[PathBuf], out: &Path) -> Result<String, JobError> {
+    let (job, outcome, n) = crate::driver::merge::<McJob>(dirs, out, MC_SHARD)?;
+    Ok(outcome_text(&job, &outcome, out).replacen(
+        &format!("in {:.1} s", 0.0),
+        &format!("merged from {n} shards"),
+        1,
     ))
 }
 
-/// `absrp-sweep merge` of mc shards: the files one unsharded run writes.
-pub fn merge_mc(dirs: &[PathBuf], out: &Path) -> Result<String, CliError> {
-    let shards = crate::shard::read_shards(dirs, MC_SHARD, out)?;
-    let info = &shards[0].1;
-    let text = info.inputs.get("config").cloned().unwrap_or_default();
-    let mission_text = info.inputs.get("mission").cloned().unwrap_or_default();
-    let mut cfg =
-        McConfig::from_toml(&text).map_err(|e| CliError::from(e).context("shard config"))?;
-    cfg.seed = info.seed;
-    cfg.runs = info.total;
-    let nominal_row: Vec<String> = info
-        .extra
-        .get("nominal")
-        .map(|r| r.split('\u{1f}').map(String::from).collect())
-        .unwrap_or_default();
-    let (_, nominal) =
-        parse_row(&nominal_row).map_err(|e| CliError::input(format!("shard nominal run: {e}")))?;
-    let mut all: Vec<Option<(RunInputs, RunOutcome)>> = vec![None; cfg.runs];
-    for (d, _) in &shards {
-        let p = d.join("runs.csv");
-        let body = crate::read_text(&p)?;
-        let mut rd = csv::Reader::from_reader(body.as_bytes());
-        for rec in rd.records() {
-            let rec = rec.map_err(|e| CliError::input(format!("{}: {e}", p.display())))?;
-            let row: Vec<String> = rec.iter().map(String::from).collect();
-            let (x, r) =
-                parse_row(&row).map_err(|e| CliError::input(format!("{}: {e}", p.display())))?;
-            let k = r.run;
-            if k >= cfg.runs || all[k].is_some() {
-                return Err(CliError::input(format!(
-                    "{}: run {k} outside the set or given twice",
-                    p.display()
-                )));
-            }
-            all[k] = Some((x, r));
-        }
-    }
-    if let Some(k) = all.iter().position(|v| v.is_none()) {
-        return Err(CliError::input(format!("merged shards lack run {k}")));
-    }
-    let (inputs, runs): (Vec<RunInputs>, Vec<RunOutcome>) = all.into_iter().flatten().unzip();
-    let job = McJob {
-        cfg: &cfg,
-        config_text: &text,
-        mission_text: &mission_text,
-        nominal: &nominal,
-    };
-    let set = crate::outset::OutputSet::begin(out)?;
-    let (summary, files) = write_outputs(set.dir(), &job, &inputs, &runs)?;
-    let files = set.commit(job.set_info(MC_SET), &files)?;
-    Ok(
-        summary_text(&cfg, &summary, &nominal, 0.0, &files).replacen(
-            &format!("in {:.1} s", 0.0),
-            &format!("merged from {} shards", shards.len()),
-            1,
-        ),
-    )
-}
-
-fn runs_csv(inputs: &[RunInputs], runs: &[RunOutcome]) -> Result<Vec<u8>, CliError> {
-    let e = |e: csv::Error| CliError::failed(format!("csv: {e}"));
+fn runs_csv(inputs: &[RunInputs], runs: &[RunOutcome]) -> Result<Vec<u8>, JobError> {
+    let e = |e: csv::Error| JobError::failed(format!("csv: {e}"));
     let mut w = csv::Writer::from_writer(Vec::new());
     let mut header: Vec<&str> = vec!["run"];
     header.extend(INPUT_NAMES);
@@ -408,7 +464,7 @@ fn runs_csv(inputs: &[RunInputs], runs: &[RunOutcome]) -> Result<Vec<u8>, CliErr
         w.write_record(row_of(x, r)).map_err(e)?;
     }
     w.into_inner()
-        .map_err(|e| CliError::failed(format!("csv: {e}")))
+        .map_err(|e| JobError::failed(format!("csv: {e}")))
 }
 
 /// One `runs.csv` row. Numbers are written in Rust's shortest round-trip form (NaN and inf
@@ -522,7 +578,7 @@ fn mcap_bytes(
     inputs: &[RunInputs],
     runs: &[RunOutcome],
     summary: &SummaryFile,
-) -> Result<Vec<u8>, CliError> {
+) -> Result<Vec<u8>, JobError> {
     let mut meta = BTreeMap::new();
     meta.insert("config_toml".to_string(), config_text.to_string());
     meta.insert("mission_toml".to_string(), mission_text.to_string());
@@ -534,7 +590,7 @@ fn mcap_bytes(
         .map(|(k, (x, r))| (k as u64 * 1000, run_message(x, r)))
         .collect();
     m.channel("absrp.McRun", "/mc/run", &msgs)?;
-    let s = serde_json::to_value(summary).map_err(|e| CliError::failed(e.to_string()))?;
+    let s = serde_json::to_value(summary).map_err(|e| JobError::failed(e.to_string()))?;
     m.channel("absrp.McSummary", "/mc/summary", &[(0, s)])?;
     m.finish()
 }
@@ -547,7 +603,7 @@ fn mc_plots(
     inputs: &[RunInputs],
     runs: &[RunOutcome],
     summary: &Summary,
-) -> Result<Vec<PathBuf>, CliError> {
+) -> Result<Vec<PathBuf>, JobError> {
     let mut out = Vec::new();
     let bins = (runs.len() as f64).sqrt().ceil().clamp(5.0, 40.0) as usize;
     let landed: Vec<&RunOutcome> = runs.iter().filter(|r| r.landed).collect();

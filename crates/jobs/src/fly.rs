@@ -1,7 +1,7 @@
 //! `absrp-sweep fly --config vehicle.toml`: one trajectory, with CSV, MCAP (Foxglove) and PNG
 //! outputs and a text summary.
 
-use crate::{plots, CliError};
+use crate::{plots, JobError};
 use absrp_propmap::PropMap;
 use absrp_traj::mission::{MissionConfig, MissionResult};
 use absrp_traj::sim::Sample;
@@ -12,18 +12,18 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-impl From<TrajError> for CliError {
+impl From<TrajError> for JobError {
     fn from(e: TrajError) -> Self {
         match e {
             TrajError::InvalidInput { .. }
             | TrajError::AtmosphereTable { .. }
-            | TrajError::Config(_) => CliError::input(e.to_string()),
+            | TrajError::Config(_) => JobError::input(e.to_string()),
             TrajError::Map(m) => m.into(),
             TrajError::Integrator(_)
             | TrajError::Guidance(_)
             | TrajError::DragNotConverged { .. }
             | TrajError::LandingInfeasible(_)
-            | TrajError::Discontinuity(_) => CliError::failed(e.to_string()),
+            | TrajError::Discontinuity(_) => JobError::failed(e.to_string()),
         }
     }
 }
@@ -69,8 +69,8 @@ pub fn fly_mission(
     text: &str,
     source: &str,
     map: Option<&Path>,
-) -> Result<(MissionConfig, absrp_traj::mission::MissionResult), CliError> {
-    let cfg = MissionConfig::from_toml(text).map_err(|e| CliError::from(e).context(source))?;
+) -> Result<(MissionConfig, absrp_traj::mission::MissionResult), JobError> {
+    let cfg = MissionConfig::from_toml(text).map_err(|e| JobError::from(e).context(source))?;
     let map = match (map, cfg.engine.as_ref()) {
         (Some(p), engine) => {
             let m = PropMap::open(p)?;
@@ -78,7 +78,7 @@ pub fn fly_mission(
             // model are checked against the engine when the mission is flown)
             let want = format!("{:016x}", absrp_thermo::ThermoDb::embedded().source_hash());
             if engine.is_some() && m.header.thermo_hash != want {
-                return Err(CliError::input(format!(
+                return Err(JobError::input(format!(
                     "--map {}: made with other thermo data (thermo_hash {}, this build's is \
                      {want}): regenerate it with absrp-map generate",
                     p.display(),
@@ -101,13 +101,13 @@ pub fn fly_mission(
 
 /// Fly, write the files, return the summary text and whether the flight landed (the binary
 /// exits 1 when a requested `[landing]` failed).
-pub fn run_fly(o: FlyOptions) -> Result<(String, bool), CliError> {
+pub fn run_fly(o: FlyOptions) -> Result<(String, bool), JobError> {
     let text = std::fs::read_to_string(&o.config)
-        .map_err(|e| CliError::input(format!("cannot read config {}: {e}", o.config.display())))?;
+        .map_err(|e| JobError::input(format!("cannot read config {}: {e}", o.config.display())))?;
     let source = o.config.display().to_string();
     // the set is named (and locked) before the flight: a concurrent run into it is refused now
     let name = MissionConfig::from_toml(&text)
-        .map_err(|e| CliError::from(e).context(&source))?
+        .map_err(|e| JobError::from(e).context(&source))?
         .name;
     let stem = sanitize(&name);
     let out_dir = o
@@ -136,7 +136,7 @@ pub fn run_fly(o: FlyOptions) -> Result<(String, bool), CliError> {
         files.push(shown(&p));
     }
     let summary = summary_value(&cfg, &res, files.clone())?;
-    let json = serde_json::to_vec_pretty(&summary).map_err(|e| CliError::failed(e.to_string()))?;
+    let json = serde_json::to_vec_pretty(&summary).map_err(|e| JobError::failed(e.to_string()))?;
     let jpath = dir.join(format!("{stem}_summary.json"));
     crate::write_file(&jpath, &json)?;
     files.push(shown(&jpath));
@@ -284,7 +284,7 @@ pub fn summary_value(
     cfg: &MissionConfig,
     res: &absrp_traj::mission::MissionResult,
     files: Vec<String>,
-) -> Result<serde_json::Value, CliError> {
+) -> Result<serde_json::Value, JobError> {
     let tr = &res.trajectory;
     let end = tr.last();
     let (landed, landed_reason) = match &res.landing {
@@ -320,7 +320,7 @@ pub fn summary_value(
         steps: tr.steps,
         files: files.clone(),
     };
-    serde_json::to_value(&summary).map_err(|e| CliError::failed(e.to_string()))
+    serde_json::to_value(&summary).map_err(|e| JobError::failed(e.to_string()))
 }
 
 /// Longest file stem made from a config's name: file names are limited to 255 bytes on
@@ -360,25 +360,25 @@ fn sanitize_chars(s: &str) -> String {
     }
 }
 
-pub(crate) fn write_csv(path: &Path, samples: &[Sample]) -> Result<(), CliError> {
+pub(crate) fn write_csv(path: &Path, samples: &[Sample]) -> Result<(), JobError> {
     crate::write_file(path, &csv_bytes(samples)?)
 }
 
 /// The trajectory CSV's bytes.
-pub(crate) fn csv_bytes(samples: &[Sample]) -> Result<Vec<u8>, CliError> {
+pub(crate) fn csv_bytes(samples: &[Sample]) -> Result<Vec<u8>, JobError> {
     let mut w = csv::Writer::from_writer(Vec::new());
     for s in samples {
         w.serialize(s)
-            .map_err(|e| CliError::failed(format!("csv: {e}")))?;
+            .map_err(|e| JobError::failed(format!("csv: {e}")))?;
     }
     w.into_inner()
-        .map_err(|e| CliError::failed(format!("csv: {e}")))
+        .map_err(|e| JobError::failed(format!("csv: {e}")))
 }
 
 /// MCAP with JSON-schema channels /trajectory/state, /trajectory/forces, /trajectory/engine
 /// (every sample) and /trajectory/events, and the mission config as metadata. Log time =
 /// trajectory time.
-fn write_mcap(path: &Path, config_text: &str, res: &MissionResult) -> Result<(), CliError> {
+fn write_mcap(path: &Path, config_text: &str, res: &MissionResult) -> Result<(), JobError> {
     let mut meta = BTreeMap::new();
     meta.insert("config_toml".to_string(), config_text.to_string());
     if let Some(im) = &res.impulsive {
@@ -500,7 +500,7 @@ pub(crate) fn trajectory_plots(
     title: &str,
     phase_names: &[String],
     tr: &absrp_traj::Trajectory,
-) -> Result<Vec<PathBuf>, CliError> {
+) -> Result<Vec<PathBuf>, JobError> {
     let s = &tr.samples[..];
     let phase_name = |k: usize| {
         tr.events
@@ -640,7 +640,7 @@ fn landing_plot(
     stem: &str,
     title: &str,
     tr: &absrp_traj::Trajectory,
-) -> Result<Option<PathBuf>, CliError> {
+) -> Result<Option<PathBuf>, JobError> {
     let Some(end) = tr.samples.last() else {
         return Ok(None);
     };

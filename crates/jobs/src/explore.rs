@@ -3,13 +3,13 @@
 //! thesis Table 9, the response surfaces' R², and Fig 41-style plots; sharded over the engine
 //! designs like the other studies.
 
-use crate::shard::{read_shards, Shard, ShardInfo, SHARD_FILE};
-use crate::{plots, CliError};
+use crate::driver::{Identity, Job, Observe, Outcome, RunOptions, SetJob, Work, Written};
+use crate::shard::{Shard, ShardInfo};
+use crate::{plots, JobError};
 use absrp_sizing::explore::{
     analyze_variance, fit_surfaces, run_points, EngineSurrogate, ExploreConfig, FitRow,
     MetricAnova, Point, DESIGN_VARIABLES, FACTORS, METRICS,
 };
-use indicatif::{ProgressBar, ProgressStyle};
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
@@ -25,79 +25,219 @@ pub struct ExploreOptions {
     pub config: Option<PathBuf>,
     pub out_dir: PathBuf,
     pub threads: Option<usize>,
-    pub quiet: bool,
     pub maps: Option<PathBuf>,
     pub shard: Option<String>,
-}
-
-pub fn run_explore(o: ExploreOptions) -> Result<String, CliError> {
-    let (text, source) = match &o.config {
-        Some(p) => (crate::read_text(p)?, p.display().to_string()),
-        None => (
-            DEFAULT_EXPLORE_TOML.to_string(),
-            "bundled explore_43.toml".to_string(),
-        ),
-    };
-    let cfg = ExploreConfig::from_toml(&text).map_err(|e| CliError::from(e).context(&source))?;
-    if let Some(n) = o.threads {
-        crate::sweep::check_threads(n)?;
-    }
-    let shard = Shard::from_flag_or_env(o.shard.as_deref())?;
-    let maps = crate::sweep::map_source(
-        o.maps.as_deref(),
-        cfg.maps.dir.as_deref(),
-        o.config.as_deref(),
-    )?;
-    let atm = cfg
-        .atmosphere
-        .build()
-        .map_err(|e| CliError::input(format!("{source}: atmosphere: {e}")))?;
-    let owns = |d: usize| shard.is_none_or(|s| s.owns(d));
-    let mine = (0..cfg.designs()).filter(|&d| owns(d)).count();
-    let bar = if o.quiet {
-        ProgressBar::hidden()
-    } else {
-        ProgressBar::new(mine as u64)
-    };
-    bar.set_style(
-        ProgressStyle::with_template("{msg:>8} [{bar:40}] {pos}/{len} engine designs ({eta} left)")
-            .unwrap_or_else(|_| ProgressStyle::default_bar()),
-    );
-    bar.set_message("explore");
-    let db = absrp_thermo::ThermoDb::embedded();
-    // the output set is locked before the work: a concurrent run into it is refused now
-    let set = crate::outset::OutputSet::begin(&o.out_dir)?;
-    let t0 = std::time::Instant::now();
-    let work = || {
-        run_points(&cfg, atm.as_ref(), &db, &maps, &owns, &|d, _| {
-            bar.set_position(d as u64)
-        })
-        .map_err(CliError::from)
-    };
-    let points = crate::in_pool(o.threads, work)?;
-    bar.finish_and_clear();
-    if let Some(s) = shard {
-        return write_shard(set, &cfg, &text, s, &points);
-    }
-    let t_points = t0.elapsed().as_secs_f64();
-    let (text_out, files) =
-        crate::in_pool(o.threads, || write_outputs(set.dir(), &cfg, &text, &points))?;
-    let files = set.commit(set_info(EXPLORE_SET, &cfg, &text), &files)?;
-    Ok(format!(
-        "absrp-sweep explore: {} — {} points in {t_points:.1} s\n{text_out}  files: {}\n",
-        cfg.name,
-        points.len(),
-        files.join(", ")
-    ))
+    /// `--resume`: do nothing when `--out` already holds this job's verified set.
+    pub resume: bool,
 }
 
 /// The job name in a whole explore set's manifest.
 pub const EXPLORE_SET: &str = "explore";
 
-/// The manifest's description of an explore set: its config's hash (that of its shards) and
-/// the seed.
-fn set_info(job: &str, cfg: &ExploreConfig, text: &str) -> crate::outset::SetInfo {
-    crate::outset::SetInfo::new(job, crate::shard::inputs_hash(&[text]), Some(cfg.seed))
+/// The §4.3 exploration as a job: its work items are the engine designs (each flown over
+/// every flight state of the factorial).
+pub struct ExploreJob {
+    pub cfg: ExploreConfig,
+    text: String,
+    source: String,
+    maps: absrp_propmap::MapSource,
+}
+
+impl ExploreJob {
+    /// The job of an explore config (None: the bundled study); `maps` overrides its `[maps]`.
+    pub fn load(config: Option<&Path>, maps: Option<&Path>) -> Result<Self, JobError> {
+        let (text, source) =
+            crate::driver::config_text(config, DEFAULT_EXPLORE_TOML, "bundled explore_43.toml")?;
+        let cfg =
+            ExploreConfig::from_toml(&text).map_err(|e| JobError::from(e).context(&source))?;
+        let maps = crate::driver::map_source(maps, cfg.maps.dir.as_deref(), config)?;
+        Ok(Self {
+            cfg,
+            text,
+            source,
+            maps,
+        })
+    }
+}
+
+impl Job for ExploreJob {
+    fn name(&self) -> &'static str {
+        "explore"
+    }
+
+    type Output = Vec<Point>;
+
+    fn unit(&self) -> &'static str {
+        "engine designs"
+    }
+
+    fn items(&self) -> usize {
+        self.cfg.designs()
+    }
+
+    fn run(&self, work: &Work) -> Result<Vec<Point>, JobError> {
+        let atm = self
+            .cfg
+            .atmosphere
+            .build()
+            .map_err(|e| JobError::input(format!("{}: atmosphere: {e}", self.source)))?;
+        let db = absrp_thermo::ThermoDb::embedded();
+        run_points(
+            &self.cfg,
+            atm.as_ref(),
+            &db,
+            &self.maps,
+            &|d| work.owns(d),
+            &|d, _| (work.progress)(d),
+        )
+        .map_err(JobError::from)
+    }
+}
+
+impl SetJob for ExploreJob {
+    /// The text block of the variance shares and fits.
+    type Summary = String;
+
+    fn identity(&self) -> Identity {
+        let mut inputs = BTreeMap::new();
+        inputs.insert("config".to_string(), self.text.clone());
+        Identity {
+            set: EXPLORE_SET,
+            shard_kind: EXPLORE_SHARD,
+            config_hash: crate::shard::inputs_hash(&[&self.text]),
+            seed: Some(self.cfg.seed),
+            inputs,
+        }
+    }
+
+    fn write_set(&self, dir: &Path, points: &Vec<Point>) -> Result<Written<String>, JobError> {
+        let (text, files) = write_outputs(dir, &self.cfg, &self.text, points)?;
+        Ok(Written::new(text, files))
+    }
+
+    /// The shard's points in `points.csv`.
+    fn write_shard(
+        &self,
+        dir: &Path,
+        points: &Vec<Point>,
+    ) -> Result<BTreeMap<String, String>, JobError> {
+        crate::write_file(&dir.join("points.csv"), &crate::csv_bytes(points.iter())?)?;
+        Ok(BTreeMap::new())
+    }
+
+    fn from_shards(
+        shards: &[(PathBuf, ShardInfo)],
+        _out: &Path,
+    ) -> Result<(Self, Vec<Point>), JobError> {
+        let text = shards[0]
+            .1
+            .inputs
+            .get("config")
+            .cloned()
+            .unwrap_or_default();
+        let cfg = ExploreConfig::from_toml(&text)
+            .map_err(|e| JobError::from(e).context("shard config"))?;
+        let mut points: Vec<Point> = Vec::with_capacity(cfg.points());
+        for (d, s) in shards {
+            let p = d.join("points.csv");
+            let body = crate::read_text(&p)?;
+            let mut rd = csv::Reader::from_reader(body.as_bytes());
+            let before = points.len();
+            for rec in rd.deserialize::<Point>() {
+                points.push(rec.map_err(|e| JobError::input(format!("{}: {e}", p.display())))?);
+            }
+            let designs: Vec<usize> = {
+                let mut v: Vec<usize> = points[before..]
+                    .iter()
+                    .map(|q| q.index / cfg.states())
+                    .collect();
+                v.dedup();
+                v
+            };
+            if designs != s.covers || points.len() - before != s.covers.len() * cfg.states() {
+                return Err(JobError::input(format!(
+                    "{}: its points do not cover the designs its shard.json lists",
+                    p.display()
+                )));
+            }
+        }
+        points.sort_by_key(|p| p.index);
+        if points.iter().enumerate().any(|(i, p)| p.index != i) {
+            return Err(JobError::input(
+                "merged explore shards: a point is missing or duplicated",
+            ));
+        }
+        let job = ExploreJob {
+            cfg,
+            text,
+            source: "shard config".into(),
+            maps: absrp_propmap::MapSource::default_cache(),
+        };
+        Ok((job, points))
+    }
+}
+
+pub fn run_explore(o: ExploreOptions, obs: &dyn Observe) -> Result<String, JobError> {
+    let job = ExploreJob::load(o.config.as_deref(), o.maps.as_deref())?;
+    let run = RunOptions {
+        out_dir: o.out_dir.clone(),
+        threads: o.threads,
+        shard: Shard::from_flag_or_env(o.shard.as_deref())?,
+        resume: o.resume,
+    };
+    let outcome = crate::driver::run(&job, &run, obs)?;
+    Ok(outcome_text(&job, &outcome, &o.out_dir, None))
+}
+
+/// The text of an explore run, a shard or a merge (`merged`: the number of shards).
+fn outcome_text(
+    job: &ExploreJob,
+    outcome: &Outcome<ExploreJob>,
+    out: &Path,
+    merged: Option<usize>,
+) -> String {
+    let cfg = &job.cfg;
+    match outcome {
+        Outcome::Set {
+            summary,
+            output,
+            files,
+            seconds,
+        } => {
+            let how = match merged {
+                Some(n) => format!("merged from {n} shards"),
+                None => format!("in {seconds:.1} s"),
+            };
+            format!(
+                "absrp-sweep explore: {} — {} points {how}\n{summary}  files: {}\n",
+                cfg.name,
+                output.len(),
+                files.join(", ")
+            )
+        }
+        Outcome::Shard { shard, output, .. } => {
+            let mut designs: Vec<usize> = output.iter().map(|p| p.index / cfg.states()).collect();
+            designs.dedup();
+            format!(
+                "absrp-sweep explore: {} — shard {}/{}: {} of {} engine designs ({} points) \
+                 into {}; join the shards with absrp-sweep merge DIRS... --out DIR\n",
+                cfg.name,
+                shard.index,
+                shard.count,
+                designs.len(),
+                cfg.designs(),
+                output.len(),
+                out.display()
+            )
+        }
+        Outcome::Resumed { files } => format!(
+            "absrp-sweep explore: {} — {} already holds this run's verified set ({} files); \
+             nothing to do (--resume)\n",
+            cfg.name,
+            out.display(),
+            files.len()
+        ),
+    }
 }
 
 /// The study's reduction, as `explore_summary.json` holds it.
@@ -156,9 +296,9 @@ fn write_outputs(
     cfg: &ExploreConfig,
     config_text: &str,
     points: &[Point],
-) -> Result<(String, Vec<String>), CliError> {
+) -> Result<(String, Vec<String>), JobError> {
     if points.len() != cfg.points() {
-        return Err(CliError::failed(format!(
+        return Err(JobError::failed(format!(
             "explore: {} of {} points",
             points.len(),
             cfg.points()
@@ -241,11 +381,10 @@ fn write_outputs(
     let points_csv = crate::csv_bytes(points.iter())?;
     let anova_csv = crate::csv_bytes(anova_rows.iter())?;
     let fits_csv = crate::csv_bytes(fit_rows.iter())?;
-    let json = serde_json::to_vec_pretty(&summary).map_err(|e| CliError::failed(e.to_string()))?;
+    let json = serde_json::to_vec_pretty(&summary).map_err(|e| JobError::failed(e.to_string()))?;
     let mcap = mcap_bytes(config_text, points, &variance, &fits)?;
-    crate::clean_stale_temps(dir);
     std::fs::create_dir_all(dir)
-        .map_err(|e| CliError::input(format!("cannot create {}: {e}", dir.display())))?;
+        .map_err(|e| JobError::input(format!("cannot create {}: {e}", dir.display())))?;
     let mut files = Vec::new();
     for (name, bytes) in [
         ("points.csv", &points_csv),
@@ -264,7 +403,7 @@ fn write_outputs(
 
 /// Fig 41 (thesis §4.3): each of ṁ, I_SP and P_exp against a random abscissa in [0, 1),
 /// coloured by the level of one design variable; one plot per metric and design variable.
-fn fig41_plots(dir: &Path, cfg: &ExploreConfig, points: &[Point]) -> Result<Vec<String>, CliError> {
+fn fig41_plots(dir: &Path, cfg: &ExploreConfig, points: &[Point]) -> Result<Vec<String>, JobError> {
     let labels = [
         ("mdot_kg_s", "propellant flow (kg/s)"),
         ("isp_s", "I_SP (s)"),
@@ -319,7 +458,7 @@ fn mcap_bytes(
     points: &[Point],
     variance: &[MetricAnova],
     fits: &[FitRow],
-) -> Result<Vec<u8>, CliError> {
+) -> Result<Vec<u8>, JobError> {
     let mut meta = BTreeMap::new();
     meta.insert("config_toml".to_string(), config_text.to_string());
     let mut m = crate::mcap_out::JsonMcap::new("explore", meta)?;
@@ -441,98 +580,8 @@ fn summary_text(s: &Summary) -> String {
     t
 }
 
-/// A shard's directory: its points in `points.csv` (shortest round-trip numbers) and
-/// `shard.json`, written last.
-fn write_shard(
-    set: crate::outset::OutputSet,
-    cfg: &ExploreConfig,
-    text: &str,
-    shard: Shard,
-    points: &[Point],
-) -> Result<String, CliError> {
-    let mut covers: Vec<usize> = points.iter().map(|p| p.index / cfg.states()).collect();
-    covers.dedup();
-    let mut inputs = BTreeMap::new();
-    inputs.insert("config".to_string(), text.to_string());
-    let info = ShardInfo {
-        kind: EXPLORE_SHARD.into(),
-        tool_version: env!("CARGO_PKG_VERSION").into(),
-        config_hash: crate::shard::inputs_hash(&[text]),
-        seed: cfg.seed,
-        shard,
-        total: cfg.designs(),
-        covers,
-        inputs,
-        extra: BTreeMap::new(),
-    };
-    let csv = crate::csv_bytes(points.iter())?;
-    let json = serde_json::to_vec_pretty(&info).map_err(|e| CliError::failed(e.to_string()))?;
-    crate::write_file(&set.dir().join("points.csv"), &csv)?;
-    crate::write_file(&set.dir().join(SHARD_FILE), &json)?;
-    let dir = set.out().to_path_buf();
-    set.commit(set_info(EXPLORE_SHARD, cfg, text), &[])?;
-    Ok(format!(
-        "absrp-sweep explore: {} — shard {}/{}: {} of {} engine designs ({} points) into {}; \
-         join the shards with absrp-sweep merge DIRS... --out DIR\n",
-        cfg.name,
-        shard.index,
-        shard.count,
-        info.covers.len(),
-        cfg.designs(),
-        points.len(),
-        dir.display()
-    ))
-}
-
-/// `absrp-sweep merge` of explore shards: the files one unsharded study writes.
-pub fn merge_explore(dirs: &[PathBuf], out: &Path) -> Result<String, CliError> {
-    let shards = read_shards(dirs, EXPLORE_SHARD, out)?;
-    let text = shards[0]
-        .1
-        .inputs
-        .get("config")
-        .cloned()
-        .unwrap_or_default();
-    let cfg =
-        ExploreConfig::from_toml(&text).map_err(|e| CliError::from(e).context("shard config"))?;
-    let mut points: Vec<Point> = Vec::with_capacity(cfg.points());
-    for (d, s) in &shards {
-        let p = d.join("points.csv");
-        let body = crate::read_text(&p)?;
-        let mut rd = csv::Reader::from_reader(body.as_bytes());
-        let before = points.len();
-        for rec in rd.deserialize::<Point>() {
-            points.push(rec.map_err(|e| CliError::input(format!("{}: {e}", p.display())))?);
-        }
-        let designs: Vec<usize> = {
-            let mut v: Vec<usize> = points[before..]
-                .iter()
-                .map(|q| q.index / cfg.states())
-                .collect();
-            v.dedup();
-            v
-        };
-        if designs != s.covers || points.len() - before != s.covers.len() * cfg.states() {
-            return Err(CliError::input(format!(
-                "{}: its points do not cover the designs its shard.json lists",
-                p.display()
-            )));
-        }
-    }
-    points.sort_by_key(|p| p.index);
-    if points.iter().enumerate().any(|(i, p)| p.index != i) {
-        return Err(CliError::input(
-            "merged explore shards: a point is missing or duplicated",
-        ));
-    }
-    let set = crate::outset::OutputSet::begin(out)?;
-    let (text_out, files) = write_outputs(set.dir(), &cfg, &text, &points)?;
-    let files = set.commit(set_info(EXPLORE_SET, &cfg, &text), &files)?;
-    Ok(format!(
-        "absrp-sweep explore: {} — {} points merged from {} shards\n{text_out}  files: {}\n",
-        cfg.name,
-        points.len(),
-        shards.len(),
-        files.join(", ")
-    ))
+/// `absrp-sweep merge` of explore shards: the files one unsharded run writes.
+pub fn merge_explore(dirs: &[PathBuf], out: &Path) -> Result<String, JobError> {
+    let (job, outcome, n) = crate::driver::merge::<ExploreJob>(dirs, out, EXPLORE_SHARD)?;
+    Ok(outcome_text(&job, &outcome, out, Some(n)))
 }
