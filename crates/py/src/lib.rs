@@ -3,8 +3,8 @@
 //! values the CLI prints as JSON) and raises the CLI's one-line message on bad input.
 //! Long calls release the GIL. The `absrp` Python package wraps these in friendlier types.
 
-use absrp_cli::point::{FuelPhaseArg, ModelArg, OxidizerArg, PointArgs};
-use absrp_cli::CliError;
+use absrp_jobs::point::{FuelPhaseArg, ModelArg, OxidizerArg, PointArgs};
+use absrp_jobs::JobError;
 use absrp_propmap::{MapModel, MapSource, OutOfRange, PropMap};
 use absrp_thermo::{ChemicalSystem, Constraint, FuelPhase, Oxidizer, Propellant, ThermoDb};
 use numpy::{IntoPyArray, PyArray1, PyArrayMethods, PyReadonlyArray1};
@@ -27,8 +27,8 @@ pyo3::create_exception!(
     "A computation that failed on valid input (no convergence, no landing)."
 );
 
-fn err(e: CliError) -> PyErr {
-    if e.code == absrp_cli::EXIT_BAD_INPUT {
+fn err(e: JobError) -> PyErr {
+    if e.is_input() {
         AbsrpError::new_err(e.message)
     } else {
         ComputationError::new_err(e.message)
@@ -170,7 +170,7 @@ fn config_text(obj: &Bound<'_, PyAny>) -> PyResult<(String, String, Option<PathB
         let looks_like_path = !s.contains('\n') && (s.ends_with(".toml") || p.is_file());
         if looks_like_path {
             must_exist(&p, "config")?;
-            let text = absrp_cli::read_text(&p).map_err(err)?;
+            let text = absrp_jobs::read_text(&p).map_err(err)?;
             return Ok((text, p.display().to_string(), Some(p)));
         }
         return Ok((s, "config (TOML text)".into(), None));
@@ -240,7 +240,7 @@ fn rocket(
         json: true,
     };
     let v = py
-        .allow_threads(|| absrp_cli::point::point_value(&args))
+        .allow_threads(|| absrp_jobs::point::point_value(&args))
         .map_err(err)?;
     to_py(py, &v)
 }
@@ -297,7 +297,7 @@ fn equilibrium(
         )));
     }
     let db = ThermoDb::embedded();
-    let th = |e: absrp_thermo::ThermoError| err(CliError::from(e));
+    let th = |e: absrp_thermo::ThermoError| err(JobError::from(e));
     let prop = Propellant::magnesium(&db, fp, t_fuel, ox, t_ox, of).map_err(th)?;
     let r = prop.reactants(&db).map_err(th)?;
     let c = match problem.to_ascii_lowercase().as_str() {
@@ -379,7 +379,7 @@ impl Map {
         must_exist(&path, "path")?;
         let m = py
             .allow_threads(|| PropMap::open(&path))
-            .map_err(|e| err(CliError::from(e)))?;
+            .map_err(|e| err(JobError::from(e)))?;
         Ok(Self { m: Arc::new(m) })
     }
 
@@ -399,7 +399,7 @@ impl Map {
         )?;
         let m = py
             .allow_threads(|| MapSource::default_cache().map(&ThermoDb::embedded(), of, model))
-            .map_err(|e| err(CliError::from(e)))?;
+            .map_err(|e| err(JobError::from(e)))?;
         Ok(Self { m: Arc::new(m) })
     }
 
@@ -563,9 +563,9 @@ fn fly(py: Python<'_>, config: &Bound<'_, PyAny>, map: Option<PathBuf>) -> PyRes
         must_exist(m, "map")?;
     }
     let (cfg, res) = py
-        .allow_threads(|| absrp_cli::fly::fly_mission(&text, &source, map.as_deref()))
+        .allow_threads(|| absrp_jobs::fly::fly_mission(&text, &source, map.as_deref()))
         .map_err(err)?;
-    let summary = absrp_cli::fly::summary_value(&cfg, &res, vec![]).map_err(err)?;
+    let summary = absrp_jobs::fly::summary_value(&cfg, &res, vec![]).map_err(err)?;
     let out = PyDict::new(py);
     out.set_item("summary", to_py(py, &summary)?)?;
     let events = serde_json::to_value(&res.trajectory.events)
@@ -617,10 +617,10 @@ fn sweep(
     }
     let res = py
         .allow_threads(|| {
-            absrp_cli::sweep::sweep_text(&text, &source, path.as_deref(), maps.as_deref(), threads)
+            absrp_jobs::sweep::sweep_text(&text, &source, path.as_deref(), maps.as_deref(), threads)
         })
         .map_err(err)?;
-    let rows = absrp_cli::sweep::summary_rows(&res).map_err(err)?;
+    let rows = absrp_jobs::sweep::summary_rows(&res).map_err(err)?;
     to_py(py, &serde_json::Value::Array(rows))
 }
 
@@ -630,14 +630,320 @@ fn sweep(
 fn land(py: Python<'_>, config: &Bound<'_, PyAny>) -> PyResult<PyObject> {
     let (text, source, _) = config_text(config)?;
     let (v, _) = py
-        .allow_threads(|| absrp_cli::land::land_value(&text, &source))
+        .allow_threads(|| absrp_jobs::land::land_value(&text, &source))
         .map_err(err)?;
     to_py(py, &v)
 }
 
+/// Rows of serde values as numpy columns (bool, integer or float per the first row; other
+/// values as lists).
+fn columns<'py>(py: Python<'py>, rows: &[serde_json::Value]) -> PyResult<Bound<'py, PyDict>> {
+    let cols = PyDict::new(py);
+    if let Some(first) = rows.first().and_then(|r| r.as_object()) {
+        for (k, v0) in first {
+            let col = rows.iter().map(|r| &r[k]);
+            match v0 {
+                serde_json::Value::Bool(_) => {
+                    let v: Vec<bool> = col.map(|x| x.as_bool().unwrap_or(false)).collect();
+                    cols.set_item(k, v.into_pyarray(py))?;
+                }
+                serde_json::Value::Number(n) if !n.is_f64() => {
+                    let v: Vec<i64> = col.map(|x| x.as_i64().unwrap_or(-1)).collect();
+                    cols.set_item(k, v.into_pyarray(py))?;
+                }
+                serde_json::Value::Number(_) | serde_json::Value::Null => {
+                    let v: Vec<f64> = col.map(|x| x.as_f64().unwrap_or(f64::NAN)).collect();
+                    cols.set_item(k, v.into_pyarray(py))?;
+                }
+                _ => {
+                    let v: Vec<PyObject> = col.map(|x| to_py(py, x)).collect::<PyResult<_>>()?;
+                    cols.set_item(k, v)?;
+                }
+            }
+        }
+    }
+    Ok(cols)
+}
+
+fn json<T: serde::Serialize>(v: &T) -> PyResult<serde_json::Value> {
+    serde_json::to_value(v).map_err(|e| ComputationError::new_err(e.to_string()))
+}
+
+/// Where and how a job runs, from the Python arguments (`shard` "I/N"; None: the Slurm
+/// array task when one is set, as on the command line).
+fn run_options(
+    out: PathBuf,
+    threads: Option<usize>,
+    shard: Option<&str>,
+    resume: bool,
+) -> PyResult<absrp_jobs::driver::RunOptions> {
+    Ok(absrp_jobs::driver::RunOptions {
+        out_dir: out,
+        threads,
+        shard: absrp_jobs::shard::Shard::from_flag_or_env(shard).map_err(err)?,
+        resume,
+    })
+}
+
+/// The common part of a job's result: {"kind": "set" | "shard" | "resumed", "out", "files",
+/// "seconds"} (seconds of work; 0 when resumed).
+fn outcome_dict<'py, J: absrp_jobs::driver::SetJob>(
+    py: Python<'py>,
+    out: &std::path::Path,
+    outcome: &absrp_jobs::driver::Outcome<J>,
+) -> PyResult<Bound<'py, PyDict>> {
+    use absrp_jobs::driver::Outcome;
+    let d = PyDict::new(py);
+    d.set_item("out", out.display().to_string())?;
+    match outcome {
+        Outcome::Set { files, seconds, .. } => {
+            d.set_item("kind", "set")?;
+            d.set_item("files", files.clone())?;
+            d.set_item("seconds", *seconds)?;
+        }
+        Outcome::Shard { shard, seconds, .. } => {
+            d.set_item("kind", "shard")?;
+            d.set_item("shard", format!("{}/{}", shard.index, shard.count))?;
+            d.set_item("files", Vec::<String>::new())?;
+            d.set_item("seconds", *seconds)?;
+        }
+        Outcome::Resumed { files } => {
+            d.set_item("kind", "resumed")?;
+            d.set_item("files", files.clone())?;
+            d.set_item("seconds", 0.0)?;
+        }
+    }
+    Ok(d)
+}
+
+/// Monte Carlo of one mission (an `absrp-sweep mc` config file; its mission path is relative
+/// to it), written as the output set `out`. Returns the outcome with "summary" (what
+/// `mc_summary.json` holds besides the config), "nominal" and "runs" (each run's drawn inputs
+/// and outcome as numpy columns) for a whole set or a shard.
+#[pyfunction]
+#[pyo3(signature = (config, out, runs=None, seed=None, threads=None, maps=None, shard=None, resume=false))]
+#[allow(clippy::too_many_arguments)]
+fn monte_carlo(
+    py: Python<'_>,
+    config: PathBuf,
+    out: PathBuf,
+    runs: Option<usize>,
+    seed: Option<u64>,
+    threads: Option<usize>,
+    maps: Option<PathBuf>,
+    shard: Option<&str>,
+    resume: bool,
+) -> PyResult<PyObject> {
+    use absrp_jobs::driver::Outcome;
+    use absrp_jobs::mc::{McJob, McOptions};
+    must_exist(&config, "config")?;
+    let o = McOptions {
+        config,
+        runs,
+        seed,
+        out_dir: out.clone(),
+        threads,
+        maps,
+        shard: None,
+        replay: None,
+        resume,
+    };
+    let run = run_options(out.clone(), threads, shard, resume)?;
+    let (job, outcome) = py
+        .allow_threads(|| {
+            let job = McJob::load(&o)?;
+            let outcome = absrp_jobs::driver::run(&job, &run, &absrp_jobs::Quiet)?;
+            Ok::<_, JobError>((job, outcome))
+        })
+        .map_err(err)?;
+    let d = outcome_dict(py, &out, &outcome)?;
+    d.set_item("name", job.cfg.name.clone())?;
+    d.set_item("seed", job.cfg.seed)?;
+    let runs_of = |r: &absrp_jobs::mc::McRuns| -> PyResult<Vec<serde_json::Value>> {
+        r.inputs
+            .iter()
+            .zip(&r.runs)
+            .map(|(x, r)| {
+                let mut row = serde_json::Map::new();
+                for (n, v) in absrp_traj::montecarlo::INPUT_NAMES.iter().zip(x.values) {
+                    row.insert(n.to_string(), serde_json::json!(v));
+                }
+                if let serde_json::Value::Object(m) = json(r)? {
+                    row.extend(m);
+                }
+                Ok(serde_json::Value::Object(row))
+            })
+            .collect()
+    };
+    match &outcome {
+        Outcome::Set {
+            summary, output, ..
+        } => {
+            d.set_item("summary", to_py(py, &json(summary)?)?)?;
+            d.set_item("nominal", to_py(py, &json(&output.nominal)?)?)?;
+            d.set_item("runs", columns(py, &runs_of(output)?)?)?;
+        }
+        Outcome::Shard { output, .. } => {
+            d.set_item("nominal", to_py(py, &json(&output.nominal)?)?)?;
+            d.set_item("runs", columns(py, &runs_of(output)?)?)?;
+        }
+        Outcome::Resumed { .. } => {}
+    }
+    Ok(d.into_any().unbind())
+}
+
+/// The §4.3 propulsion-system exploration (`absrp-sweep explore` configs; None: the bundled
+/// study) written as the output set `out`. Returns the outcome with "points" (numpy
+/// columns) and "text" (variance shares and fits, as the command prints them).
+#[pyfunction]
+#[pyo3(signature = (out, config=None, threads=None, maps=None, shard=None, resume=false))]
+fn explore(
+    py: Python<'_>,
+    out: PathBuf,
+    config: Option<PathBuf>,
+    threads: Option<usize>,
+    maps: Option<PathBuf>,
+    shard: Option<&str>,
+    resume: bool,
+) -> PyResult<PyObject> {
+    use absrp_jobs::driver::Outcome;
+    use absrp_jobs::explore::ExploreJob;
+    if let Some(c) = &config {
+        must_exist(c, "config")?;
+    }
+    let run = run_options(out.clone(), threads, shard, resume)?;
+    let (job, outcome) = py
+        .allow_threads(|| {
+            let job = ExploreJob::load(config.as_deref(), maps.as_deref())?;
+            let outcome = absrp_jobs::driver::run(&job, &run, &absrp_jobs::Quiet)?;
+            Ok::<_, JobError>((job, outcome))
+        })
+        .map_err(err)?;
+    let d = outcome_dict(py, &out, &outcome)?;
+    d.set_item("name", job.cfg.name.clone())?;
+    let points = |p: &[absrp_sizing::explore::Point]| -> PyResult<Vec<serde_json::Value>> {
+        p.iter().map(json).collect()
+    };
+    match &outcome {
+        Outcome::Set {
+            summary, output, ..
+        } => {
+            d.set_item("text", summary.clone())?;
+            d.set_item("points", columns(py, &points(output)?)?)?;
+        }
+        Outcome::Shard { output, .. } => {
+            d.set_item("points", columns(py, &points(output)?)?)?;
+        }
+        Outcome::Resumed { .. } => {}
+    }
+    Ok(d.into_any().unbind())
+}
+
+/// Generate a map set (`absrp-map generate` configs: a dict, a TOML path or TOML text; None:
+/// the default set) into `out`. Returns the outcome with "maps" (the map files written),
+/// "text" (the summary the command prints); open a map with `Map.open`.
+#[pyfunction]
+#[pyo3(signature = (out, config=None, thermo=None, shard=None, resume=false))]
+fn generate_maps(
+    py: Python<'_>,
+    out: PathBuf,
+    config: Option<&Bound<'_, PyAny>>,
+    thermo: Option<PathBuf>,
+    shard: Option<&str>,
+    resume: bool,
+) -> PyResult<PyObject> {
+    use absrp_jobs::driver::Outcome;
+    use absrp_jobs::maps::MapsJob;
+    let cfg = match config {
+        None => absrp_propmap::MapConfig::default(),
+        Some(c) => {
+            let (text, source, _) = config_text(c)?;
+            absrp_propmap::MapConfig::from_toml(&text).map_err(|e| bad(format!("{source}: {e}")))?
+        }
+    };
+    if let Some(t) = &thermo {
+        must_exist(t, "thermo")?;
+    }
+    let run = run_options(out.clone(), None, shard, resume)?;
+    let (job, outcome) = py
+        .allow_threads(|| {
+            let job = MapsJob::new(cfg, Some(&out), thermo.as_deref())?;
+            let outcome = absrp_jobs::driver::run(&job, &run, &absrp_jobs::Quiet)?;
+            Ok::<_, JobError>((job, outcome))
+        })
+        .map_err(err)?;
+    let d = outcome_dict(py, &out, &outcome)?;
+    let map_files = |o: &absrp_jobs::maps::MapsOutput| -> Vec<String> {
+        o.maps
+            .iter()
+            .map(|(m, _)| {
+                job.dir()
+                    .join(absrp_propmap::map_file_name(m))
+                    .display()
+                    .to_string()
+            })
+            .collect()
+    };
+    match &outcome {
+        Outcome::Set {
+            summary, output, ..
+        } => {
+            d.set_item("text", summary.clone())?;
+            d.set_item("maps", map_files(output))?;
+        }
+        Outcome::Shard { output, .. } => d.set_item("maps", map_files(output))?,
+        Outcome::Resumed { .. } => {}
+    }
+    Ok(d.into_any().unbind())
+}
+
+/// A single-shot study that writes CSV files into `out` and returns its text.
+fn run_study(
+    py: Python<'_>,
+    out: &std::path::Path,
+    run: impl FnOnce() -> Result<String, JobError> + Send,
+) -> PyResult<PyObject> {
+    let text = py.allow_threads(run).map_err(err)?;
+    let d = PyDict::new(py);
+    d.set_item("out", out.display().to_string())?;
+    d.set_item("text", text)?;
+    Ok(d.into_any().unbind())
+}
+
+/// The Mg-particle burn-time study (`absrp-map droplet` configs) into `out`: its CSV and
+/// plots; returns {"out", "text"}.
+#[pyfunction]
+fn droplet(py: Python<'_>, config: PathBuf, out: PathBuf) -> PyResult<PyObject> {
+    must_exist(&config, "config")?;
+    let o = absrp_jobs::droplet::DropletOptions {
+        config,
+        out_dir: out.clone(),
+    };
+    run_study(py, &out, || absrp_jobs::droplet::run(o))
+}
+
+/// A kinetics study (`absrp-map kinetics ignition|burn` configs; `study` "ignition" or
+/// "burn") into `out`: its CSV and plots; returns {"out", "text"}.
+#[pyfunction]
+fn kinetics(py: Python<'_>, study: &str, config: PathBuf, out: PathBuf) -> PyResult<PyObject> {
+    must_exist(&config, "config")?;
+    let o = absrp_jobs::kinetics::KineticsOptions {
+        config,
+        out_dir: out.clone(),
+    };
+    match choice("study", study, &[("ignition", true), ("burn", false)])? {
+        true => run_study(py, &out, || {
+            absrp_jobs::kinetics::run_ignition(o, &absrp_jobs::Quiet)
+        }),
+        false => run_study(py, &out, || {
+            absrp_jobs::kinetics::run_burn(o, &absrp_jobs::Quiet)
+        }),
+    }
+}
+
 /// A library error as the CLI would map it (input → AbsrpError, numerics → ComputationError).
 fn sizing_err(e: absrp_sizing::SizingError) -> PyErr {
-    err(CliError::from(e))
+    err(JobError::from(e))
 }
 
 /// The on-board compressor at one state (the sizing library's subsystem model): shaft power
@@ -702,6 +1008,11 @@ fn _absrp(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(land, m)?)?;
     m.add_function(wrap_pyfunction!(compressor_power, m)?)?;
     m.add_function(wrap_pyfunction!(oxidizer_tank, m)?)?;
+    m.add_function(wrap_pyfunction!(monte_carlo, m)?)?;
+    m.add_function(wrap_pyfunction!(explore, m)?)?;
+    m.add_function(wrap_pyfunction!(generate_maps, m)?)?;
+    m.add_function(wrap_pyfunction!(droplet, m)?)?;
+    m.add_function(wrap_pyfunction!(kinetics, m)?)?;
     m.add_class::<Map>()?;
     Ok(())
 }

@@ -329,3 +329,109 @@ def test_subsystem_models_equal_the_cli_json():
         absrp.oxidizer_tank(1000.0, state="gas")
     with pytest.raises(absrp.AbsrpError, match="polytropic_efficiency"):
         absrp.compressor_power(1.0, 300.0, 2.0, efficiency=-1.0)
+
+
+def manifest_files(d):
+    """A set's files by path → SHA-256, from its manifest."""
+    m = json.loads((Path(d) / "manifest.json").read_text())
+    return {f["path"]: f["sha256"] for f in m["files"]}
+
+
+def test_monte_carlo_writes_the_cli_set_and_returns_its_runs(tmp_path):
+    cfg = DATA / "mc_rocket_only.toml"
+    cli("absrp-sweep", "mc", "--config", cfg, "--runs", "4", "--seed", "5", "--quiet",
+        "--out", tmp_path / "cli")
+    mc = absrp.monte_carlo(cfg, tmp_path / "py", runs=4, seed=5, threads=2)
+    assert mc.kind == "set" and mc.seed == 5
+    # the same job through the library writes the same bytes as the command
+    assert manifest_files(tmp_path / "py") == manifest_files(tmp_path / "cli")
+    rows = list(csv.DictReader((tmp_path / "cli" / "runs.csv").open()))
+    assert list(mc.runs["run"]) == [int(r["run"]) for r in rows]
+    for col in ["propellant_kg", "touchdown_speed_m_s", "density_scale"]:
+        assert np.array_equal(mc.runs[col], np.array([float(r[col]) for r in rows])), col
+    assert list(mc.runs["landed"]) == [r["landed"] == "true" for r in rows]
+    assert mc.summary.landed == int(np.sum(mc.runs["landed"]))
+    assert mc.landed_fraction() == mc.summary.landed / 4
+    assert mc.nominal.landed
+    # resume: the verified set is there, nothing runs, nothing changes
+    again = absrp.monte_carlo(cfg, tmp_path / "py", runs=4, seed=5, resume=True)
+    assert again.kind == "resumed" and manifest_files(tmp_path / "py") == manifest_files(tmp_path / "cli")
+    # one shard of the same job: its runs are the set's
+    s = absrp.monte_carlo(cfg, tmp_path / "s2", runs=4, seed=5, shard="2/2")
+    assert s.kind == "shard" and list(s.runs["run"]) == [1, 3]
+    assert np.array_equal(s.runs["propellant_kg"], mc.runs["propellant_kg"][[1, 3]])
+    with pytest.raises(absrp.AbsrpError, match="--shard"):
+        absrp.monte_carlo(cfg, tmp_path / "bad", runs=4, shard="3/2")
+
+
+TINY_EXPLORE = """name = "py explore"
+inlet_area_m2 = 22.0
+folds = 2
+seed = 7
+[levels]
+of = [4.0, 12.0]
+expansion_ratio = [5.0, 20.0]
+exit_area_m2 = [10.0]
+pressure_ratio = [5.0, 40.0]
+altitude_km = [4.0, 14.0]
+speed_m_s = [500.0, 1100.0]
+"""
+
+
+def test_explore_and_map_generation_write_the_cli_sets(tmp_path, monkeypatch):
+    cfg = tmp_path / "explore.toml"
+    cfg.write_text(TINY_EXPLORE)
+    cli("absrp-sweep", "explore", "--config", cfg, "--quiet", "--out", tmp_path / "cli")
+    e = absrp.explore(tmp_path / "py", config=cfg)
+    assert manifest_files(tmp_path / "py") == manifest_files(tmp_path / "cli")
+    assert len(e.points["index"]) == 2 * 2 * 1 * 2 * 2 * 2
+    assert "variance" in e.text or "R²" in e.text
+    maps = {"grid": {"n_p_comb": 5, "n_p_exp": 5, "n_mdot": 5},
+            "propellant": {"of": [4.0], "models": ["cp"]},
+            "output": {"dir": "unused", "plots": False}}
+    # a map's header records the set directory as given: both write "maps" from their own cwd
+    (tmp_path / "a").mkdir()
+    (tmp_path / "b").mkdir()
+    monkeypatch.chdir(tmp_path / "b")
+    m = absrp.generate_maps("maps", config=maps)
+    assert m.kind == "set" and len(m.maps) == 1
+    assert m.open(0).of == 4.0
+    tcfg = tmp_path / "maps.toml"
+    tcfg.write_text(tomllib_dumps(maps))
+    p = subprocess.run([str(BIN / "absrp-map"), "generate", "--config", str(tcfg), "--quiet",
+                        "--out", "maps"], cwd=tmp_path / "a", capture_output=True, text=True)
+    assert p.returncode == 0, p.stderr
+    got, want = manifest_files(tmp_path / "b" / "maps"), manifest_files(tmp_path / "a" / "maps")
+    for name in m.maps:
+        f = Path(name).name
+        assert got[f] == want[f], f
+    with pytest.raises(absrp.AbsrpError, match="n_p_comb"):
+        absrp.generate_maps(tmp_path / "bad", config={"grid": {"n_p_comb": 1}})
+
+
+def tomllib_dumps(d):
+    """A two-level dict of scalars and lists as TOML (enough for a map config)."""
+    out = []
+    for table, kv in d.items():
+        out.append(f"[{table}]")
+        for k, v in kv.items():
+            out.append(f"{k} = {json.dumps(v)}")
+    return "\n".join(out) + "\n"
+
+
+def test_droplet_and_kinetics_studies_write_the_cli_files(tmp_path):
+    cfg = DATA / "droplet_fig26.toml"
+    cli("absrp-map", "droplet", "--config", cfg, "--out", tmp_path / "cli")
+    r = absrp.droplet(cfg, tmp_path / "py")
+    assert r.text and "fig26" in r.text
+    name = "fig26_burn_time_200kPa.csv"
+    assert (tmp_path / "py" / name).read_bytes() == (tmp_path / "cli" / name).read_bytes()
+    burn = (DATA / "kinetics_fig23.toml").read_text()
+    burn = burn.replace("temperatures_k = [2029.0, 2250.0, 2500.0, 2750.0, 3000.0]",
+                        "temperatures_k = [2500.0]").replace("n = 31", "n = 3")
+    bcfg = tmp_path / "burn.toml"
+    bcfg.write_text(burn)
+    k = absrp.kinetics("burn", bcfg, tmp_path / "k")
+    assert (tmp_path / "k" / "kinetics_fig23.csv").is_file() and k.text
+    with pytest.raises(absrp.AbsrpError, match="study"):
+        absrp.kinetics("melt", bcfg, tmp_path / "k2")

@@ -33,6 +33,15 @@ __all__ = [
     "land",
     "compressor_power",
     "oxidizer_tank",
+    "JobRun",
+    "MonteCarlo",
+    "Exploration",
+    "MapSet",
+    "monte_carlo",
+    "explore",
+    "generate_maps",
+    "droplet",
+    "kinetics",
 ]
 
 
@@ -232,3 +241,142 @@ def land(config: Config) -> Result:
     """One fuel-optimal landing-guidance solve (an ``absrp-sweep land`` config), as
     ``absrp-sweep land --json``; ``status`` is "solved" or "infeasible"."""
     return Result(_absrp.land(_config(config)))
+
+
+class JobRun:
+    """What a job wrote into its output directory: ``kind`` ("set": a whole output set,
+    "shard": one shard for a later merge, "resumed": ``resume=True`` found this job's
+    verified set already there and ran nothing), ``out`` (the directory), ``files`` (the
+    published files of a whole set), ``seconds`` (the work), ``text`` (what the command
+    prints, where the job has one)."""
+
+    def __init__(self, data: Dict[str, Any]):
+        self.kind: str = data.get("kind", "set")
+        self.out: str = data["out"]
+        self.files: List[str] = list(data.get("files", []))
+        self.seconds: float = float(data.get("seconds", 0.0))
+        self.text: Optional[str] = data.get("text")
+
+    def __repr__(self) -> str:
+        return f"absrp.{type(self).__name__}({self.kind!r}, out={self.out!r}, {len(self.files)} files)"
+
+
+class MonteCarlo(JobRun):
+    """A Monte Carlo set or shard: ``summary`` (as ``mc_summary.json``: landed count, failure
+    taxonomy, percentiles, rank correlations; whole sets only), ``nominal`` (the undispersed
+    run) and ``runs`` (name → numpy array: each run's drawn inputs and outcome)."""
+
+    def __init__(self, data: Dict[str, Any]):
+        super().__init__(data)
+        self.name: Optional[str] = data.get("name")
+        self.seed: Optional[int] = data.get("seed")
+        self.summary: Optional[Result] = _wrap(data["summary"]) if "summary" in data else None
+        self.nominal: Optional[Result] = _wrap(data["nominal"]) if "nominal" in data else None
+        self.runs: Dict[str, np.ndarray] = data.get("runs", {})
+
+    def landed_fraction(self) -> float:
+        """The fraction of the runs here that landed."""
+        landed = self.runs.get("landed")
+        return float(np.mean(landed)) if landed is not None and len(landed) else float("nan")
+
+    def to_pandas(self):
+        """The runs as a pandas DataFrame (needs pandas)."""
+        import pandas as pd
+
+        return pd.DataFrame(self.runs)
+
+
+class Exploration(JobRun):
+    """The §4.3 exploration: ``points`` (name → numpy array, one entry per factorial point) and
+    ``text`` (variance shares per factor, response-surface fits)."""
+
+    def __init__(self, data: Dict[str, Any]):
+        super().__init__(data)
+        self.name: Optional[str] = data.get("name")
+        self.points: Dict[str, np.ndarray] = data.get("points", {})
+
+    def to_pandas(self):
+        """The points as a pandas DataFrame (needs pandas)."""
+        import pandas as pd
+
+        return pd.DataFrame(self.points)
+
+
+class MapSet(JobRun):
+    """A generated map set: ``maps`` (the map files written), ``text`` (the summary)."""
+
+    def __init__(self, data: Dict[str, Any]):
+        super().__init__(data)
+        self.maps: List[str] = list(data.get("maps", []))
+
+    def open(self, k: int = 0) -> Map:
+        """Map ``k`` of the set."""
+        return Map.open(self.maps[k])
+
+
+def _path(p: Optional[Union[str, os.PathLike]]) -> Optional[str]:
+    return None if p is None else os.fspath(p)
+
+
+def monte_carlo(
+    config: Union[str, os.PathLike],
+    out: Union[str, os.PathLike],
+    runs: Optional[int] = None,
+    seed: Optional[int] = None,
+    threads: Optional[int] = None,
+    maps: Optional[Union[str, os.PathLike]] = None,
+    shard: Optional[str] = None,
+    resume: bool = False,
+) -> MonteCarlo:
+    """Monte Carlo of one mission (an ``absrp-sweep mc`` config file; its ``mission`` path is
+    relative to it), written as the output set ``out`` exactly as ``absrp-sweep mc`` writes
+    it. ``runs``/``seed`` override the config's; ``shard``: "I/N" for one shard (``None``: the
+    Slurm array task when one is set); ``resume``: do nothing if ``out`` holds this job's
+    verified set."""
+    return MonteCarlo(
+        _absrp.monte_carlo(
+            os.fspath(config), os.fspath(out), runs, seed, threads, _path(maps), shard, resume
+        )
+    )
+
+
+def explore(
+    out: Union[str, os.PathLike],
+    config: Optional[Union[str, os.PathLike]] = None,
+    threads: Optional[int] = None,
+    maps: Optional[Union[str, os.PathLike]] = None,
+    shard: Optional[str] = None,
+    resume: bool = False,
+) -> Exploration:
+    """The §4.3 propulsion-system exploration (an ``absrp-sweep explore`` config file;
+    ``None``: the bundled study) written as the output set ``out``."""
+    return Exploration(
+        _absrp.explore(os.fspath(out), _path(config), threads, _path(maps), shard, resume)
+    )
+
+
+def generate_maps(
+    out: Union[str, os.PathLike],
+    config: Optional[Config] = None,
+    thermo: Optional[Union[str, os.PathLike]] = None,
+    shard: Optional[str] = None,
+    resume: bool = False,
+) -> MapSet:
+    """Generate a propulsion-map set (an ``absrp-map generate`` config as a dict, a TOML path
+    or TOML text; ``None``: the default set) into ``out``, as ``absrp-map generate`` does."""
+    return MapSet(
+        _absrp.generate_maps(
+            os.fspath(out), None if config is None else _config(config), _path(thermo), shard, resume
+        )
+    )
+
+
+def droplet(config: Union[str, os.PathLike], out: Union[str, os.PathLike]) -> JobRun:
+    """The Mg-particle burn-time study (an ``absrp-map droplet`` config file) into ``out``."""
+    return JobRun(_absrp.droplet(os.fspath(config), os.fspath(out)))
+
+
+def kinetics(study: str, config: Union[str, os.PathLike], out: Union[str, os.PathLike]) -> JobRun:
+    """A kinetics study, ``study`` "ignition" or "burn" (``absrp-map kinetics ignition|burn``
+    config files), into ``out``."""
+    return JobRun(_absrp.kinetics(study, os.fspath(config), os.fspath(out)))

@@ -82,3 +82,58 @@ def oxidizer_tank(
     temperature_k: float = ...,
     pressure_pa: Optional[float] = ...,
 ) -> Result: ...
+
+class JobRun:
+    kind: str
+    out: str
+    files: List[str]
+    seconds: float
+    text: Optional[str]
+
+class MonteCarlo(JobRun):
+    name: Optional[str]
+    seed: Optional[int]
+    summary: Optional[Result]
+    nominal: Optional[Result]
+    runs: Dict[str, np.ndarray]
+    def landed_fraction(self) -> float: ...
+    def to_pandas(self) -> Any: ...
+
+class Exploration(JobRun):
+    name: Optional[str]
+    points: Dict[str, np.ndarray]
+    def to_pandas(self) -> Any: ...
+
+class MapSet(JobRun):
+    maps: List[str]
+    def open(self, k: int = ...) -> Map: ...
+
+PathLike = Union[str, os.PathLike]
+
+def monte_carlo(
+    config: PathLike,
+    out: PathLike,
+    runs: Optional[int] = ...,
+    seed: Optional[int] = ...,
+    threads: Optional[int] = ...,
+    maps: Optional[PathLike] = ...,
+    shard: Optional[str] = ...,
+    resume: bool = ...,
+) -> MonteCarlo: ...
+def explore(
+    out: PathLike,
+    config: Optional[PathLike] = ...,
+    threads: Optional[int] = ...,
+    maps: Optional[PathLike] = ...,
+    shard: Optional[str] = ...,
+    resume: bool = ...,
+) -> Exploration: ...
+def generate_maps(
+    out: PathLike,
+    config: Optional[Config] = ...,
+    thermo: Optional[PathLike] = ...,
+    shard: Optional[str] = ...,
+    resume: bool = ...,
+) -> MapSet: ...
+def droplet(config: PathLike, out: PathLike) -> JobRun: ...
+def kinetics(study: str, config: PathLike, out: PathLike) -> JobRun: ...
