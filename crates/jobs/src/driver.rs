@@ -14,7 +14,7 @@
 //!    and publishes it in one atomic step ([`crate::outset`]).
 //!
 //! [`merge`] joins shards: it verifies every shard ([`crate::shard::read_shards`]), rebuilds
-//! the job and its whole output from them ([`Job::from_shards`]) and writes the set an
+//! the job and its whole output from them ([`SetJob::from_shards`]) and writes the set an
 //! unsharded run writes, byte for byte.
 //!
 //! Libraries never print: progress goes to the caller's [`Observe`] (the command-line tools
