@@ -11,7 +11,6 @@ use absrp_kinetics::{
     StudyOptions,
 };
 use absrp_thermo::ThermoDb;
-use absrp_traj::shock::normal_shock;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
@@ -194,12 +193,10 @@ fn check_of(of: f64) -> Result<(), JobError> {
     Ok(())
 }
 
-/// Oxidizer state entering the combustor: normal shock (if supersonic) then isentropic
-/// compression by `pr` with ratio of specific heats `gamma` (thesis §2.3.3, Table 2).
+/// The oxidizer state of a trajectory point after the shock and the compressor
+/// ([`absrp_traj::shock::compressed_oxidizer`]).
 pub fn compressed_oxidizer(pt: &TrajectoryPoint, gamma: f64, pr: f64) -> (f64, f64) {
-    let s = normal_shock(pt.mach, pt.p_pa, pt.t_k, 0.0, gamma);
-    let t_ps = pt.t_k * s.t_ratio_ps;
-    (s.p_ps_pa * pr, t_ps * pr.powf((gamma - 1.0) / gamma))
+    absrp_traj::shock::compressed_oxidizer(pt.mach, pt.p_pa, pt.t_k, gamma, pr)
 }
 
 #[derive(Debug, Clone, Serialize)]

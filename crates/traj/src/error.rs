@@ -21,7 +21,7 @@ pub enum TrajError {
     Integrator(String),
     /// The guidance solver failed on a problem it should solve (numerics, not physics).
     #[error("landing guidance: {0}")]
-    Guidance(String),
+    Guidance(#[from] GuidanceError),
     /// No landing exists from the state (physics: too low, too fast, too little thrust or
     /// propellant).
     #[error("cannot land from here: {0}")]
@@ -39,6 +39,27 @@ pub enum TrajError {
     /// Two legs of a trajectory that do not join (a state jump that is not a declared event).
     #[error("trajectory discontinuity: {0}")]
     Discontinuity(String),
+}
+
+/// Why the landing-guidance SOCP failed on a problem it should solve; the solver's own error
+/// is kept as the source.
+#[derive(Debug, Error)]
+pub enum GuidanceError {
+    #[error("solver settings: {0}")]
+    Settings(#[from] clarabel::solver::DefaultSettingsBuilderError),
+    #[error("SOCP set-up: {0:?}")]
+    Setup(#[source] clarabel::solver::SolverError),
+    /// Clarabel stopped with a status that is neither a solution nor infeasibility.
+    #[error(
+        "SOCP ended {status:?} after {iterations} iterations (primal residual {primal_residual:.2e})"
+    )]
+    Ended {
+        status: clarabel::solver::SolverStatus,
+        iterations: u32,
+        primal_residual: f64,
+    },
+    #[error("SOCP returned a non-finite solution")]
+    NonFinite,
 }
 
 pub type Result<T> = std::result::Result<T, TrajError>;

@@ -33,7 +33,7 @@ pub mod stop;
 /// Aeroshells, heating, bank profile.
 pub mod vehicle;
 
-pub use error::{Result, TrajError};
+pub use error::{GuidanceError, Result, TrajError};
 
 // The types one trajectory needs, at the crate root (`use absrp_traj::{Flight, Phase, ...}`).
 pub use atmosphere::{

@@ -63,3 +63,31 @@ pub fn shock_total_pressure_ratio(mach: f64, gamma: f64) -> f64 {
 pub fn total_to_static(mach: f64, gamma: f64) -> f64 {
     (1.0 + 0.5 * (gamma - 1.0) * mach * mach).powf(gamma / (gamma - 1.0))
 }
+
+/// Oxidizer state entering the combustor, (pressure Pa, temperature K): the ingested stream
+/// of Mach `mach` at `p_pa`, `t_k` through a normal shock (if supersonic, Eqs 38 and 42) and
+/// then compressed isentropically by the pressure ratio `pr` with ratio of specific heats
+/// `gamma` (thesis §2.3.3, Table 2; the state of the ignition study, §2.4.2).
+pub fn compressed_oxidizer(mach: f64, p_pa: f64, t_k: f64, gamma: f64, pr: f64) -> (f64, f64) {
+    let s = normal_shock(mach, p_pa, t_k, 0.0, gamma);
+    let t_ps = t_k * s.t_ratio_ps;
+    (s.p_ps_pa * pr, t_ps * pr.powf((gamma - 1.0) / gamma))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn compression_after_the_shock_follows_the_closed_forms() {
+        // subsonic: no shock, isentropic compression of the freestream
+        let (p, t) = compressed_oxidizer(0.8, 600.0, 210.0, 1.3, 10.0);
+        assert!((p - 6000.0).abs() < 1e-9);
+        assert!((t - 210.0 * 10f64.powf(0.3 / 1.3)).abs() < 1e-9);
+        // Mach 2, γ 1.3: p2/p1 = 1 + 2γ/(γ+1)(M²−1) = 4.3913…, then ×pr
+        let (p, t) = compressed_oxidizer(2.0, 600.0, 210.0, 1.3, 1.0);
+        assert!((p / 600.0 - (1.0 + 2.0 * 1.3 / 2.3 * 3.0)).abs() < 1e-12);
+        let tr = (0.3 * 4.0 + 2.0) * (2.0 * 1.3 * 4.0 - 0.3) / (2.3f64.powi(2) * 4.0);
+        assert!((t / 210.0 - tr).abs() < 1e-12);
+    }
+}

@@ -4,7 +4,7 @@
 //! r (3), v (3), z, u (3), σ.
 
 use super::{LandingProblem, PlanNode, G0_M_S2};
-use crate::error::{Result, TrajError};
+use crate::error::{GuidanceError, Result};
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{
     DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT,
@@ -453,10 +453,10 @@ impl SolverCache {
             // data updates need the program as given (nothing presolved away)
             .presolve_enable(false)
             .build()
-            .map_err(|e| TrajError::Guidance(format!("solver settings: {e}")))?;
+            .map_err(GuidanceError::Settings)?;
         let pm = CscMatrix::zeros((a.n, a.n));
-        let solver = DefaultSolver::new(&pm, q, a, b, cones, settings)
-            .map_err(|e| TrajError::Guidance(format!("SOCP set-up: {e:?}")))?;
+        let solver =
+            DefaultSolver::new(&pm, q, a, b, cones, settings).map_err(GuidanceError::Setup)?;
         // one kept solver per node count and tolerance
         self.slots
             .retain(|s| !(s.n == n && s.tol == tol && s.max_iter == max_iter));
@@ -515,17 +515,17 @@ pub(super) fn solve_fixed_tf(
         | SolverStatus::InsufficientProgress
         | SolverStatus::NumericalError => return Ok(FixedTf::Infeasible(sol.status)),
         other => {
-            return Err(TrajError::Guidance(format!(
-                "SOCP ended {other:?} after {} iterations (primal residual {:.2e})",
-                sol.iterations, sol.r_prim
-            )))
+            return Err(GuidanceError::Ended {
+                status: other,
+                iterations: sol.iterations,
+                primal_residual: sol.r_prim,
+            }
+            .into())
         }
     };
     let xs = &sol.x;
     if xs.iter().any(|v| !v.is_finite()) {
-        return Err(TrajError::Guidance(
-            "SOCP returned a non-finite solution".into(),
-        ));
+        return Err(GuidanceError::NonFinite.into());
     }
     // d(−z_N)/dt_f = zᵀ ∂(A x − b)/∂t_f at the optimum (envelope theorem on the
     // Lagrangian −z_N + zᵀ(A x + s − b)), the program data differenced centrally
