@@ -577,26 +577,7 @@ fn fly(py: Python<'_>, config: &Bound<'_, PyAny>, map: Option<PathBuf>) -> PyRes
         .iter()
         .map(|s| serde_json::to_value(s).unwrap_or_default())
         .collect();
-    let cols = PyDict::new(py);
-    if let Some(first) = rows.first().and_then(|r| r.as_object()) {
-        for (k, v0) in first {
-            let col = rows.iter().map(|r| &r[k]);
-            match v0 {
-                serde_json::Value::Bool(_) => {
-                    let v: Vec<bool> = col.map(|x| x.as_bool().unwrap_or(false)).collect();
-                    cols.set_item(k, v.into_pyarray(py))?;
-                }
-                serde_json::Value::Number(n) if !n.is_f64() => {
-                    let v: Vec<i64> = col.map(|x| x.as_i64().unwrap_or(-1)).collect();
-                    cols.set_item(k, v.into_pyarray(py))?;
-                }
-                _ => {
-                    let v: Vec<f64> = col.map(|x| x.as_f64().unwrap_or(f64::NAN)).collect();
-                    cols.set_item(k, v.into_pyarray(py))?;
-                }
-            }
-        }
-    }
+    let cols = columns(py, &rows)?;
     out.set_item("samples", cols)?;
     Ok(out.into_any().unbind())
 }
