@@ -15,7 +15,8 @@ ws=target/package-check
 rm -rf "$ws" && mkdir -p "$ws"
 members=() patches=()
 for crate in target/package/absrp*-0.1.0.crate; do
-    tar xzf "$crate" -C "$ws"
+    # -m: extraction time as mtime, so cargo never takes a build of older sources for fresh
+    tar xzmf "$crate" -C "$ws"
     dir=$(basename "$crate" .crate)
     name=${dir%-0.1.0}
     members+=("\"$dir\"")

@@ -5,59 +5,62 @@ use absrp_thermo::{
     CombustionModel, Expansion, FuelPhase, Oxidizer, Propellant, Rocket, RocketPerformance,
     Station, ThermoDb, CONDENSED_EXTRAPOLATION_K,
 };
-use clap::Args;
 use serde::Serialize;
 use std::fmt::Write as _;
 
 /// Arguments of `absrp-map point` (SI units: Pa, K).
-#[derive(Debug, Args)]
+#[derive(Debug)]
+#[cfg_attr(feature = "clap", derive(clap::Args))]
 pub struct PointArgs {
     /// Oxidizer-to-fuel mass ratio (> 0).
-    #[arg(long)]
+    #[cfg_attr(feature = "clap", arg(long))]
     pub of: f64,
     /// Combustion (chamber) pressure, Pa.
-    #[arg(long = "p-comb")]
+    #[cfg_attr(feature = "clap", arg(long = "p-comb"))]
     pub p_comb: f64,
     /// Nozzle exit pressure, Pa (below the chamber pressure).
-    #[arg(long = "p-exp")]
+    #[cfg_attr(feature = "clap", arg(long = "p-exp"))]
     pub p_exp: f64,
     /// Fuel temperature, K.
-    #[arg(long = "t-fuel", default_value_t = 298.15)]
+    #[cfg_attr(feature = "clap", arg(long = "t-fuel", default_value_t = 298.15))]
     pub t_fuel: f64,
     /// Oxidizer temperature, K.
-    #[arg(long = "t-ox", default_value_t = 200.0)]
+    #[cfg_attr(feature = "clap", arg(long = "t-ox", default_value_t = 200.0))]
     pub t_ox: f64,
     /// Magnesium phase: `condensed` (Mg(cr) to 923 K, then Mg(L)) or `gas`.
-    #[arg(long = "fuel-phase", value_enum, default_value_t = FuelPhaseArg::Condensed)]
+    #[cfg_attr(feature = "clap", arg(long = "fuel-phase", value_enum, default_value_t = FuelPhaseArg::Condensed))]
     pub fuel_phase: FuelPhaseArg,
     /// Oxidizer: `co2`, or `mars` (95.32 % CO2, 2.7 % N2, 1.6 % Ar, 0.13 % O2 by volume).
-    #[arg(long, value_enum, default_value_t = OxidizerArg::Co2)]
+    #[cfg_attr(feature = "clap", arg(long, value_enum, default_value_t = OxidizerArg::Co2))]
     pub oxidizer: OxidizerArg,
     /// Chamber model: `cp` (constant pressure) or `cv` (constant volume).
-    #[arg(long, value_enum, default_value_t = ModelArg::Cp)]
+    #[cfg_attr(feature = "clap", arg(long, value_enum, default_value_t = ModelArg::Cp))]
     pub model: ModelArg,
     /// Freeze the composition at the chamber instead of shifting equilibrium.
-    #[arg(long)]
+    #[cfg_attr(feature = "clap", arg(long))]
     pub frozen: bool,
     /// NASA-9 thermo file to use instead of the embedded Mg–C–O–N–Ar database.
-    #[arg(long)]
+    #[cfg_attr(feature = "clap", arg(long))]
     pub thermo: Option<std::path::PathBuf>,
     /// Print one JSON object instead of the table.
-    #[arg(long)]
+    #[cfg_attr(feature = "clap", arg(long))]
     pub json: bool,
 }
 
-#[derive(Debug, Clone, Copy, clap::ValueEnum)]
+#[derive(Debug, Clone, Copy)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 pub enum FuelPhaseArg {
     Condensed,
     Gas,
 }
-#[derive(Debug, Clone, Copy, clap::ValueEnum)]
+#[derive(Debug, Clone, Copy)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 pub enum OxidizerArg {
     Co2,
     Mars,
 }
-#[derive(Debug, Clone, Copy, clap::ValueEnum)]
+#[derive(Debug, Clone, Copy)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 pub enum ModelArg {
     Cp,
     Cv,

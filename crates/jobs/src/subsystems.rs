@@ -5,11 +5,11 @@
 use crate::JobError;
 use absrp_sizing::subsystems::storage::{StorageConfig, StoredState, TankShape};
 use absrp_sizing::subsystems::{compressor_point, oxidizer_tank};
-use clap::{Args, Subcommand, ValueEnum};
 use std::fmt::Write as _;
 
 /// `absrp-sweep subsystems ...`.
-#[derive(Debug, Subcommand)]
+#[derive(Debug)]
+#[cfg_attr(feature = "clap", derive(clap::Subcommand))]
 pub enum SubsystemsCommand {
     /// Power to compress a CO2 stream (real CO2, polytropic) beside the thesis's Eqs 81–82.
     Compressor(CompressorArgs),
@@ -17,52 +17,55 @@ pub enum SubsystemsCommand {
     Tank(TankArgs),
 }
 
-#[derive(Debug, Args)]
-#[command(allow_negative_numbers = true)]
+#[derive(Debug)]
+#[cfg_attr(feature = "clap", derive(clap::Args))]
+#[cfg_attr(feature = "clap", command(allow_negative_numbers = true))]
 pub struct CompressorArgs {
     /// Mass flow compressed, kg/s.
-    #[arg(long = "mdot-kg-s")]
+    #[cfg_attr(feature = "clap", arg(long = "mdot-kg-s"))]
     pub mdot_kg_s: f64,
     /// Inlet stagnation temperature, K.
-    #[arg(long = "t-in-k")]
+    #[cfg_attr(feature = "clap", arg(long = "t-in-k"))]
     pub t_in_k: f64,
     /// Pressure ratio (outlet / inlet, >= 1).
-    #[arg(long = "pressure-ratio")]
+    #[cfg_attr(feature = "clap", arg(long = "pressure-ratio"))]
     pub pressure_ratio: f64,
     /// Polytropic efficiency (0, 1].
-    #[arg(long, default_value_t = 0.90)]
+    #[cfg_attr(feature = "clap", arg(long, default_value_t = 0.90))]
     pub efficiency: f64,
     /// JSON instead of text.
-    #[arg(long)]
+    #[cfg_attr(feature = "clap", arg(long))]
     pub json: bool,
 }
 
-#[derive(Debug, Clone, Copy, ValueEnum)]
+#[derive(Debug, Clone, Copy)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 pub enum StateArg {
     Liquid,
     Gas,
 }
 
-#[derive(Debug, Args)]
-#[command(allow_negative_numbers = true)]
+#[derive(Debug)]
+#[cfg_attr(feature = "clap", derive(clap::Args))]
+#[cfg_attr(feature = "clap", command(allow_negative_numbers = true))]
 pub struct TankArgs {
     /// CO2 stored, kg.
-    #[arg(long = "mass-kg")]
+    #[cfg_attr(feature = "clap", arg(long = "mass-kg"))]
     pub mass_kg: f64,
     /// `liquid` (saturated at --temperature-k) or `gas` (at --pressure-pa).
-    #[arg(long, value_enum, default_value_t = StateArg::Liquid)]
+    #[cfg_attr(feature = "clap", arg(long, value_enum, default_value_t = StateArg::Liquid))]
     pub state: StateArg,
     /// Store temperature, K.
-    #[arg(long = "temperature-k", default_value_t = 250.0)]
+    #[cfg_attr(feature = "clap", arg(long = "temperature-k", default_value_t = 250.0))]
     pub temperature_k: f64,
     /// Gas store pressure, Pa (gas only).
-    #[arg(long = "pressure-pa")]
+    #[cfg_attr(feature = "clap", arg(long = "pressure-pa"))]
     pub pressure_pa: Option<f64>,
     /// Cylinder of hemispherical heads with this overall length / diameter (default: sphere).
-    #[arg(long = "length-over-diameter")]
+    #[cfg_attr(feature = "clap", arg(long = "length-over-diameter"))]
     pub length_over_diameter: Option<f64>,
     /// JSON instead of text.
-    #[arg(long)]
+    #[cfg_attr(feature = "clap", arg(long))]
     pub json: bool,
 }
 
