@@ -122,7 +122,15 @@ pub(super) struct Solved {
     pub dprop_dtf_kg_s: f64,
 }
 
-/// Rows of one cone group: triplets and right-hand side (A x + s = b).
+/// Where [`assemble`] writes the rows of one cone group (A x + s = b).
+trait Sink {
+    /// One row: its non-zero entries (column, value) and right-hand side.
+    fn row(&mut self, entries: &[(usize, f64)], b: f64);
+    /// Rows written so far.
+    fn len(&self) -> usize;
+}
+
+/// Rows of one cone group: triplets and right-hand side.
 #[derive(Default)]
 struct Rows {
     i: Vec<usize>,
@@ -131,7 +139,7 @@ struct Rows {
     b: Vec<f64>,
 }
 
-impl Rows {
+impl Sink for Rows {
     fn row(&mut self, entries: &[(usize, f64)], b: f64) {
         let r = self.b.len();
         for &(j, v) in entries {
@@ -143,6 +151,12 @@ impl Rows {
         }
         self.b.push(b);
     }
+    fn len(&self) -> usize {
+        self.b.len()
+    }
+}
+
+impl Rows {
     fn append(&mut self, other: Rows) {
         let off = self.b.len();
         self.i.extend(other.i.iter().map(|r| r + off));
@@ -152,9 +166,34 @@ impl Rows {
     }
 }
 
-/// One assembled program: A x + s = b with s in the cones, minimise −z_N.
-struct Program {
-    rows: Rows,
+/// A x − b of a cone group's rows at one x, row by row, without storing the rows (the same
+/// sums in the same order as over the stored triplets, so bit for bit the same).
+struct Residuals<'x> {
+    x: &'x [f64],
+    r: Vec<f64>,
+}
+
+impl Sink for Residuals<'_> {
+    fn row(&mut self, entries: &[(usize, f64)], b: f64) {
+        let mut acc = -b;
+        for &(j, v) in entries {
+            if v != 0.0 {
+                acc += v * self.x[j];
+            }
+        }
+        self.r.push(acc);
+    }
+    fn len(&self) -> usize {
+        self.r.len()
+    }
+}
+
+/// One assembled program: A x + s = b with s in the cones (the zero cone's rows, then the
+/// non-negative cone's, then the second-order cones'), minimise −z_N.
+struct Program<S> {
+    eq: S,
+    ineq: S,
+    soc: S,
     cones: Vec<SupportedConeT<f64>>,
     nx: usize,
     /// Index of z_N (the objective).
@@ -166,15 +205,24 @@ struct Program {
     d: Vec<[f64; 3]>,
 }
 
-impl Program {
-    /// A x − b, row by row.
-    fn residual(&self, xs: &[f64]) -> Vec<f64> {
-        let mut r: Vec<f64> = self.rows.b.iter().map(|b| -b).collect();
-        for ((&i, &j), &v) in self.rows.i.iter().zip(&self.rows.j).zip(&self.rows.v) {
-            r[i] += v * xs[j];
-        }
-        r
-    }
+/// A x − b, row by row, of the program at final time `t_f_s` (see [`assemble`]).
+fn residual_at(
+    p: &LandingProblem,
+    lay: &Layout,
+    n: usize,
+    t_f_s: f64,
+    drag: &[[f64; 3]],
+    xs: &[f64],
+) -> Vec<f64> {
+    let sink = || Residuals {
+        x: xs,
+        r: Vec::new(),
+    };
+    let prog = assemble(p, lay, n, t_f_s, drag, sink);
+    let mut r = prog.eq.r;
+    r.extend(prog.ineq.r);
+    r.extend(prog.soc.r);
+    r
 }
 
 /// Nodes of the terminal vertical descent (0: none; at least 2 when asked for, the last
@@ -188,7 +236,14 @@ fn vertical_nodes(p: &LandingProblem, n: usize) -> usize {
 }
 
 /// The convexified landing at final time `t_f_s` (drag accelerations per node, m/s²).
-fn assemble(p: &LandingProblem, lay: &Layout, n: usize, t_f_s: f64, drag: &[[f64; 3]]) -> Program {
+fn assemble<S: Sink>(
+    p: &LandingProblem,
+    lay: &Layout,
+    n: usize,
+    t_f_s: f64,
+    drag: &[[f64; 3]],
+    sink: impl Fn() -> S,
+) -> Program<S> {
     let (np, nd) = (lay.np, lay.nd);
     let (iv, iz, iu, is) = (lay.v(), lay.z(), lay.u(), lay.s());
     let nv = lay.nv();
@@ -219,7 +274,7 @@ fn assemble(p: &LandingProblem, lay: &Layout, n: usize, t_f_s: f64, drag: &[[f64
         .collect();
     let vert = np - 1;
 
-    let mut eq = Rows::default();
+    let mut eq = sink();
     // initial state (altitude, or the whole position with a target)
     for c in 0..np {
         eq.row(&[(x(0, lay.r() + c), 1.0)], lay.initial_position(p, c) / lu);
@@ -284,8 +339,8 @@ fn assemble(p: &LandingProblem, lay: &Layout, n: usize, t_f_s: f64, drag: &[[f64
         eq.row(&[(x(n, 1), 1.0)], tg[1] / lu);
     }
 
-    let mut ineq = Rows::default();
-    let mut soc = Rows::default();
+    let mut ineq = sink();
+    let mut soc = sink();
     let mut cones_soc = Vec::new();
     let cos_point = p.pointing_max_rad.cos();
     let z_min = (p.min_mass_kg / p.mass_kg).ln();
@@ -349,17 +404,15 @@ fn assemble(p: &LandingProblem, lay: &Layout, n: usize, t_f_s: f64, drag: &[[f64
     // propellant available
     ineq.row(&[(x(n, iz), -1.0)], -z_min);
 
-    let (n_eq, n_in) = (eq.b.len(), ineq.b.len());
-    let mut rows = eq;
-    rows.append(ineq);
-    rows.append(soc);
     let mut cones = vec![
-        SupportedConeT::ZeroConeT(n_eq),
-        SupportedConeT::NonnegativeConeT(n_in),
+        SupportedConeT::ZeroConeT(eq.len()),
+        SupportedConeT::NonnegativeConeT(ineq.len()),
     ];
     cones.extend(cones_soc);
     Program {
-        rows,
+        eq,
+        ineq,
+        soc,
         cones,
         nx,
         z_final: x(n, iz),
@@ -387,6 +440,78 @@ pub(super) struct SolverCache {
     slots: Vec<Slot>,
     /// Solves that reused a kept solver.
     pub reused: usize,
+}
+
+thread_local! {
+    /// The patterns this thread has built: the searches of one flown landing (and of the next
+    /// flight on the same worker) build the same few, a pair per node count and layout.
+    static PATTERNS: std::cell::RefCell<Patterns> = std::cell::RefCell::new(Patterns::default());
+}
+
+/// The sparsity patterns of the constraint matrices built so far. The triplets of a program
+/// at one node count and layout fall in the same order at every final time and drag, so the
+/// column-major matrix of a seen pattern is filled by its stored permutation instead of
+/// sorting the triplets again (the same matrix, bit for bit, as
+/// [`CscMatrix::new_from_triplets`]). Only the matrix's construction is shared: every search
+/// still sets up its own solvers.
+#[derive(Default)]
+struct Patterns {
+    seen: Vec<Pattern>,
+}
+
+struct Pattern {
+    i: Vec<usize>,
+    j: Vec<usize>,
+    /// Triplet index of each stored entry, in column-major order.
+    perm: Vec<usize>,
+    a: CscMatrix<f64>,
+}
+
+/// Patterns kept (the coarse and the full node count, with and without the terminal vertical
+/// descent, planar or with a target).
+const PATTERNS_KEPT: usize = 8;
+
+impl Patterns {
+    /// The `m` × `nx` matrix of triplets (`i`, `j`, `v`).
+    fn matrix(
+        &mut self,
+        nx: usize,
+        i: Vec<usize>,
+        j: Vec<usize>,
+        v: &[f64],
+        m: usize,
+    ) -> CscMatrix<f64> {
+        if let Some(pt) = self
+            .seen
+            .iter_mut()
+            .find(|pt| pt.a.m == m && pt.a.n == nx && pt.i == i && pt.j == j)
+        {
+            for (z, &k) in pt.a.nzval.iter_mut().zip(&pt.perm) {
+                *z = v[k];
+            }
+            return pt.a.clone();
+        }
+        let mut perm: Vec<usize> = (0..v.len()).collect();
+        perm.sort_by(|&a, &b| j[a].cmp(&j[b]).then(i[a].cmp(&i[b])));
+        let a = CscMatrix::new_from_triplets(m, nx, i.clone(), j.clone(), v.to_vec());
+        // a repeated (row, column) is summed by the triplet constructor: no permutation
+        // refills that matrix, so such a pattern is not kept
+        let repeated = perm
+            .windows(2)
+            .any(|w| (i[w[0]], j[w[0]]) == (i[w[1]], j[w[1]]));
+        if !repeated && a.nzval.len() == perm.len() {
+            if self.seen.len() >= PATTERNS_KEPT {
+                self.seen.remove(0);
+            }
+            self.seen.push(Pattern {
+                i,
+                j,
+                perm,
+                a: a.clone(),
+            });
+        }
+        a
+    }
 }
 
 struct Slot {
@@ -490,20 +615,17 @@ pub(super) fn solve_fixed_tf(
     let nodes = n + 1;
     let x = |k: usize, c: usize| nv * k + c;
     let dt = 1.0 / n as f64;
-    let prog = assemble(p, &lay, n, t_f_s, drag);
+    let prog = assemble(p, &lay, n, t_f_s, drag, Rows::default);
     let (lu, vu, au) = (prog.lu, prog.vu, prog.au);
     let d = &prog.d;
-    let m_rows = prog.rows.b.len();
-    let a = CscMatrix::new_from_triplets(
-        m_rows,
-        prog.nx,
-        prog.rows.i.clone(),
-        prog.rows.j.clone(),
-        prog.rows.v.clone(),
-    );
+    let mut rows = prog.eq;
+    rows.append(prog.ineq);
+    rows.append(prog.soc);
+    let m_rows = rows.b.len();
+    let a = PATTERNS.with_borrow_mut(|pt| pt.matrix(prog.nx, rows.i, rows.j, &rows.v, m_rows));
     let mut q = vec![0.0; prog.nx];
     q[prog.z_final] = -1.0;
-    let solver = cache.solver_for(n, tol, max_iter, t_f_s, &a, &prog.rows.b, &q, &prog.cones)?;
+    let solver = cache.solver_for(n, tol, max_iter, t_f_s, &a, &rows.b, &q, &prog.cones)?;
     solver.solve();
     let sol = &solver.solution;
     let status = match sol.status {
@@ -529,8 +651,8 @@ pub(super) fn solve_fixed_tf(
     }
     // d(−z_N)/dt_f = zᵀ ∂(A x − b)/∂t_f at the optimum (envelope theorem on the
     // Lagrangian −z_N + zᵀ(A x + s − b)), the program data differenced centrally
-    let r_up = assemble(p, &lay, n, t_f_s * (1.0 + TF_STEP), drag).residual(xs);
-    let r_dn = assemble(p, &lay, n, t_f_s * (1.0 - TF_STEP), drag).residual(xs);
+    let r_up = residual_at(p, &lay, n, t_f_s * (1.0 + TF_STEP), drag, xs);
+    let r_dn = residual_at(p, &lay, n, t_f_s * (1.0 - TF_STEP), drag, xs);
     let dj_dtf = sol
         .z
         .iter()
@@ -595,4 +717,123 @@ pub(super) fn solve_fixed_tf(
         relaxation_gap: gap,
         dprop_dtf_kg_s: dprop_dtf,
     })))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::atmosphere::Exponential;
+
+    fn problem(atm: &Exponential, target: bool) -> LandingProblem<'_> {
+        LandingProblem {
+            mass_kg: 80e3,
+            min_mass_kg: 50e3,
+            position_m: [0.0, 0.0, 3000.0],
+            velocity_m_s: [250.0, 40.0, -150.0],
+            gravity_m_s2: 3.71,
+            thrust_min_n: 480e3,
+            thrust_max_n: 1.2e6,
+            isp_s: 370.0,
+            pointing_max_rad: 1.2,
+            drag: Some(super::super::GuidanceDrag {
+                cd_area_m2: 111.8,
+                atmosphere: atm,
+            }),
+            target_m: target.then_some([900.0, 100.0]),
+            glide_slope_rad: Some(0.5),
+            vertical_descent_fraction: 0.1,
+            t_f_hint_s: None,
+        }
+    }
+
+    fn drag(n: usize) -> Vec<[f64; 3]> {
+        (0..=n)
+            .map(|k| [-0.3 - 0.01 * k as f64, 0.02, 0.4 + 0.003 * k as f64])
+            .collect()
+    }
+
+    /// The residual computed while assembling equals, bit for bit, A x − b over the stored
+    /// triplets (the sums the derivative in t_f used before).
+    #[test]
+    fn residual_while_assembling_equals_the_stored_rows() {
+        let atm = Exponential {
+            rho0_kg_m3: 0.0132,
+            scale_height_m: 11_100.0,
+            t_k: 210.0,
+        };
+        for target in [false, true] {
+            let p = problem(&atm, target);
+            let lay = Layout::new(&p);
+            let n = 12;
+            let d = drag(n);
+            let prog = assemble(&p, &lay, n, 31.7, &d, Rows::default);
+            let mut rows = prog.eq;
+            rows.append(prog.ineq);
+            rows.append(prog.soc);
+            let xs: Vec<f64> = (0..prog.nx).map(|k| (k as f64 * 0.37).sin()).collect();
+            let mut stored: Vec<f64> = rows.b.iter().map(|b| -b).collect();
+            for ((&i, &j), &v) in rows.i.iter().zip(&rows.j).zip(&rows.v) {
+                stored[i] += v * xs[j];
+            }
+            let streamed = residual_at(&p, &lay, n, 31.7, &d, &xs);
+            assert_eq!(streamed.len(), stored.len());
+            for (a, b) in streamed.iter().zip(&stored) {
+                assert_eq!(a.to_bits(), b.to_bits(), "{a} vs {b}");
+            }
+        }
+    }
+
+    fn same(a: &CscMatrix<f64>, b: &CscMatrix<f64>) -> bool {
+        a.m == b.m
+            && a.n == b.n
+            && a.colptr == b.colptr
+            && a.rowval == b.rowval
+            && a.nzval
+                .iter()
+                .map(|v| v.to_bits())
+                .eq(b.nzval.iter().map(|v| v.to_bits()))
+    }
+
+    /// A refilled pattern is the matrix the triplet constructor builds, at another final time
+    /// and drag; a pattern with a repeated entry is summed, never refilled.
+    #[test]
+    fn a_refilled_pattern_equals_the_triplet_constructor() {
+        let atm = Exponential {
+            rho0_kg_m3: 0.0132,
+            scale_height_m: 11_100.0,
+            t_k: 210.0,
+        };
+        let p = problem(&atm, true);
+        let lay = Layout::new(&p);
+        let n = 10;
+        let mut pats = Patterns::default();
+        for (k, t_f) in [25.0, 31.0, 44.0].into_iter().enumerate() {
+            let d: Vec<[f64; 3]> = drag(n)
+                .into_iter()
+                .map(|a| a.map(|c| c * (1.0 + k as f64)))
+                .collect();
+            let prog = assemble(&p, &lay, n, t_f, &d, Rows::default);
+            let mut rows = prog.eq;
+            rows.append(prog.ineq);
+            rows.append(prog.soc);
+            let m = rows.b.len();
+            let expect = CscMatrix::new_from_triplets(
+                m,
+                prog.nx,
+                rows.i.clone(),
+                rows.j.clone(),
+                rows.v.clone(),
+            );
+            let got = pats.matrix(prog.nx, rows.i, rows.j, &rows.v, m);
+            assert!(same(&got, &expect), "t_f = {t_f}");
+        }
+        assert_eq!(pats.seen.len(), 1);
+        // (0, 1) twice: summed to 3
+        let mut pats = Patterns::default();
+        for _ in 0..2 {
+            let a = pats.matrix(2, vec![0, 0, 1], vec![1, 1, 0], &[1.0, 2.0, 5.0], 2);
+            assert_eq!(a.nzval, vec![5.0, 3.0]);
+        }
+        assert!(pats.seen.is_empty());
+    }
 }
