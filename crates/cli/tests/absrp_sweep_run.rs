@@ -552,6 +552,8 @@ fn sweep_bad_input_is_one_line_and_writes_nothing() {
         ("architectures = [\"rocket_only\", \"rocket_only\"]\n".into(), "listed twice"),
         ("aeroshells = [\"blunt\", \"blunt\"]\n".into(), "aeroshells"),
         ("[vehicle]\nentry_mass_kg = 80000.0\ndry_mass_kg = 60000.0\n".into(), "vehicle.entry_mass_kg"),
+        // written out, even at its default value
+        ("[vehicle]\nentry_mass_kg = 80000.0\ndry_mass_kg = 70000.0\n".into(), "vehicle.entry_mass_kg"),
         ("[vehicle]\nlanding = \"instantaneous\"\n[vehicle.landing_options]\nthrottle_min = 0.3\n".into(), "vehicle.landing_options"),
     ]
     .into_iter()

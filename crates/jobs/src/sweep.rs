@@ -659,7 +659,7 @@ pub(crate) fn summary_text(
                 if let Some(m) = &b.margin {
                     let _ = writeln!(
                         t,
-                        "  {:<26} sized for {:.1} % landing{}: {}/{} runs land ({:.1} %); nominal sizing {:.1} % payload, {:.2} t propellant",
+                        "  {:<26} sized for {:.1} % landing{}: {}/{} runs land{} ({:.1} %); nominal sizing {:.1} % payload, {:.2} t propellant",
                         "",
                         100.0 * m.target_probability,
                         m.confidence.map_or(String::new(), |c| format!(
@@ -668,6 +668,11 @@ pub(crate) fn summary_text(
                         )),
                         m.landed,
                         m.runs,
+                        if m.stopped_early {
+                            ", stopped early"
+                        } else {
+                            ""
+                        },
                         100.0 * m.landing_probability,
                         100.0 * m.nominal_payload_fraction,
                         1e-3 * m.nominal_propellant_kg
@@ -696,6 +701,10 @@ pub(crate) fn summary_text(
                                 )
                             } else if c.payload_fraction.is_finite() {
                                 format!("{:.1} % at the probability", 100.0 * c.payload_fraction)
+                            } else if c.stopped_early {
+                                "cannot be sized (stopped early: more failures than the \
+                                 probability allows)"
+                                    .into()
                             } else {
                                 "cannot be sized".into()
                             }

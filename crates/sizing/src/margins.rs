@@ -91,6 +91,12 @@ pub struct MarginSettings {
     /// dispersed. Empty (default): the sweep's own floor only.
     #[serde(default)]
     pub path_floors_m: Vec<f64>,
+    /// Stop a screening or sizing sample once more of its runs have failed than the landing
+    /// probability allows (checked every [`EARLY_STOP_CHUNK`] runs): no propellant sizes it
+    /// then, so the rest are not flown, and its landed count is that of the runs flown. The
+    /// decision is the one the whole sample gives; the verification always flies every run.
+    #[serde(default)]
+    pub stop_early: bool,
     /// As in `absrp-sweep mc` configs (every input, applied by the same
     /// [`dispersed_mission`] and [`run_atmosphere`]).
     pub dispersions: Dispersions,
@@ -261,7 +267,12 @@ pub struct MarginRun {
 /// A design sized for a landing probability.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct MarginResult {
+    /// Runs flown (fewer than asked when the sample stopped early).
     pub runs: usize,
+    /// The sample stopped once more runs had failed than the probability allows
+    /// ([`MarginSettings::stop_early`]).
+    #[serde(default)]
+    pub stopped_early: bool,
     pub landed: usize,
     pub landing_probability: f64,
     pub landing_probability_ci95: (f64, f64),
@@ -296,6 +307,26 @@ pub struct MarginResult {
     /// The fresh Monte Carlo of the sized vehicle (`verify_runs > 0`).
     #[serde(default)]
     pub verification: Option<crate::robust::Verification>,
+}
+
+/// Runs flown between two checks of a sample that may stop early ([`MarginSettings::stop_early`]);
+/// fixed, so which runs are flown does not depend on the threads.
+pub const EARLY_STOP_CHUNK: usize = 50;
+
+/// Propellant that `m.landing_probability` of the runs `demand` (landed, kg) land on: the
+/// point quantile, or its upper bound at `m.confidence`; None when more runs fail than that
+/// allows.
+fn quantile_demand(m: &MarginSettings, demand: impl Iterator<Item = (bool, f64)>) -> Option<f64> {
+    match m.confidence {
+        Some(c) => propellant_for_landing_at_confidence(demand, m.landing_probability, c),
+        None => propellant_for_landing(demand, 100.0 * m.landing_probability),
+    }
+}
+
+/// Most failed runs of `n` that [`quantile_demand`] still sizes (None: not even zero).
+pub fn allowed_failures(m: &MarginSettings, n: usize) -> Option<usize> {
+    let sizes = |f: usize| quantile_demand(m, (0..n).map(|k| (k >= f, 1.0))).is_some();
+    (0..=n).take_while(|&f| sizes(f)).last()
 }
 
 /// Fly run `x` of the sized design `r`: its verification flight's mission with
@@ -344,22 +375,49 @@ pub fn fly_dispersed(
     }
 }
 
-/// The undispersed run of `r` and runs 0..`n` drawn from `seed` (in parallel; run k from
-/// stream k, so the result does not depend on the threads).
+/// The dispersed runs a sample flies: runs 0..`runs` drawn from stream k of `seed`.
+#[derive(Debug, Clone, Copy)]
+pub struct Draws<'a> {
+    pub dispersions: &'a Dispersions,
+    pub seed: u64,
+    pub runs: usize,
+    /// Stop after the first [`EARLY_STOP_CHUNK`] runs that hold more failures than this
+    /// (None: every run is flown).
+    pub max_failures: Option<usize>,
+}
+
+/// The undispersed run of `r` and the runs of `draws` (in parallel; run k from stream k, so
+/// the result does not depend on the threads).
 pub fn fly_set(
     ctx: &RunContext,
     atmosphere: &AtmosphereConfig,
     r: &NominalDesign,
     map: Option<Arc<PropMap>>,
-    d: &Dispersions,
-    seed: u64,
-    n: usize,
+    draws: &Draws,
 ) -> Result<(MarginRun, Vec<MarginRun>)> {
     let undispersed = fly_dispersed(ctx, atmosphere, r, map.clone(), &RunInputs::undispersed())?;
-    let runs = (0..n)
-        .into_par_iter()
-        .map(|k| fly_dispersed(ctx, atmosphere, r, map.clone(), &sample_inputs(d, seed, k)))
-        .collect::<Result<_>>()?;
+    let n = draws.runs;
+    let chunk = if draws.max_failures.is_some() {
+        EARLY_STOP_CHUNK
+    } else {
+        n.max(1)
+    };
+    let mut runs: Vec<MarginRun> = Vec::with_capacity(n);
+    while runs.len() < n {
+        let (a, b) = (runs.len(), (runs.len() + chunk).min(n));
+        let more: Vec<MarginRun> = (a..b)
+            .into_par_iter()
+            .map(|k| {
+                let x = sample_inputs(draws.dispersions, draws.seed, k);
+                fly_dispersed(ctx, atmosphere, r, map.clone(), &x)
+            })
+            .collect::<Result<_>>()?;
+        runs.extend(more);
+        let failed = runs.iter().filter(|r| !r.landed).count();
+        if draws.max_failures.is_some_and(|f| failed > f) {
+            break;
+        }
+    }
     Ok((undispersed, runs))
 }
 
@@ -374,12 +432,26 @@ pub fn size_with_margin(
     m: &MarginSettings,
 ) -> Result<MarginResult> {
     let ev = r.evaluation;
-    let (undispersed, runs) = fly_set(ctx, atmosphere, r, map, &m.dispersions, m.seed, m.runs)?;
+    let max_failures = if m.stop_early {
+        allowed_failures(m, m.runs)
+    } else {
+        None
+    };
+    let draws = Draws {
+        dispersions: &m.dispersions,
+        seed: m.seed,
+        runs: m.runs,
+        max_failures,
+    };
+    let (undispersed, runs) = fly_set(ctx, atmosphere, r, map, &draws)?;
+    let stopped_early = runs.len() < m.runs;
     let landed = runs.iter().filter(|r| r.landed).count();
     let demand = runs.iter().map(|r| (r.landed, r.propellant_kg));
-    let need = match m.confidence {
-        Some(c) => propellant_for_landing_at_confidence(demand, m.landing_probability, c),
-        None => propellant_for_landing(demand, 100.0 * m.landing_probability),
+    // a sample stopped early has already failed more runs than the probability allows
+    let need = if stopped_early {
+        None
+    } else {
+        quantile_demand(m, demand)
     };
     let mut reasons: Vec<&str> = runs
         .iter()
@@ -409,10 +481,11 @@ pub fn size_with_margin(
         _ => f64::NEG_INFINITY,
     };
     Ok(MarginResult {
-        runs: m.runs,
+        runs: runs.len(),
+        stopped_early,
         landed,
-        landing_probability: landed as f64 / m.runs as f64,
-        landing_probability_ci95: wilson_interval(landed, m.runs, Z95),
+        landing_probability: landed as f64 / runs.len() as f64,
+        landing_probability_ci95: wilson_interval(landed, runs.len(), Z95),
         target_probability: m.landing_probability,
         confidence: m.confidence,
         undispersed,
@@ -427,4 +500,61 @@ pub fn size_with_margin(
         candidates: vec![],
         verification: None,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    fn settings(p: f64, runs: usize, confidence: Option<f64>) -> MarginSettings {
+        let c = confidence.map_or(String::new(), |c| format!("confidence = {c}\n"));
+        toml::from_str(&format!(
+            "landing_probability = {p}\nruns = {runs}\n{c}[dispersions]\n"
+        ))
+        .unwrap()
+    }
+
+    /// The failures a sample may hold and still be sized, checked by hand: the type-7 99 %
+    /// point of 200 runs interpolates between the 198th and 199th demand (both must be
+    /// finite), of 500 between the 495th and 496th; the 95 % upper bound of the 99 % quantile
+    /// of 500 runs is the 499th demand, of 299 the maximum (Wilks).
+    #[test]
+    fn allowed_failures_match_the_order_statistics() {
+        assert_eq!(allowed_failures(&settings(0.99, 200, None), 200), Some(1));
+        assert_eq!(allowed_failures(&settings(0.99, 500, None), 500), Some(4));
+        assert_eq!(allowed_failures(&settings(0.9, 10, None), 10), Some(0));
+        assert_eq!(
+            allowed_failures(&settings(0.99, 500, Some(0.95)), 500),
+            Some(1)
+        );
+        assert_eq!(
+            allowed_failures(&settings(0.99, 299, Some(0.95)), 299),
+            Some(0)
+        );
+        // too few runs to bound the quantile at that confidence: none sizes
+        assert_eq!(
+            allowed_failures(&settings(0.99, 200, Some(0.95)), 200),
+            None
+        );
+    }
+
+    proptest! {
+        /// A sample is sized exactly when it holds no more failures than allowed: stopping
+        /// once a prefix exceeds that count never changes the decision of the whole sample.
+        #[test]
+        fn stopping_early_keeps_the_whole_sample_decision(
+            landed in proptest::collection::vec(proptest::bool::weighted(0.97), 10..400),
+            p in 0.8f64..0.995,
+            conf in proptest::option::of(0.5f64..0.99),
+        ) {
+            let n = landed.len();
+            let m = settings(p, n, conf);
+            let demand = landed.iter().enumerate().map(|(k, &l)| (l, 100.0 + k as f64));
+            let sized = quantile_demand(&m, demand).is_some();
+            let failed = landed.iter().filter(|l| !**l).count();
+            let allowed = allowed_failures(&m, n);
+            prop_assert_eq!(sized, allowed.is_some_and(|a| failed <= a));
+        }
+    }
 }

@@ -33,7 +33,7 @@
 use crate::context::RunContext;
 use crate::design::Case;
 use crate::error::{Result, SizingError};
-use crate::margins::{fly_set, size_with_margin, MarginResult, MarginRun, MarginSettings};
+use crate::margins::{fly_set, size_with_margin, Draws, MarginResult, MarginRun, MarginSettings};
 use crate::run::{run_design_candidates, Alternatives, DesignResult};
 use absrp_propmap::PropMap;
 use absrp_traj::mission::AtmosphereConfig;
@@ -54,7 +54,11 @@ pub struct Candidate {
     pub staging_altitude_m: f64,
     pub nominal_payload_fraction: f64,
     pub landed: usize,
+    /// Runs flown: fewer than the screening's when it stopped early (more failures than the
+    /// probability allows, `stop_early`).
     pub runs: usize,
+    #[serde(default)]
+    pub stopped_early: bool,
     /// Payload fraction with its Monte Carlo reserve (−∞ when it cannot be sized).
     pub payload_fraction: f64,
     pub chosen: bool,
@@ -149,6 +153,7 @@ pub fn run_robust(
             nominal_payload_fraction: r.payload_fraction,
             landed: mr.landed,
             runs: mr.runs,
+            stopped_early: mr.stopped_early,
             payload_fraction: mr.payload_fraction,
             chosen: false,
             failed_sizing: false,
@@ -310,15 +315,13 @@ pub fn verify_sized(
     // model's propellant differs from that burn by the closed loop's residual, < 1 kg)
     let usable = r.verified_propellant_kg + mass.reserve_kg;
     let seed = m.verify_seed();
-    let (undispersed, runs) = fly_set(
-        ctx,
-        atmosphere,
-        &nd,
-        map,
-        &m.dispersions,
+    let draws = Draws {
+        dispersions: &m.dispersions,
         seed,
-        m.verify_runs,
-    )?;
+        runs: m.verify_runs,
+        max_failures: None,
+    };
+    let (undispersed, runs) = fly_set(ctx, atmosphere, &nd, map, &draws)?;
     let mut causes: BTreeMap<String, usize> = BTreeMap::new();
     let mut landed = 0;
     for run in &runs {
@@ -374,10 +377,15 @@ pub fn apply_margin(r: &mut DesignResult, m: MarginResult) {
         None => {
             r.feasible = false;
             r.reason = format!(
-                "{} of {} dispersed runs land, below the {:.1} % sized for; most common \
+                "{} of {} dispersed runs land{}, below the {:.1} % sized for; most common \
                  failure: {}",
                 m.landed,
                 m.runs,
+                if m.stopped_early {
+                    " (stopped early)"
+                } else {
+                    ""
+                },
                 100.0 * m.target_probability,
                 m.failure
             );

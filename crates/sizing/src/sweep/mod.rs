@@ -191,6 +191,9 @@ impl StagingAxes {
     }
 }
 
+const ENTRY_AND_DRY_MASS: &str = "vehicle.entry_mass_kg: fixes the entry mass, so \
+    vehicle.dry_mass_kg is not read; give one of them";
+
 /// Vehicle and model choices shared by every design of a sweep.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -353,6 +356,16 @@ impl SweepConfig {
     /// Parse and validate TOML; errors name the line and field.
     pub fn from_toml(text: &str) -> Result<Self> {
         let c: SweepConfig = absrp_core::parse_toml(text).map_err(SizingError::Config)?;
+        // a dry mass written out is refused beside a fixed entry mass even when it equals the
+        // default (the struct cannot tell a default from a given value)
+        if let Ok(raw) = text.parse::<toml::Table>() {
+            let vehicle = raw.get("vehicle").and_then(|v| v.as_table());
+            if vehicle
+                .is_some_and(|v| v.contains_key("dry_mass_kg") && v.contains_key("entry_mass_kg"))
+            {
+                return Err(SizingError::Config(ENTRY_AND_DRY_MASS.into()));
+            }
+        }
         c.validate()?;
         Ok(c)
     }
@@ -418,11 +431,7 @@ impl SweepConfig {
         if self.vehicle.entry_mass_kg.is_some()
             && self.vehicle.dry_mass_kg != VehicleSettings::default().dry_mass_kg
         {
-            return Err(SizingError::Config(
-                "vehicle.entry_mass_kg: fixes the entry mass, so vehicle.dry_mass_kg is not \
-                 read; give one of them"
-                    .into(),
-            ));
+            return Err(SizingError::Config(ENTRY_AND_DRY_MASS.into()));
         }
         if self.vehicle.landing != LandingModel::Flown
             && self.vehicle.landing_options != LandingOptions::default()
