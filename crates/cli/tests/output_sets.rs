@@ -111,6 +111,22 @@ fn jobs(d: &Path) -> Vec<Job> {
         config_job("sweep", sweep_bin, &["run", "--quiet"], sweeps),
         config_job("explore", sweep_bin, &["explore", "--quiet"], explores),
         config_job("maps", map_bin, &["generate", "--quiet"], map_cfgs),
+        config_job(
+            "droplet",
+            map_bin,
+            &["droplet"],
+            [data("droplet_fig26.toml"), data("droplet_fig27.toml")].map(PathBuf::from),
+        ),
+        Job {
+            name: "kinetics",
+            cmd: Box::new(|out, b| {
+                let mut c = map_bin();
+                c.args(["kinetics", "profile", "--p", "101325", "--cap", "0.01"])
+                    .args(["--t-ox", if b { "2600" } else { "2500" }, "--out"])
+                    .arg(out);
+                c
+            }),
+        },
     ]
 }
 

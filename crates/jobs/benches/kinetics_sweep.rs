@@ -20,7 +20,7 @@ fn bench(c: &mut Criterion) {
             run_ignition(
                 KineticsOptions {
                     config: cfg("kinetics_fig22.toml"),
-                    out_dir: out.clone(),
+                    out_dir: Some(out.clone()),
                 },
                 &absrp_jobs::Quiet,
             )
@@ -32,7 +32,7 @@ fn bench(c: &mut Criterion) {
             run_burn(
                 KineticsOptions {
                     config: cfg("kinetics_fig23.toml"),
-                    out_dir: out.clone(),
+                    out_dir: Some(out.clone()),
                 },
                 &absrp_jobs::Quiet,
             )

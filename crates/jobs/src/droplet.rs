@@ -11,7 +11,7 @@ use absrp_propmap::config::{EQ27_A, EQ27_B};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 impl From<DropletError> for JobError {
     fn from(e: DropletError) -> Self {
@@ -136,8 +136,12 @@ fn surface_name(s: &SurfaceReaction) -> String {
 
 pub struct DropletOptions {
     pub config: PathBuf,
-    pub out_dir: PathBuf,
+    /// The output set (default: `out/droplet/<name>`).
+    pub out_dir: Option<PathBuf>,
 }
+
+/// Where a droplet study's set goes without `--out`: `<root>/<name>`.
+pub const DEFAULT_DROPLET_ROOT: &str = "out/droplet";
 
 impl DropletConfig {
     fn validate(&self) -> Result<(), JobError> {
@@ -173,9 +177,12 @@ impl DropletConfig {
     }
 }
 
-/// Run the burn-time study, write `<name>.csv` and `<name>.png`, return the summary.
+/// Run the burn-time study into its output set (`<name>.csv` and `<name>.png`), return the
+/// summary.
 pub fn run(o: DropletOptions) -> Result<String, JobError> {
-    let cfg: DropletConfig = crate::read_toml(&o.config)?;
+    let text = crate::read_text(&o.config)?;
+    let cfg: DropletConfig = absrp_core::parse_toml(&text)
+        .map_err(|e| JobError::input(format!("{}: {e}", o.config.display())))?;
     cfg.validate()?;
     let props = Properties::embedded();
     let d = cfg.diameters;
@@ -207,6 +214,12 @@ pub fn run(o: DropletOptions) -> Result<String, JobError> {
     for pr in &problems {
         absrp_droplet::solve(&props, pr, None)?;
     }
+    let stem = sanitize(&cfg.name);
+    let out = o
+        .out_dir
+        .clone()
+        .unwrap_or_else(|| Path::new(DEFAULT_DROPLET_ROOT).join(&stem));
+    let mut set = crate::outset::Study::begin(&out, "droplet", &[&text])?;
     let jobs: Vec<(usize, f64)> = (0..cfg.cases.len())
         .flat_map(|i| diam.iter().map(move |&x| (i, x)))
         .collect();
@@ -235,12 +248,8 @@ pub fn run(o: DropletOptions) -> Result<String, JobError> {
         })
         .collect();
     let csv_bytes = crate::csv_bytes(&rows)?;
-    crate::clean_stale_temps(&o.out_dir);
-    std::fs::create_dir_all(&o.out_dir)
-        .map_err(|e| JobError::input(format!("cannot create {}: {e}", o.out_dir.display())))?;
-    let csv_path = o.out_dir.join(format!("{}.csv", sanitize(&cfg.name)));
-    crate::write_file(&csv_path, &csv_bytes)?;
-    let png_path = o.out_dir.join(format!("{}.png", sanitize(&cfg.name)));
+    crate::write_file(&set.path(&format!("{stem}.csv")), &csv_bytes)?;
+    let png_path = set.path(&format!("{stem}.png"));
     let res = cfg.residence;
     let t_res_ms = 1e3 * res.chamber_length_m / (res.mach * res.sound_speed_m_s);
     let series: Vec<(&str, Vec<(f64, f64)>)> = cfg
@@ -303,6 +312,7 @@ pub fn run(o: DropletOptions) -> Result<String, JobError> {
             d_res
         );
     }
-    let _ = writeln!(t, "  files: {}, {}", csv_path.display(), png_path.display());
+    let _ = writeln!(t, "  files: {}", set.files().join(", "));
+    set.publish()?;
     Ok(t)
 }

@@ -137,11 +137,33 @@ pub struct BurnConfig {
 
 pub struct KineticsOptions {
     pub config: PathBuf,
-    pub out_dir: PathBuf,
+    /// The output set (default: `out/kinetics/<name>`).
+    pub out_dir: Option<PathBuf>,
 }
 
-fn read_config<T: for<'de> Deserialize<'de>>(path: &Path) -> Result<T, JobError> {
-    crate::read_toml(path)
+/// Where a kinetics study's set goes without `--out`: `<root>/<name>`.
+pub const DEFAULT_KINETICS_ROOT: &str = "out/kinetics";
+
+/// The output set `out` (or `out/kinetics/<stem>`) of kinetics study `job`, begun before the
+/// work.
+fn begin_set(
+    out: &Option<PathBuf>,
+    stem: &str,
+    job: &'static str,
+    inputs: &[&str],
+) -> Result<crate::outset::Study, JobError> {
+    let out = out
+        .clone()
+        .unwrap_or_else(|| Path::new(DEFAULT_KINETICS_ROOT).join(stem));
+    crate::outset::Study::begin(&out, job, inputs)
+}
+
+/// A study config's text and what it says.
+fn read_config<T: for<'de> Deserialize<'de>>(path: &Path) -> Result<(String, T), JobError> {
+    let text = crate::read_text(path)?;
+    let cfg = absrp_core::parse_toml(&text)
+        .map_err(|e| JobError::input(format!("{}: {e}", path.display())))?;
+    Ok((text, cfg))
 }
 
 fn load_mechanism(path: &Option<PathBuf>, db: &ThermoDb) -> Result<Mechanism, JobError> {
@@ -226,19 +248,9 @@ fn mg_name(m: Magnesium) -> &'static str {
     }
 }
 
-/// Create the output directory and write `<name>.csv` there atomically; returns its path.
-fn write_rows<T: Serialize>(out_dir: &Path, name: &str, rows: &[T]) -> Result<PathBuf, JobError> {
-    crate::clean_stale_temps(out_dir);
-    std::fs::create_dir_all(out_dir)
-        .map_err(|e| JobError::input(format!("cannot create {}: {e}", out_dir.display())))?;
-    let path = out_dir.join(format!("{name}.csv"));
-    crate::write_file(&path, &csv_bytes(rows)?)?;
-    Ok(path)
-}
-
 /// Run the ignition study; write `<name>.csv` and one PNG per point and fuel phase.
 pub fn run_ignition(o: KineticsOptions, obs: &dyn Observe) -> Result<String, JobError> {
-    let cfg: IgnitionConfig = read_config(&o.config)?;
+    let (text, cfg): (String, IgnitionConfig) = read_config(&o.config)?;
     check_of(cfg.of_ratio)?;
     check_options(&cfg.options)?;
     cfg.pressure_ratio.check("pressure_ratio", 1.0, 1.0e4)?;
@@ -282,6 +294,8 @@ pub fn run_ignition(o: KineticsOptions, obs: &dyn Observe) -> Result<String, Job
             }
         }
     }
+    let name = sanitize(&cfg.name);
+    let mut set = begin_set(&o.out_dir, &name, "kinetics ignition", &[&text])?;
     let t0 = std::time::Instant::now();
     let pb = Ticker::begin(obs, "ignition", "runs", jobs.len());
     let rows = jobs
@@ -339,9 +353,7 @@ pub fn run_ignition(o: KineticsOptions, obs: &dyn Observe) -> Result<String, Job
     drop(pb);
     let elapsed = t0.elapsed().as_secs_f64();
     // all work done: write outputs
-    let name = sanitize(&cfg.name);
-    let csv_path = write_rows(&o.out_dir, &name, &rows)?;
-    let mut files = vec![csv_path.display().to_string()];
+    crate::write_file(&set.path(&format!("{name}.csv")), &csv_bytes(&rows)?)?;
     let mut summary = String::new();
     let _ = writeln!(
         summary,
@@ -417,7 +429,7 @@ pub fn run_ignition(o: KineticsOptions, obs: &dyn Observe) -> Result<String, Job
                 })
                 .collect();
             if prs.len() >= 2 && alphas.len() >= 2 {
-                let png = o.out_dir.join(format!(
+                let png = set.path(&format!(
                     "{name}_{}_mg_{}.png",
                     sanitize(&pt.label),
                     mg_name(mg)
@@ -448,11 +460,11 @@ pub fn run_ignition(o: KineticsOptions, obs: &dyn Observe) -> Result<String, Job
                         }),
                     },
                 )?;
-                files.push(png.display().to_string());
             }
         }
     }
-    let _ = writeln!(summary, "  files: {}", files.join(", "));
+    let _ = writeln!(summary, "  files: {}", set.files().join(", "));
+    set.publish()?;
     Ok(summary)
 }
 
@@ -476,7 +488,7 @@ const ATM_PA: f64 = 101_325.0;
 
 /// Run the burning-time study; write `<name>.csv` and `<name>.png`.
 pub fn run_burn(o: KineticsOptions, obs: &dyn Observe) -> Result<String, JobError> {
-    let cfg: BurnConfig = read_config(&o.config)?;
+    let (text, cfg): (String, BurnConfig) = read_config(&o.config)?;
     check_of(cfg.of_ratio)?;
     check_options(&cfg.options)?;
     cfg.pressure_pa.check("pressure_pa", 1.0, 1.0e8)?;
@@ -506,6 +518,8 @@ pub fn run_burn(o: KineticsOptions, obs: &dyn Observe) -> Result<String, JobErro
         .iter()
         .flat_map(|&t| ps.iter().map(move |&p| (t, p)))
         .collect();
+    let name = sanitize(&cfg.name);
+    let mut set = begin_set(&o.out_dir, &name, "kinetics burn", &[&text])?;
     let t0 = std::time::Instant::now();
     let pb = Ticker::begin(obs, "burn", "runs", jobs.len());
     let rows = jobs
@@ -531,9 +545,8 @@ pub fn run_burn(o: KineticsOptions, obs: &dyn Observe) -> Result<String, JobErro
         .collect::<Result<Vec<_>, JobError>>()?;
     drop(pb);
     let elapsed = t0.elapsed().as_secs_f64();
-    let name = sanitize(&cfg.name);
-    let csv_path = write_rows(&o.out_dir, &name, &rows)?;
-    let png_path = o.out_dir.join(format!("{name}.png"));
+    crate::write_file(&set.path(&format!("{name}.csv")), &csv_bytes(&rows)?)?;
+    let png_path = set.path(&format!("{name}.png"));
     let labels: Vec<String> = cfg
         .temperatures_k
         .iter()
@@ -599,12 +612,8 @@ pub fn run_burn(o: KineticsOptions, obs: &dyn Observe) -> Result<String, JobErro
             mine.len() - times.len()
         );
     }
-    let _ = writeln!(
-        summary,
-        "  files: {}, {}",
-        csv_path.display(),
-        png_path.display()
-    );
+    let _ = writeln!(summary, "  files: {}", set.files().join(", "));
+    set.publish()?;
     Ok(summary)
 }
 
@@ -614,7 +623,8 @@ pub struct ProfileOptions {
     pub feed: Feed,
     pub options: StudyOptions,
     pub mechanism: Option<PathBuf>,
-    pub out_dir: PathBuf,
+    /// The output set (default: `out/kinetics/<name>`).
+    pub out_dir: Option<PathBuf>,
     pub name: String,
 }
 
@@ -625,6 +635,10 @@ pub fn run_profile(o: ProfileOptions) -> Result<String, JobError> {
     check_options(&o.options)?;
     let db = ThermoDb::embedded();
     let mech = load_mechanism(&o.mechanism, &db)?;
+    let name = sanitize(&o.name);
+    // the run's inputs as given (the feed, the options, the mechanism file)
+    let inputs = format!("{:?} {:?} {:?}", o.feed, o.options, o.mechanism);
+    let mut set = begin_set(&o.out_dir, &name, "kinetics profile", &[&inputs])?;
     let (st, sol, reactor) =
         absrp_kinetics::combustion::simulate_feed(&mech, &db, &o.feed, &o.options)?;
     let eq = absrp_kinetics::equilibrium_reference(&reactor, &st.n_mol_kg)?;
@@ -661,13 +675,8 @@ pub fn run_profile(o: ProfileOptions) -> Result<String, JobError> {
     let bytes = w
         .into_inner()
         .map_err(|e| JobError::failed(format!("csv: {e}")))?;
-    crate::clean_stale_temps(&o.out_dir);
-    std::fs::create_dir_all(&o.out_dir)
-        .map_err(|e| JobError::input(format!("cannot create {}: {e}", o.out_dir.display())))?;
-    let name = sanitize(&o.name);
-    let csv_path = o.out_dir.join(format!("{name}.csv"));
-    crate::write_file(&csv_path, &bytes)?;
-    let png_path = o.out_dir.join(format!("{name}.png"));
+    crate::write_file(&set.path(&format!("{name}.csv")), &bytes)?;
+    let png_path = set.path(&format!("{name}.png"));
     let t_series: Vec<(f64, f64)> = (1..sol.len())
         .map(|k| (sol.t_s[k], sol.temperature(k)))
         .collect();
@@ -724,6 +733,7 @@ pub fn run_profile(o: ProfileOptions) -> Result<String, JobError> {
             Ignition::NotIgnited(r) => format!("did not ignite ({r:?})"),
         }
     );
-    let _ = writeln!(s, "  files: {}, {}", csv_path.display(), png_path.display());
+    let _ = writeln!(s, "  files: {}", set.files().join(", "));
+    set.publish()?;
     Ok(s)
 }

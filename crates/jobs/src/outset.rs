@@ -290,6 +290,50 @@ impl OutputSet {
     }
 }
 
+/// A one-shot study's output set (`absrp-map droplet`, `kinetics ignition|burn|profile`):
+/// begun before the work, so a concurrent run into the same `--out` is refused at once; its
+/// files are written into the staging directory ([`Study::path`]) and published whole, with
+/// the manifest, by [`Study::publish`]. Dropped without publishing (an error), the old set
+/// stays as it was.
+pub struct Study {
+    set: OutputSet,
+    out: PathBuf,
+    job: &'static str,
+    config_hash: String,
+    files: Vec<String>,
+}
+
+impl Study {
+    /// Begin the set `out` of study `job`, whose inputs (config text, options) are `inputs`.
+    pub fn begin(out: &Path, job: &'static str, inputs: &[&str]) -> Result<Self, JobError> {
+        Ok(Self {
+            set: OutputSet::begin(out)?,
+            out: out.to_path_buf(),
+            job,
+            config_hash: crate::shard::inputs_hash(inputs),
+            files: Vec::new(),
+        })
+    }
+
+    /// Where file `name` is written (in the staging directory); it is listed as published.
+    pub fn path(&mut self, name: &str) -> PathBuf {
+        self.files.push(self.out.join(name).display().to_string());
+        self.set.dir().join(name)
+    }
+
+    /// The files as they are named once published, in the order they were asked for.
+    pub fn files(&self) -> &[String] {
+        &self.files
+    }
+
+    /// Publish the set with its manifest.
+    pub fn publish(self) -> Result<(), JobError> {
+        self.set
+            .commit(SetInfo::new(self.job, self.config_hash, None), &[])?;
+        Ok(())
+    }
+}
+
 impl Drop for OutputSet {
     fn drop(&mut self) {
         if !self.done {

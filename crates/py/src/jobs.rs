@@ -1,5 +1,5 @@
 //! The jobs from Python: Monte Carlo, exploration and map generation through the job driver
-//! (with `Quiet` progress), and the droplet and kinetics studies.
+//! (progress to an optional Python callable), and the droplet and kinetics studies.
 
 use crate::{bad, choice, config_text, err, must_exist, to_py, ComputationError};
 use absrp_jobs::JobError;
@@ -39,6 +39,60 @@ pub(crate) fn columns<'py>(
         }
     }
     Ok(cols)
+}
+
+/// A job's progress to a Python callable `progress(done, total)`, called with the GIL taken
+/// from whichever thread finished the work (the job runs with the GIL released). Its first
+/// exception stops the calls and is raised when the job has ended (the work is not
+/// interrupted: a set is whole or absent either way).
+pub(crate) struct PyProgress {
+    callback: Option<PyObject>,
+    total: std::sync::atomic::AtomicUsize,
+    error: std::sync::Mutex<Option<PyErr>>,
+}
+
+impl PyProgress {
+    pub(crate) fn new(callback: Option<PyObject>) -> Self {
+        Self {
+            callback,
+            total: Default::default(),
+            error: Default::default(),
+        }
+    }
+
+    fn call(&self, done: usize) {
+        let Some(cb) = &self.callback else {
+            return;
+        };
+        let mut error = self.error.lock().unwrap_or_else(|e| e.into_inner());
+        if error.is_some() {
+            return;
+        }
+        let total = self.total.load(std::sync::atomic::Ordering::SeqCst);
+        Python::with_gil(|py| {
+            if let Err(e) = cb.call1(py, (done, total)) {
+                *error = Some(e);
+            }
+        });
+    }
+
+    /// The callback's exception, if it raised one.
+    pub(crate) fn finish(self) -> PyResult<()> {
+        match self.error.into_inner().unwrap_or_else(|e| e.into_inner()) {
+            Some(e) => Err(e),
+            None => Ok(()),
+        }
+    }
+}
+
+impl absrp_jobs::Observe for PyProgress {
+    fn begin(&self, _job: &str, _unit: &str, total: usize) {
+        self.total.store(total, std::sync::atomic::Ordering::SeqCst);
+        self.call(0);
+    }
+    fn progress(&self, done: usize) {
+        self.call(done);
+    }
 }
 
 pub(crate) fn json<T: serde::Serialize>(v: &T) -> PyResult<serde_json::Value> {
@@ -95,9 +149,10 @@ pub(crate) fn outcome_dict<'py, J: absrp_jobs::driver::SetJob>(
 /// Monte Carlo of one mission (an `absrp-sweep mc` config file; its mission path is relative
 /// to it), written as the output set `out`. Returns the outcome with "summary" (what
 /// `mc_summary.json` holds besides the config), "nominal" and "runs" (each run's drawn inputs
-/// and outcome as numpy columns) for a whole set or a shard.
+/// and outcome as numpy columns) for a whole set or a shard. `progress`: a callable
+/// `progress(done, total)` told of every finished run.
 #[pyfunction]
-#[pyo3(signature = (config, out, runs=None, seed=None, threads=None, maps=None, shard=None, resume=false))]
+#[pyo3(signature = (config, out, runs=None, seed=None, threads=None, maps=None, shard=None, resume=false, progress=None))]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn monte_carlo(
     py: Python<'_>,
@@ -109,6 +164,7 @@ pub(crate) fn monte_carlo(
     maps: Option<PathBuf>,
     shard: Option<&str>,
     resume: bool,
+    progress: Option<PyObject>,
 ) -> PyResult<PyObject> {
     use absrp_jobs::driver::Outcome;
     use absrp_jobs::mc::{McJob, McOptions};
@@ -125,13 +181,14 @@ pub(crate) fn monte_carlo(
         resume,
     };
     let run = run_options(out.clone(), threads, shard, resume)?;
-    let (job, outcome) = py
-        .allow_threads(|| {
-            let job = McJob::load(&o)?;
-            let outcome = absrp_jobs::driver::run(&job, &run, &absrp_jobs::Quiet)?;
-            Ok::<_, JobError>((job, outcome))
-        })
-        .map_err(err)?;
+    let obs = PyProgress::new(progress);
+    let res = py.allow_threads(|| {
+        let job = McJob::load(&o)?;
+        let outcome = absrp_jobs::driver::run(&job, &run, &obs)?;
+        Ok::<_, JobError>((job, outcome))
+    });
+    obs.finish()?;
+    let (job, outcome) = res.map_err(err)?;
     let d = outcome_dict(py, &out, &outcome)?;
     d.set_item("name", job.cfg.name.clone())?;
     d.set_item("seed", job.cfg.seed)?;
@@ -170,9 +227,11 @@ pub(crate) fn monte_carlo(
 
 /// The §4.3 propulsion-system exploration (`absrp-sweep explore` configs; None: the bundled
 /// study) written as the output set `out`. Returns the outcome with "points" (numpy
-/// columns) and "text" (variance shares and fits, as the command prints them).
+/// columns) and "text" (variance shares and fits, as the command prints them). `progress`:
+/// a callable `progress(done, total)` told of every finished engine design.
 #[pyfunction]
-#[pyo3(signature = (out, config=None, threads=None, maps=None, shard=None, resume=false))]
+#[pyo3(signature = (out, config=None, threads=None, maps=None, shard=None, resume=false, progress=None))]
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn explore(
     py: Python<'_>,
     out: PathBuf,
@@ -181,6 +240,7 @@ pub(crate) fn explore(
     maps: Option<PathBuf>,
     shard: Option<&str>,
     resume: bool,
+    progress: Option<PyObject>,
 ) -> PyResult<PyObject> {
     use absrp_jobs::driver::Outcome;
     use absrp_jobs::explore::ExploreJob;
@@ -188,13 +248,14 @@ pub(crate) fn explore(
         must_exist(c, "config")?;
     }
     let run = run_options(out.clone(), threads, shard, resume)?;
-    let (job, outcome) = py
-        .allow_threads(|| {
-            let job = ExploreJob::load(config.as_deref(), maps.as_deref())?;
-            let outcome = absrp_jobs::driver::run(&job, &run, &absrp_jobs::Quiet)?;
-            Ok::<_, JobError>((job, outcome))
-        })
-        .map_err(err)?;
+    let obs = PyProgress::new(progress);
+    let res = py.allow_threads(|| {
+        let job = ExploreJob::load(config.as_deref(), maps.as_deref())?;
+        let outcome = absrp_jobs::driver::run(&job, &run, &obs)?;
+        Ok::<_, JobError>((job, outcome))
+    });
+    obs.finish()?;
+    let (job, outcome) = res.map_err(err)?;
     let d = outcome_dict(py, &out, &outcome)?;
     d.set_item("name", job.cfg.name.clone())?;
     let points = |p: &[absrp_sizing::explore::Point]| -> PyResult<Vec<serde_json::Value>> {
@@ -217,9 +278,10 @@ pub(crate) fn explore(
 
 /// Generate a map set (`absrp-map generate` configs: a dict, a TOML path or TOML text; None:
 /// the default set) into `out`. Returns the outcome with "maps" (the map files written),
-/// "text" (the summary the command prints); open a map with `Map.open`.
+/// "text" (the summary the command prints); open a map with `Map.open`. `progress`: a
+/// callable `progress(done, total)` told of every finished map.
 #[pyfunction]
-#[pyo3(signature = (out, config=None, thermo=None, shard=None, resume=false))]
+#[pyo3(signature = (out, config=None, thermo=None, shard=None, resume=false, progress=None))]
 pub(crate) fn generate_maps(
     py: Python<'_>,
     out: PathBuf,
@@ -227,6 +289,7 @@ pub(crate) fn generate_maps(
     thermo: Option<PathBuf>,
     shard: Option<&str>,
     resume: bool,
+    progress: Option<PyObject>,
 ) -> PyResult<PyObject> {
     use absrp_jobs::driver::Outcome;
     use absrp_jobs::maps::MapsJob;
@@ -241,13 +304,14 @@ pub(crate) fn generate_maps(
         must_exist(t, "thermo")?;
     }
     let run = run_options(out.clone(), None, shard, resume)?;
-    let (job, outcome) = py
-        .allow_threads(|| {
-            let job = MapsJob::new(cfg, Some(&out), thermo.as_deref())?;
-            let outcome = absrp_jobs::driver::run(&job, &run, &absrp_jobs::Quiet)?;
-            Ok::<_, JobError>((job, outcome))
-        })
-        .map_err(err)?;
+    let obs = PyProgress::new(progress);
+    let res = py.allow_threads(|| {
+        let job = MapsJob::new(cfg, Some(&out), thermo.as_deref())?;
+        let outcome = absrp_jobs::driver::run(&job, &run, &obs)?;
+        Ok::<_, JobError>((job, outcome))
+    });
+    obs.finish()?;
+    let (job, outcome) = res.map_err(err)?;
     let d = outcome_dict(py, &out, &outcome)?;
     let map_files = |o: &absrp_jobs::maps::MapsOutput| -> Vec<String> {
         o.maps
@@ -286,20 +350,21 @@ pub(crate) fn run_study(
     Ok(d.into_any().unbind())
 }
 
-/// The Mg-particle burn-time study (`absrp-map droplet` configs) into `out`: its CSV and
-/// plots; returns {"out", "text"}.
+/// The Mg-particle burn-time study (`absrp-map droplet` configs) as the output set `out`
+/// (replaced whole): its CSV, plot and manifest; returns {"out", "text"}.
 #[pyfunction]
 pub(crate) fn droplet(py: Python<'_>, config: PathBuf, out: PathBuf) -> PyResult<PyObject> {
     must_exist(&config, "config")?;
     let o = absrp_jobs::droplet::DropletOptions {
         config,
-        out_dir: out.clone(),
+        out_dir: Some(out.clone()),
     };
     run_study(py, &out, || absrp_jobs::droplet::run(o))
 }
 
 /// A kinetics study (`absrp-map kinetics ignition|burn` configs; `study` "ignition" or
-/// "burn") into `out`: its CSV and plots; returns {"out", "text"}.
+/// "burn") as the output set `out` (replaced whole): its CSV, plots and manifest; returns
+/// {"out", "text"}.
 #[pyfunction]
 pub(crate) fn kinetics(
     py: Python<'_>,
@@ -310,7 +375,7 @@ pub(crate) fn kinetics(
     must_exist(&config, "config")?;
     let o = absrp_jobs::kinetics::KineticsOptions {
         config,
-        out_dir: out.clone(),
+        out_dir: Some(out.clone()),
     };
     match choice("study", study, &[("ignition", true), ("burn", false)])? {
         true => run_study(py, &out, || {

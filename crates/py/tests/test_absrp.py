@@ -409,6 +409,29 @@ def test_explore_and_map_generation_write_the_cli_sets(tmp_path, monkeypatch):
         absrp.generate_maps(tmp_path / "bad", config={"grid": {"n_p_comb": 1}})
 
 
+def test_jobs_report_progress_and_raise_the_callbacks_exception(tmp_path):
+    maps = {"grid": {"n_p_comb": 5, "n_p_exp": 5, "n_mdot": 5},
+            "propellant": {"of": [4.0, 8.0], "models": ["cp"]},
+            "output": {"dir": "unused", "plots": False}}
+    seen = []
+    absrp.generate_maps(tmp_path / "m", config=maps, progress=lambda d, t: seen.append((d, t)))
+    totals = {t for _, t in seen}
+    assert len(totals) == 1 and seen[0][0] == 0, seen
+    total = totals.pop()
+    assert total > 0 and max(d for d, _ in seen) == total, seen
+    # a callback that raises: the job still ends with a whole set, then the exception surfaces
+    def boom(done, total):
+        raise ValueError(f"stop at {done}")
+    with pytest.raises(ValueError, match="stop at 0"):
+        absrp.generate_maps(tmp_path / "m2", config=maps, progress=boom)
+    assert (tmp_path / "m2" / "manifest.json").is_file()
+    calls = []
+    mc = absrp.monte_carlo(DATA / "mc_rocket_only.toml", tmp_path / "mc", runs=2, seed=3,
+                           progress=lambda d, t: calls.append((d, t)))
+    done, total = max(calls)
+    assert mc.kind == "set" and done == total >= 2, calls
+
+
 def tomllib_dumps(d):
     """A two-level dict of scalars and lists as TOML (enough for a map config)."""
     out = []
@@ -426,6 +449,9 @@ def test_droplet_and_kinetics_studies_write_the_cli_files(tmp_path):
     assert r.text and "fig26" in r.text
     name = "fig26_burn_time_200kPa.csv"
     assert (tmp_path / "py" / name).read_bytes() == (tmp_path / "cli" / name).read_bytes()
+    # each study is an output set: the same manifest from Python and the CLI
+    assert (tmp_path / "py" / "manifest.json").read_bytes() == \
+        (tmp_path / "cli" / "manifest.json").read_bytes()
     burn = (DATA / "kinetics_fig23.toml").read_text()
     burn = burn.replace("temperatures_k = [2029.0, 2250.0, 2500.0, 2750.0, 3000.0]",
                         "temperatures_k = [2500.0]").replace("n = 31", "n = 3")

@@ -70,9 +70,10 @@ enum Command {
     Droplet {
         #[arg(long)]
         config: PathBuf,
-        /// Output directory for the CSV and PNG.
-        #[arg(long, default_value = "out/droplet")]
-        out: PathBuf,
+        /// The output set (CSV, PNG and manifest.json), replaced whole [default:
+        /// out/droplet/<name>]
+        #[arg(long)]
+        out: Option<PathBuf>,
     },
     /// Finite-rate Mg/CO2 kinetics studies (thesis §2.4): ignition delay (Fig 22) and
     /// burning time (Fig 23) from a TOML config (bundled: data/config/kinetics_fig22.toml,
@@ -129,8 +130,10 @@ struct ProfileArgs {
     /// Mechanism file (default: the bundled data/mechanisms/mg_co2.toml).
     #[arg(long)]
     mechanism: Option<PathBuf>,
-    #[arg(long, default_value = "out/kinetics")]
-    out: PathBuf,
+    /// The output set (CSV, PNG and manifest.json), replaced whole [default:
+    /// out/kinetics/<name>]
+    #[arg(long)]
+    out: Option<PathBuf>,
     /// Output file stem.
     #[arg(long, default_value = "profile")]
     name: String,
@@ -140,9 +143,10 @@ struct ProfileArgs {
 struct KineticsArgs {
     #[arg(long)]
     config: PathBuf,
-    /// Output directory for the CSV and PNG files.
-    #[arg(long, default_value = "out/kinetics")]
-    out: PathBuf,
+    /// The output set (CSV, PNGs and manifest.json), replaced whole [default:
+    /// out/kinetics/<name>]
+    #[arg(long)]
+    out: Option<PathBuf>,
     /// No progress bar.
     #[arg(long)]
     quiet: bool,

@@ -12,7 +12,7 @@ Every function runs the same Rust code as the command-line tools (``absrp-map``,
 from __future__ import annotations
 
 import os
-from typing import Any, Dict, List, Optional, Union
+from typing import Any, Callable, Dict, List, Optional, Union
 
 import numpy as np
 
@@ -327,15 +327,18 @@ def monte_carlo(
     maps: Optional[Union[str, os.PathLike]] = None,
     shard: Optional[str] = None,
     resume: bool = False,
+    progress: Optional[Callable[[int, int], None]] = None,
 ) -> MonteCarlo:
     """Monte Carlo of one mission (an ``absrp-sweep mc`` config file; its ``mission`` path is
     relative to it), written as the output set ``out`` exactly as ``absrp-sweep mc`` writes
     it. ``runs``/``seed`` override the config's; ``shard``: "I/N" for one shard (``None``: the
     Slurm array task when one is set); ``resume``: do nothing if ``out`` holds this job's
-    verified set."""
+    verified set; ``progress``: called as ``progress(done, total)`` as runs finish (from
+    worker threads; an exception it raises is raised once the job has ended)."""
     return MonteCarlo(
         _absrp.monte_carlo(
-            os.fspath(config), os.fspath(out), runs, seed, threads, _path(maps), shard, resume
+            os.fspath(config), os.fspath(out), runs, seed, threads, _path(maps), shard, resume,
+            progress,
         )
     )
 
@@ -347,11 +350,15 @@ def explore(
     maps: Optional[Union[str, os.PathLike]] = None,
     shard: Optional[str] = None,
     resume: bool = False,
+    progress: Optional[Callable[[int, int], None]] = None,
 ) -> Exploration:
     """The §4.3 propulsion-system exploration (an ``absrp-sweep explore`` config file;
-    ``None``: the bundled study) written as the output set ``out``."""
+    ``None``: the bundled study) written as the output set ``out``; ``progress`` as for
+    :func:`monte_carlo`."""
     return Exploration(
-        _absrp.explore(os.fspath(out), _path(config), threads, _path(maps), shard, resume)
+        _absrp.explore(
+            os.fspath(out), _path(config), threads, _path(maps), shard, resume, progress
+        )
     )
 
 
@@ -361,12 +368,15 @@ def generate_maps(
     thermo: Optional[Union[str, os.PathLike]] = None,
     shard: Optional[str] = None,
     resume: bool = False,
+    progress: Optional[Callable[[int, int], None]] = None,
 ) -> MapSet:
     """Generate a propulsion-map set (an ``absrp-map generate`` config as a dict, a TOML path
-    or TOML text; ``None``: the default set) into ``out``, as ``absrp-map generate`` does."""
+    or TOML text; ``None``: the default set) into ``out``, as ``absrp-map generate`` does;
+    ``progress`` as for :func:`monte_carlo`."""
     return MapSet(
         _absrp.generate_maps(
-            os.fspath(out), None if config is None else _config(config), _path(thermo), shard, resume
+            os.fspath(out), None if config is None else _config(config), _path(thermo), shard,
+            resume, progress,
         )
     )
 

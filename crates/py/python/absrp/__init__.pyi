@@ -1,5 +1,5 @@
 import os
-from typing import Any, Dict, List, Optional, Union
+from typing import Any, Callable, Dict, List, Optional, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -119,6 +119,7 @@ def monte_carlo(
     maps: Optional[PathLike] = ...,
     shard: Optional[str] = ...,
     resume: bool = ...,
+    progress: Optional[Callable[[int, int], None]] = ...,
 ) -> MonteCarlo: ...
 def explore(
     out: PathLike,
@@ -127,6 +128,7 @@ def explore(
     maps: Optional[PathLike] = ...,
     shard: Optional[str] = ...,
     resume: bool = ...,
+    progress: Optional[Callable[[int, int], None]] = ...,
 ) -> Exploration: ...
 def generate_maps(
     out: PathLike,
@@ -134,6 +136,7 @@ def generate_maps(
     thermo: Optional[PathLike] = ...,
     shard: Optional[str] = ...,
     resume: bool = ...,
+    progress: Optional[Callable[[int, int], None]] = ...,
 ) -> MapSet: ...
 def droplet(config: PathLike, out: PathLike) -> JobRun: ...
 def kinetics(study: str, config: PathLike, out: PathLike) -> JobRun: ...
