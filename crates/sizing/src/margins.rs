@@ -323,7 +323,7 @@ fn quantile_demand(m: &MarginSettings, demand: impl Iterator<Item = (bool, f64)>
     }
 }
 
-/// Most failed runs of `n` that [`quantile_demand`] still sizes (None: not even zero).
+/// Most failed runs of `n` that the quantile of `m` still sizes (None: not even zero).
 pub fn allowed_failures(m: &MarginSettings, n: usize) -> Option<usize> {
     let sizes = |f: usize| quantile_demand(m, (0..n).map(|k| (k >= f, 1.0))).is_some();
     (0..=n).take_while(|&f| sizes(f)).last()

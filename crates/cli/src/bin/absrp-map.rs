@@ -71,7 +71,7 @@ enum Command {
         #[arg(long)]
         config: PathBuf,
         /// The output set (CSV, PNG and manifest.json), replaced whole [default:
-        /// out/droplet/<name>]
+        /// out/droplet/NAME, NAME from the config]
         #[arg(long)]
         out: Option<PathBuf>,
     },
@@ -131,7 +131,7 @@ struct ProfileArgs {
     #[arg(long)]
     mechanism: Option<PathBuf>,
     /// The output set (CSV, PNG and manifest.json), replaced whole [default:
-    /// out/kinetics/<name>]
+    /// out/kinetics/NAME, NAME from --name]
     #[arg(long)]
     out: Option<PathBuf>,
     /// Output file stem.
@@ -144,7 +144,7 @@ struct KineticsArgs {
     #[arg(long)]
     config: PathBuf,
     /// The output set (CSV, PNGs and manifest.json), replaced whole [default:
-    /// out/kinetics/<name>]
+    /// out/kinetics/NAME, NAME from the config]
     #[arg(long)]
     out: Option<PathBuf>,
     /// No progress bar.
