@@ -11,7 +11,7 @@ use absrp_propmap::config::{EQ27_A, EQ27_B};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::fmt::Write as _;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 impl From<DropletError> for JobError {
     fn from(e: DropletError) -> Self {
@@ -215,10 +215,7 @@ pub fn run(o: DropletOptions) -> Result<String, JobError> {
         absrp_droplet::solve(&props, pr, None)?;
     }
     let stem = sanitize(&cfg.name);
-    let out = o
-        .out_dir
-        .clone()
-        .unwrap_or_else(|| Path::new(DEFAULT_DROPLET_ROOT).join(&stem));
+    let out = crate::outset::set_dir(o.out_dir.as_deref(), DEFAULT_DROPLET_ROOT, &stem);
     let mut set = crate::outset::Study::begin(&out, "droplet", &[&text])?;
     let jobs: Vec<(usize, f64)> = (0..cfg.cases.len())
         .flat_map(|i| diam.iter().map(move |&x| (i, x)))

@@ -110,10 +110,7 @@ pub fn run_fly(o: FlyOptions) -> Result<(String, bool), JobError> {
         .map_err(|e| JobError::from(e).context(&source))?
         .name;
     let stem = sanitize(&name);
-    let out_dir = o
-        .out_dir
-        .clone()
-        .unwrap_or_else(|| Path::new(DEFAULT_FLY_ROOT).join(&stem));
+    let out_dir = crate::outset::set_dir(o.out_dir.as_deref(), DEFAULT_FLY_ROOT, &stem);
     let set = crate::outset::OutputSet::begin(&out_dir)?;
     let (cfg, res) = fly_mission(&text, &source, o.map.as_deref())?;
     let dir = set.dir().to_path_buf();

@@ -152,9 +152,7 @@ fn begin_set(
     job: &'static str,
     inputs: &[&str],
 ) -> Result<crate::outset::Study, JobError> {
-    let out = out
-        .clone()
-        .unwrap_or_else(|| Path::new(DEFAULT_KINETICS_ROOT).join(stem));
+    let out = crate::outset::set_dir(out.as_deref(), DEFAULT_KINETICS_ROOT, stem);
     crate::outset::Study::begin(&out, job, inputs)
 }
 

@@ -290,6 +290,12 @@ impl OutputSet {
     }
 }
 
+/// The set directory `out`, or `<root>/<stem>` without one (the default of a flight and of a
+/// droplet or kinetics study).
+pub fn set_dir(out: Option<&Path>, root: &str, stem: &str) -> PathBuf {
+    out.map_or_else(|| Path::new(root).join(stem), Path::to_path_buf)
+}
+
 /// A one-shot study's output set (`absrp-map droplet`, `kinetics ignition|burn|profile`):
 /// begun before the work, so a concurrent run into the same `--out` is refused at once; its
 /// files are written into the staging directory ([`Study::path`]) and published whole, with

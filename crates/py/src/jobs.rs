@@ -95,6 +95,28 @@ impl absrp_jobs::Observe for PyProgress {
     }
 }
 
+/// Run the job `load` builds through the driver with the GIL released, its progress to
+/// `progress`; the callback's exception first, then the job's error.
+fn run_job<J>(
+    py: Python<'_>,
+    run: &absrp_jobs::driver::RunOptions,
+    progress: Option<PyObject>,
+    load: impl FnOnce() -> Result<J, JobError> + Send,
+) -> PyResult<(J, absrp_jobs::driver::Outcome<J>)>
+where
+    J: absrp_jobs::driver::SetJob + Send,
+    absrp_jobs::driver::Outcome<J>: Send,
+{
+    let obs = PyProgress::new(progress);
+    let res = py.allow_threads(|| {
+        let job = load()?;
+        let outcome = absrp_jobs::driver::run(&job, run, &obs)?;
+        Ok::<_, JobError>((job, outcome))
+    });
+    obs.finish()?;
+    res.map_err(err)
+}
+
 pub(crate) fn json<T: serde::Serialize>(v: &T) -> PyResult<serde_json::Value> {
     serde_json::to_value(v).map_err(|e| ComputationError::new_err(e.to_string()))
 }
@@ -181,14 +203,7 @@ pub(crate) fn monte_carlo(
         resume,
     };
     let run = run_options(out.clone(), threads, shard, resume)?;
-    let obs = PyProgress::new(progress);
-    let res = py.allow_threads(|| {
-        let job = McJob::load(&o)?;
-        let outcome = absrp_jobs::driver::run(&job, &run, &obs)?;
-        Ok::<_, JobError>((job, outcome))
-    });
-    obs.finish()?;
-    let (job, outcome) = res.map_err(err)?;
+    let (job, outcome) = run_job(py, &run, progress, || McJob::load(&o))?;
     let d = outcome_dict(py, &out, &outcome)?;
     d.set_item("name", job.cfg.name.clone())?;
     d.set_item("seed", job.cfg.seed)?;
@@ -248,14 +263,9 @@ pub(crate) fn explore(
         must_exist(c, "config")?;
     }
     let run = run_options(out.clone(), threads, shard, resume)?;
-    let obs = PyProgress::new(progress);
-    let res = py.allow_threads(|| {
-        let job = ExploreJob::load(config.as_deref(), maps.as_deref())?;
-        let outcome = absrp_jobs::driver::run(&job, &run, &obs)?;
-        Ok::<_, JobError>((job, outcome))
-    });
-    obs.finish()?;
-    let (job, outcome) = res.map_err(err)?;
+    let (job, outcome) = run_job(py, &run, progress, || {
+        ExploreJob::load(config.as_deref(), maps.as_deref())
+    })?;
     let d = outcome_dict(py, &out, &outcome)?;
     d.set_item("name", job.cfg.name.clone())?;
     let points = |p: &[absrp_sizing::explore::Point]| -> PyResult<Vec<serde_json::Value>> {
@@ -304,14 +314,9 @@ pub(crate) fn generate_maps(
         must_exist(t, "thermo")?;
     }
     let run = run_options(out.clone(), None, shard, resume)?;
-    let obs = PyProgress::new(progress);
-    let res = py.allow_threads(|| {
-        let job = MapsJob::new(cfg, Some(&out), thermo.as_deref())?;
-        let outcome = absrp_jobs::driver::run(&job, &run, &obs)?;
-        Ok::<_, JobError>((job, outcome))
-    });
-    obs.finish()?;
-    let (job, outcome) = res.map_err(err)?;
+    let (job, outcome) = run_job(py, &run, progress, || {
+        MapsJob::new(cfg, Some(&out), thermo.as_deref())
+    })?;
     let d = outcome_dict(py, &out, &outcome)?;
     let map_files = |o: &absrp_jobs::maps::MapsOutput| -> Vec<String> {
         o.maps
