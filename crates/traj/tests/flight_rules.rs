@@ -247,6 +247,40 @@ fn guided_ignition_fires_at_the_altitude_margin_and_lands() {
     assert_eq!(g.trajectory.samples[ign], c.trajectory.samples[ign]);
 }
 
+/// The closed-loop re-solves' looser tolerances (drag 1e-2 m/s², gap 1e-6) and the ignition
+/// predictions on 10 intervals fly the landing the tight settings fly (every re-solve at the
+/// first plan's 1e-3 m/s² and 1e-8, predictions on the flown plans' 40 intervals): the same
+/// ignition rule and state, the propellant within 0.1 %, fewer SOCPs.
+#[test]
+fn looser_resolve_tolerances_and_coarse_predictions_fly_the_same_landing() {
+    let loose = MissionConfig::from_toml(MISSION).unwrap();
+    let mut tight = loose.clone();
+    {
+        let o = &mut tight.landing.as_mut().unwrap().options;
+        o.resolve_drag_tol_m_s2 = 1e-3;
+        o.resolve_solver_tol = 1e-8;
+        o.ignition_prediction_nodes = o.guidance_nodes;
+    }
+    let l = loose.run(None).unwrap().landing.unwrap();
+    let t = tight.run(None).unwrap().landing.unwrap();
+    assert!(l.landed && t.landed, "{} / {}", l.reason, t.reason);
+    assert_eq!(l.ignition_rule, t.ignition_rule);
+    assert!((l.start_altitude_m - t.start_altitude_m).abs() < 1e-6);
+    let rel = (l.propellant_kg - t.propellant_kg).abs() / t.propellant_kg;
+    assert!(
+        rel < 1e-3,
+        "propellant {:.2} kg loose vs {:.2} kg tight",
+        l.propellant_kg,
+        t.propellant_kg
+    );
+    assert!(
+        l.socp_solves < t.socp_solves,
+        "{} SOCPs loose vs {} tight",
+        l.socp_solves,
+        t.socp_solves
+    );
+}
+
 /// Every reason the failure taxonomy is meant to recognise is recognised.
 #[test]
 fn failure_reasons_are_classified() {

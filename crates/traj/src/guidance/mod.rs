@@ -115,6 +115,9 @@ pub struct GuidanceSettings {
     pub search_drag_iterations: usize,
     /// Interior-point iteration cap of one SOCP.
     pub max_solver_iterations: u32,
+    /// Relative gap and feasibility tolerance of the final solve (Clarabel's default 1e-8;
+    /// the final-time search's trials use 1e-6 or this, whichever is looser).
+    pub solver_tol: f64,
     /// After the coarse final-time search, search again at the full interval count from its
     /// optimum (the coarse optimum can sit up to a few ‰ of propellant off the full model's,
     /// most near the infeasibility edge). Not for hinted solves (closed-loop re-solves).
@@ -134,6 +137,7 @@ impl Default for GuidanceSettings {
             max_drag_iterations: 20,
             search_drag_iterations: 2,
             max_solver_iterations: 200,
+            solver_tol: 1e-8,
             refine_final_time: true,
             hold_final_time: false,
         }

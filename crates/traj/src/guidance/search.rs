@@ -8,9 +8,8 @@ use crate::error::{Result, TrajError};
 const BRACKET_STEP: f64 = 1.25;
 /// Intervals of the trial solves of the t_f search (the final solve uses the full count).
 const SEARCH_NODES: usize = 10;
-/// Relative gap and feasibility tolerance of the final solve (Clarabel's default).
-const FINAL_TOL: f64 = 1e-8;
-/// The same for the trials of the t_f search: their propellant is compared to 1e-3.
+/// Relative gap and feasibility tolerance of the trials of the t_f search (their propellant
+/// is compared to 1e-3); the final solve's is [`GuidanceSettings::solver_tol`].
 const SEARCH_TOL: f64 = 1e-6;
 
 /// A node profile resampled to `n` intervals on normalised time (linear).
@@ -167,6 +166,12 @@ fn validate(p: &LandingProblem, s: &GuidanceSettings) -> Result<()> {
     if !(4..=400).contains(&s.nodes) {
         return Err(bad("nodes", s.nodes as f64, "must be in 4..=400"));
     }
+    if !(s.solver_tol >= 1e-12 && s.solver_tol <= 1e-3) {
+        return Err(bad("solver_tol", s.solver_tol, "must be in [1e-12, 1e-3]"));
+    }
+    if !(s.drag_tol_m_s2 > 0.0 && s.drag_tol_m_s2.is_finite()) {
+        return Err(bad("drag_tol_m_s2", s.drag_tol_m_s2, "must be > 0"));
+    }
     if !(s.tf_rel_tol > 0.0 && s.tf_rel_tol < 0.5) {
         return Err(bad("tf_rel_tol", s.tf_rel_tol, "must be in (0, 0.5)"));
     }
@@ -224,7 +229,7 @@ impl<'p, 'a> Search<'p, 'a> {
             last_status: String::new(),
             solvers: SolverCache::default(),
             nodes,
-            tol: FINAL_TOL,
+            tol: settings.solver_tol,
         }
     }
 
@@ -313,7 +318,7 @@ pub fn solve(p: &LandingProblem, settings: &GuidanceSettings) -> Result<Guidance
         }
     }
     let mut se = Search::new(p, settings, settings.nodes.min(SEARCH_NODES));
-    se.tol = SEARCH_TOL;
+    se.tol = SEARCH_TOL.max(settings.solver_tol);
     // first guess: stop the speed and the fall at the spare thrust
     let v0 = p.velocity_m_s;
     let speed = (v0[0] * v0[0] + v0[1] * v0[1] + v0[2] * v0[2]).sqrt();
@@ -345,7 +350,7 @@ pub fn solve(p: &LandingProblem, settings: &GuidanceSettings) -> Result<Guidance
         b = minimise(&mut se, &fine, b, REFINE_STEP)?;
     }
     // the best final time at full resolution, drag converged
-    se.tol = FINAL_TOL;
+    se.tol = settings.solver_tol;
     // the search's trials are solved to a looser tolerance (and with the drag held after two
     // iterations): at the edge of the feasible interval the final solve may find none at the
     // best t_f, so the nearest feasible neighbour is taken

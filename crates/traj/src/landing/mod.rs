@@ -194,12 +194,12 @@ pub fn plan_with(
         opts,
         thrust_fraction,
         t_f_hint_s,
-        false,
+        &opts.guidance_settings(),
     )
 }
 
-/// [`plan_with`] for a closed-loop re-solve: `hold` keeps the hinted time to go when it
-/// still lands (no final-time search).
+/// [`plan_with`] with the guidance's `settings` (a closed-loop re-solve's are
+/// [`LandingOptions::resolve_settings`]).
 #[allow(clippy::too_many_arguments)]
 fn replan_with(
     flight: &Flight,
@@ -211,7 +211,7 @@ fn replan_with(
     opts: &LandingOptions,
     thrust_fraction: f64,
     t_f_hint_s: Option<f64>,
-    hold: bool,
+    settings: &GuidanceSettings,
 ) -> Result<GuidanceSolution> {
     let min_mass = min_mass_at(y, engine, carried_min_mass_kg);
     if !(min_mass < y.mass_kg()) {
@@ -230,11 +230,7 @@ fn replan_with(
         thrust_fraction,
     );
     p.t_f_hint_s = t_f_hint_s;
-    let settings = GuidanceSettings {
-        hold_final_time: hold,
-        ..opts.guidance_settings()
-    };
-    guidance::solve(&p, &settings)
+    guidance::solve(&p, settings)
 }
 
 /// The guidance's drag model for a landing from `y`: C_D at that Mach number times the
@@ -381,7 +377,11 @@ pub fn fly_landing_with(
                 o,
                 frac,
                 h,
-                hold && h.is_some(),
+                &if h.is_some() {
+                    o.resolve_settings(hold)
+                } else {
+                    o.guidance_settings()
+                },
             ) {
                 Ok(p) => {
                     let vertical = o.vertical_descent_fraction == opts.vertical_descent_fraction;

@@ -67,6 +67,16 @@ pub struct LandingOptions {
     /// previous plan's time to go (one full-resolution solve, drag converged) and searches
     /// only when that is infeasible. 1: every re-solve searches.
     pub full_search_every: usize,
+    /// Time intervals of the guided ignition's predictions (the plans whose feasibility and
+    /// propellant trend decide the ignition; the flown plans use `guidance_nodes`).
+    pub ignition_prediction_nodes: usize,
+    /// Drag fixed-point tolerance of the closed-loop re-solves after the first plan, m/s²
+    /// (the first plan and the predictions converge to 1e-3): the next re-solve continues
+    /// the iteration from the flown state.
+    pub resolve_drag_tol_m_s2: f64,
+    /// Relative gap and feasibility tolerance of those re-solves' final SOCP (the first plan
+    /// and the predictions: 1e-8).
+    pub resolve_solver_tol: f64,
 }
 
 impl Default for LandingOptions {
@@ -92,6 +102,9 @@ impl Default for LandingOptions {
             glide_slope_deg: None,
             vertical_descent_fraction: 0.1,
             full_search_every: 1,
+            ignition_prediction_nodes: 10,
+            resolve_drag_tol_m_s2: 1e-2,
+            resolve_solver_tol: 1e-6,
         }
     }
 }
@@ -168,6 +181,24 @@ impl LandingOptions {
             "must be in 1..=100 (re-solves per final-time search)",
         )?;
         chk(
+            "landing.ignition_prediction_nodes",
+            self.ignition_prediction_nodes as f64,
+            (4..=400).contains(&self.ignition_prediction_nodes),
+            "must be in 4..=400",
+        )?;
+        chk(
+            "landing.resolve_drag_tol_m_s2",
+            self.resolve_drag_tol_m_s2,
+            self.resolve_drag_tol_m_s2 >= 1e-6 && self.resolve_drag_tol_m_s2 <= 1.0,
+            "must be in [1e-6, 1] m/s^2",
+        )?;
+        chk(
+            "landing.resolve_solver_tol",
+            self.resolve_solver_tol,
+            self.resolve_solver_tol >= 1e-12 && self.resolve_solver_tol <= 1e-3,
+            "must be in [1e-12, 1e-3]",
+        )?;
+        chk(
             "landing.ignition_cycle_s",
             self.ignition_cycle_s,
             self.ignition_cycle_s >= 0.05 && self.ignition_cycle_s <= 10.0,
@@ -223,6 +254,17 @@ impl LandingOptions {
         GuidanceSettings {
             nodes: self.guidance_nodes,
             ..GuidanceSettings::default()
+        }
+    }
+
+    /// The settings of a closed-loop re-solve after the first plan: `hold` keeps the hinted
+    /// time to go when it still lands.
+    pub(super) fn resolve_settings(&self, hold: bool) -> GuidanceSettings {
+        GuidanceSettings {
+            hold_final_time: hold,
+            drag_tol_m_s2: self.resolve_drag_tol_m_s2,
+            solver_tol: self.resolve_solver_tol,
+            ..self.guidance_settings()
         }
     }
 }

@@ -318,10 +318,12 @@ impl MissionConfig {
         };
         // the prediction plans without the terminal vertical descent: the landing guidance
         // gives that segment up before the thrust margin ([`crate::landing`]), so a landing
-        // is feasible at the margin exactly when this plan is; the segment's small, nearly
-        // constant propellant cost does not move the propellant minimum
+        // is feasible at the margin when this plan is (up to the prediction's coarser
+        // `ignition_prediction_nodes`); the segment's small, nearly constant propellant cost
+        // does not move the propellant minimum
         let predict = LandingOptions {
             vertical_descent_fraction: 0.0,
+            guidance_nodes: opts.ignition_prediction_nodes,
             ..*opts
         };
         let mut next_t = f64::NEG_INFINITY;
