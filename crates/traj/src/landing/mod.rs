@@ -357,8 +357,10 @@ pub fn fly_landing_with(
     // the first variant is solved near the previous plan's time to go (a narrow feasibility
     // scan), the others over the whole range, as is the first again when none of them lands
     // (fallback variants stay unhinted: a shorter hinted reserve plan can steer a marginal
-    // state into the ground, see `an_infeasible_plan_inside_the_margin_falls_back_and_lands`)
-    let plan_at = |y: &State, hint: Option<f64>, hold: bool| -> Result<CyclePlan> {
+    // state into the ground, see `an_infeasible_plan_inside_the_margin_falls_back_and_lands`).
+    // `resolve`: a plan was flown before (a closed-loop re-solve's settings; the first plan
+    // is solved to the guidance's full tolerances)
+    let plan_at = |y: &State, hint: Option<f64>, hold: bool, resolve: bool| -> Result<CyclePlan> {
         let mut first_why = None;
         let mut attempts: Vec<(usize, Option<f64>)> = vec![(0, hint)];
         attempts.extend((1..variants.len()).map(|i| (i, None)));
@@ -377,8 +379,8 @@ pub fn fly_landing_with(
                 o,
                 frac,
                 h,
-                &if h.is_some() {
-                    o.resolve_settings(hold)
+                &if resolve {
+                    o.resolve_settings(hold && h.is_some())
                 } else {
                     o.guidance_settings()
                 },
@@ -409,7 +411,7 @@ pub fn fly_landing_with(
     let mut since_search = 0usize;
     loop {
         let hold = hint.is_some() && since_search + 1 < opts.full_search_every;
-        let cycle = plan_at(&y, hint, hold)?;
+        let cycle = plan_at(&y, hint, hold, out.guidance_solves > 0)?;
         since_search = if hold { since_search + 1 } else { 0 };
         if let CyclePlan::Margin(_, false) | CyclePlan::FullThrust(_, false) = cycle {
             out.plans_without_vertical_descent += 1;

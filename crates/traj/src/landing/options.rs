@@ -72,7 +72,8 @@ pub struct LandingOptions {
     pub ignition_prediction_nodes: usize,
     /// Drag fixed-point tolerance of the closed-loop re-solves after the first plan, m/s²
     /// (the first plan and the predictions converge to 1e-3): the next re-solve continues
-    /// the iteration from the flown state.
+    /// the iteration from the flown state. Those re-solves also skip the full-resolution
+    /// refinement of the final time.
     pub resolve_drag_tol_m_s2: f64,
     /// Relative gap and feasibility tolerance of those re-solves' final SOCP (the first plan
     /// and the predictions: 1e-8).
@@ -257,11 +258,14 @@ impl LandingOptions {
         }
     }
 
-    /// The settings of a closed-loop re-solve after the first plan: `hold` keeps the hinted
-    /// time to go when it still lands.
+    /// The settings of a closed-loop re-solve after the first plan: its tolerances, no
+    /// full-resolution refinement of the final time (a hinted solve skips it anyway; the next
+    /// re-solve starts from this plan), and `hold` keeps the hinted time to go when it still
+    /// lands.
     pub(super) fn resolve_settings(&self, hold: bool) -> GuidanceSettings {
         GuidanceSettings {
             hold_final_time: hold,
+            refine_final_time: false,
             drag_tol_m_s2: self.resolve_drag_tol_m_s2,
             solver_tol: self.resolve_solver_tol,
             ..self.guidance_settings()
