@@ -70,6 +70,55 @@ fn point_table_and_options() {
     }
 }
 
+/// The exit given by its area ratio (CEA's `supar`) is the exit given by the pressure the
+/// pressure solve reports for that ratio.
+#[test]
+fn point_by_area_ratio_matches_point_by_pressure() {
+    let json = |a: &[&str]| -> serde_json::Value {
+        let (code, out, err) = run(a);
+        assert_eq!(code, 0, "{a:?}: {err}");
+        serde_json::from_str(&out).unwrap()
+    };
+    let by_eps = json(&[
+        "point",
+        "--of",
+        "4",
+        "--p-comb",
+        "1e6",
+        "--area-ratio",
+        "25",
+        "--json",
+    ]);
+    let pe = by_eps["exit"]["p_pa"].as_f64().unwrap();
+    assert!((by_eps["exit"]["area_ratio"].as_f64().unwrap() - 25.0).abs() < 1e-12);
+    assert_eq!(by_eps["inputs"]["area_ratio"].as_f64(), Some(25.0));
+    assert!(by_eps["inputs"].get("p_exp_pa").is_none());
+    let pe_arg = format!("{pe:e}");
+    let by_p = json(&[
+        "point", "--of", "4", "--p-comb", "1e6", "--p-exp", &pe_arg, "--json",
+    ]);
+    let eps = by_p["exit"]["area_ratio"].as_f64().unwrap();
+    assert!((eps - 25.0).abs() < 1e-7 * 25.0, "{eps}");
+    let (a, b) = (field(&by_eps, "isp_s"), field(&by_p, "isp_s"));
+    assert!((a - b).abs() < 1e-9 * b, "{a} vs {b}");
+    // the table shows the area ratio asked for
+    let (code, out, _) = run(&[
+        "point",
+        "--of",
+        "4",
+        "--p-comb",
+        "1e6",
+        "--area-ratio",
+        "25",
+    ]);
+    assert_eq!(code, 0);
+    assert!(
+        out.lines()
+            .any(|l| l.contains("AE/AT") && l.contains("25.0000")),
+        "{out}"
+    );
+}
+
 /// Bad input: one line on stderr naming the field, exit code 2, nothing on stdout.
 #[test]
 fn point_bad_input() {
@@ -94,6 +143,45 @@ fn point_bad_input() {
             &["point", "--of", "four", "--p-comb", "1e6", "--p-exp", "1e3"],
             "--of",
         ),
+        (
+            &[
+                "point",
+                "--of",
+                "4",
+                "--p-comb",
+                "1e6",
+                "--area-ratio",
+                "0.5",
+            ],
+            "--area-ratio",
+        ),
+        (
+            &[
+                "point",
+                "--of",
+                "4",
+                "--p-comb",
+                "1e6",
+                "--area-ratio",
+                "1e6",
+            ],
+            "--area-ratio",
+        ),
+        (
+            &[
+                "point",
+                "--of",
+                "4",
+                "--p-comb",
+                "1e6",
+                "--p-exp",
+                "1e3",
+                "--area-ratio",
+                "10",
+            ],
+            "--area-ratio",
+        ),
+        (&["point", "--of", "4", "--p-comb", "1e6"], "--p-exp"),
         (
             &["point", "--of", "4", "--p-comb", "-1", "--p-exp", "1e3"],
             "--p-comb",

@@ -8,7 +8,8 @@ fn bench(c: &mut Criterion) {
     let args = PointArgs {
         of: 4.0,
         p_comb: 1e6,
-        p_exp: 1e3,
+        p_exp: Some(1e3),
+        area_ratio: None,
         t_fuel: 298.15,
         t_ox: 200.0,
         fuel_phase: FuelPhaseArg::Condensed,

@@ -2,8 +2,8 @@
 
 use crate::JobError;
 use absrp_thermo::{
-    CombustionModel, Expansion, FuelPhase, Oxidizer, Propellant, Rocket, RocketPerformance,
-    Station, ThermoDb, CONDENSED_EXTRAPOLATION_K,
+    CombustionModel, ExitCondition, Expansion, FuelPhase, Oxidizer, Propellant, Rocket,
+    RocketPerformance, Station, ThermoDb, AREA_RATIO_MAX, CONDENSED_EXTRAPOLATION_K,
 };
 use serde::Serialize;
 use std::fmt::Write as _;
@@ -18,9 +18,20 @@ pub struct PointArgs {
     /// Combustion (chamber) pressure, Pa.
     #[cfg_attr(feature = "clap", arg(long = "p-comb"))]
     pub p_comb: f64,
-    /// Nozzle exit pressure, Pa (below the chamber pressure).
-    #[cfg_attr(feature = "clap", arg(long = "p-exp"))]
-    pub p_exp: f64,
+    /// Nozzle exit pressure, Pa (below the chamber pressure); or give --area-ratio.
+    #[cfg_attr(
+        feature = "clap",
+        arg(
+            long = "p-exp",
+            required_unless_present = "area_ratio",
+            conflicts_with = "area_ratio"
+        )
+    )]
+    pub p_exp: Option<f64>,
+    /// Nozzle exit-to-throat area ratio A_e/A_t in [1, 1e5], supersonic branch (CEA's
+    /// `supar`): the exit pressure is solved for; instead of --p-exp.
+    #[cfg_attr(feature = "clap", arg(long = "area-ratio"))]
+    pub area_ratio: Option<f64>,
     /// Fuel temperature, K.
     #[cfg_attr(feature = "clap", arg(long = "t-fuel", default_value_t = 298.15))]
     pub t_fuel: f64,
@@ -88,7 +99,10 @@ struct Inputs<'a> {
     oxidizer: &'a str,
     of: f64,
     p_comb_pa: f64,
-    p_exp_pa: f64,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    p_exp_pa: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    area_ratio: Option<f64>,
     t_fuel_k: f64,
     t_ox_k: f64,
     model: CombustionModel,
@@ -135,8 +149,8 @@ enum Computed {
     Text(String),
 }
 
-/// The point as text (the table, or JSON with `a.json`) or, with `as_value`, as a value.
-fn compute(a: &PointArgs, as_value: bool) -> Result<Computed, JobError> {
+/// The inputs of one point checked against their ranges (messages name the CLI flags).
+fn validate(a: &PointArgs) -> Result<ExitCondition, JobError> {
     if !(absrp_core::OF_MIN..=absrp_core::OF_MAX).contains(&a.of) {
         return Err(JobError::input(format!(
             "invalid --of = {}: the oxidizer-to-fuel mass ratio must be in {}..={}",
@@ -153,27 +167,63 @@ fn compute(a: &PointArgs, as_value: bool) -> Result<Computed, JobError> {
             absrp_core::display_number(a.p_comb)
         )));
     }
-    positive("--p-exp", a.p_exp, "expansion pressure (Pa)")?;
+    let exit = match (a.p_exp, a.area_ratio) {
+        (Some(p_exp), None) => {
+            positive("--p-exp", p_exp, "expansion pressure (Pa)")?;
+            if p_exp >= a.p_comb {
+                return Err(JobError::input(format!(
+                    "invalid --p-exp = {} Pa: must be below --p-comb = {} Pa for a supersonic nozzle",
+                    p_exp, a.p_comb
+                )));
+            }
+            ExitCondition::Pressure(p_exp)
+        }
+        (None, Some(eps)) => {
+            if !(eps.is_finite() && (1.0..=AREA_RATIO_MAX).contains(&eps)) {
+                return Err(JobError::input(format!(
+                    "invalid --area-ratio = {}: the exit-to-throat area ratio must be in [1, {AREA_RATIO_MAX:e}] (supersonic nozzle)",
+                    absrp_core::display_number(eps)
+                )));
+            }
+            ExitCondition::AreaRatio(eps)
+        }
+        _ => {
+            return Err(JobError::input(
+                "give one of --p-exp (exit pressure, Pa) and --area-ratio (A_e/A_t)",
+            ))
+        }
+    };
     positive("--t-fuel", a.t_fuel, "fuel temperature (K)")?;
     positive("--t-ox", a.t_ox, "oxidizer temperature (K)")?;
-    if a.p_exp >= a.p_comb {
-        return Err(JobError::input(format!(
-            "invalid --p-exp = {} Pa: must be below --p-comb = {} Pa for a supersonic nozzle",
-            a.p_exp, a.p_comb
-        )));
-    }
-    let db = match &a.thermo {
-        Some(p) => ThermoDb::from_path(p)?,
-        None => ThermoDb::embedded(),
-    };
-    let fuel_phase = match a.fuel_phase {
+    Ok(exit)
+}
+
+fn fuel_phase(a: &PointArgs) -> FuelPhase {
+    match a.fuel_phase {
         FuelPhaseArg::Condensed => FuelPhase::Condensed,
         FuelPhaseArg::Gas => FuelPhase::Gas,
-    };
-    let ox = match a.oxidizer {
+    }
+}
+
+fn oxidizer(a: &PointArgs) -> Oxidizer {
+    match a.oxidizer {
         OxidizerArg::Co2 => Oxidizer::Co2,
         OxidizerArg::Mars => Oxidizer::Mars,
-    };
+    }
+}
+
+/// The rocket performance of one point on the thermo data `db` (`a.thermo` is not read:
+/// the caller loads it once for many points), its inputs checked first.
+pub fn performance(a: &PointArgs, db: &ThermoDb) -> Result<RocketPerformance, JobError> {
+    performance_and_fuel(a, db).map(|(p, _)| p)
+}
+
+/// [`performance`] and the fuel species the reactants were formed from.
+fn performance_and_fuel(
+    a: &PointArgs,
+    db: &ThermoDb,
+) -> Result<(RocketPerformance, String), JobError> {
+    let exit = validate(a)?;
     let model = match a.model {
         ModelArg::Cp => CombustionModel::Cp,
         ModelArg::Cv => CombustionModel::Cv,
@@ -183,12 +233,24 @@ fn compute(a: &PointArgs, as_value: bool) -> Result<Computed, JobError> {
     } else {
         Expansion::Shifting
     };
-    let prop = Propellant::magnesium(&db, fuel_phase, a.t_fuel, ox, a.t_ox, a.of)?;
-    let r = prop.reactants(&db)?;
-    let rocket = Rocket::new(&db, &r)?;
-    let perf = rocket.performance(&r, a.of, a.p_comb, &[a.p_exp], model, expansion)?;
-    let fuel = prop.fuel[0].species.as_str();
-    let oxs = match ox {
+    let prop = Propellant::magnesium(db, fuel_phase(a), a.t_fuel, oxidizer(a), a.t_ox, a.of)?;
+    let r = prop.reactants(db)?;
+    let rocket = Rocket::new(db, &r)?;
+    let perf = rocket.performance_at(&r, a.of, a.p_comb, &[exit], model, expansion)?;
+    Ok((perf, prop.fuel[0].species.clone()))
+}
+
+/// The point as text (the table, or JSON with `a.json`) or, with `as_value`, as a value.
+fn compute(a: &PointArgs, as_value: bool) -> Result<Computed, JobError> {
+    validate(a)?;
+    let db = match &a.thermo {
+        Some(p) => ThermoDb::from_path(p)?,
+        None => ThermoDb::embedded(),
+    };
+    let (perf, fuel) = performance_and_fuel(a, &db)?;
+    let fuel = fuel.as_str();
+    let (model, expansion) = (perf.model, perf.expansion);
+    let oxs = match oxidizer(a) {
         Oxidizer::Co2 => "CO2",
         Oxidizer::Mars => "Mars air",
     };
@@ -200,6 +262,7 @@ fn compute(a: &PointArgs, as_value: bool) -> Result<Computed, JobError> {
                 of: a.of,
                 p_comb_pa: a.p_comb,
                 p_exp_pa: a.p_exp,
+                area_ratio: a.area_ratio,
                 t_fuel_k: a.t_fuel,
                 t_ox_k: a.t_ox,
                 model,

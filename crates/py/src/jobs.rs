@@ -137,6 +137,18 @@ pub(crate) fn run_options(
     })
 }
 
+/// Where and how a job runs, as the Python wrapper passes it (every key present): worker
+/// threads, a map directory, the shard "I/N", resume, and the progress callable.
+#[derive(FromPyObject)]
+#[pyo3(from_item_all)]
+pub(crate) struct RunArgs {
+    threads: Option<usize>,
+    maps: Option<PathBuf>,
+    shard: Option<String>,
+    resume: bool,
+    progress: Option<PyObject>,
+}
+
 /// The common part of a job's result: {"kind": "set" | "shard" | "resumed", "out", "files",
 /// "seconds"} (seconds of work; 0 when resumed).
 pub(crate) fn outcome_dict<'py, J: absrp_jobs::driver::SetJob>(
@@ -174,20 +186,22 @@ pub(crate) fn outcome_dict<'py, J: absrp_jobs::driver::SetJob>(
 /// and outcome as numpy columns) for a whole set or a shard. `progress`: a callable
 /// `progress(done, total)` told of every finished run.
 #[pyfunction]
-#[pyo3(signature = (config, out, runs=None, seed=None, threads=None, maps=None, shard=None, resume=false, progress=None))]
-#[allow(clippy::too_many_arguments)]
+#[pyo3(signature = (config, out, runs, seed, run))]
 pub(crate) fn monte_carlo(
     py: Python<'_>,
     config: PathBuf,
     out: PathBuf,
     runs: Option<usize>,
     seed: Option<u64>,
-    threads: Option<usize>,
-    maps: Option<PathBuf>,
-    shard: Option<&str>,
-    resume: bool,
-    progress: Option<PyObject>,
+    run: RunArgs,
 ) -> PyResult<PyObject> {
+    let RunArgs {
+        threads,
+        maps,
+        shard,
+        resume,
+        progress,
+    } = run;
     use absrp_jobs::driver::Outcome;
     use absrp_jobs::mc::{McJob, McOptions};
     must_exist(&config, "config")?;
@@ -202,7 +216,7 @@ pub(crate) fn monte_carlo(
         replay: None,
         resume,
     };
-    let run = run_options(out.clone(), threads, shard, resume)?;
+    let run = run_options(out.clone(), threads, shard.as_deref(), resume)?;
     let (job, outcome) = run_job(py, &run, progress, || McJob::load(&o))?;
     let d = outcome_dict(py, &out, &outcome)?;
     d.set_item("name", job.cfg.name.clone())?;
@@ -245,24 +259,26 @@ pub(crate) fn monte_carlo(
 /// columns) and "text" (variance shares and fits, as the command prints them). `progress`:
 /// a callable `progress(done, total)` told of every finished engine design.
 #[pyfunction]
-#[pyo3(signature = (out, config=None, threads=None, maps=None, shard=None, resume=false, progress=None))]
-#[allow(clippy::too_many_arguments)]
+#[pyo3(signature = (out, config, run))]
 pub(crate) fn explore(
     py: Python<'_>,
     out: PathBuf,
     config: Option<PathBuf>,
-    threads: Option<usize>,
-    maps: Option<PathBuf>,
-    shard: Option<&str>,
-    resume: bool,
-    progress: Option<PyObject>,
+    run: RunArgs,
 ) -> PyResult<PyObject> {
+    let RunArgs {
+        threads,
+        maps,
+        shard,
+        resume,
+        progress,
+    } = run;
     use absrp_jobs::driver::Outcome;
     use absrp_jobs::explore::ExploreJob;
     if let Some(c) = &config {
         must_exist(c, "config")?;
     }
-    let run = run_options(out.clone(), threads, shard, resume)?;
+    let run = run_options(out.clone(), threads, shard.as_deref(), resume)?;
     let (job, outcome) = run_job(py, &run, progress, || {
         ExploreJob::load(config.as_deref(), maps.as_deref())
     })?;

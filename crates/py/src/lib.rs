@@ -3,7 +3,6 @@
 //! values the CLI prints as JSON) and raises the CLI's one-line message on bad input.
 //! Long calls release the GIL. The `absrp` Python package wraps these in friendlier types.
 
-use absrp_jobs::point::{FuelPhaseArg, ModelArg, OxidizerArg, PointArgs};
 use absrp_jobs::JobError;
 use absrp_propmap::{MapModel, MapSource, OutOfRange, PropMap};
 use absrp_thermo::{ChemicalSystem, Constraint, FuelPhase, Oxidizer, Propellant, ThermoDb};
@@ -15,6 +14,7 @@ use std::path::PathBuf;
 use std::sync::Arc;
 
 mod jobs;
+mod rocket;
 use jobs::columns;
 
 pyo3::create_exception!(
@@ -197,68 +197,14 @@ fn choice<T: Copy>(field: &str, v: &str, options: &[(&str, T)]) -> PyResult<T> {
         })
 }
 
-/// One rocket point (`absrp-map point --json`): chamber, throat and exit stations, I_SP,
-/// I_SP,eff, I_SP,vac, c*, C_F, as a dict. SI units: Pa, K.
-#[pyfunction]
-#[pyo3(signature = (of, p_comb, p_exp, t_fuel=298.15, t_ox=200.0, model="cp", oxidizer="co2", frozen=false, fuel_phase="condensed"))]
-#[allow(clippy::too_many_arguments)]
-fn rocket(
-    py: Python<'_>,
-    of: f64,
-    p_comb: f64,
-    p_exp: f64,
-    t_fuel: f64,
-    t_ox: f64,
-    model: &str,
-    oxidizer: &str,
-    frozen: bool,
-    fuel_phase: &str,
-) -> PyResult<PyObject> {
-    let args = PointArgs {
-        of: finite("of", of)?,
-        p_comb: finite("p_comb", p_comb)?,
-        p_exp: finite("p_exp", p_exp)?,
-        t_fuel: finite("t_fuel", t_fuel)?,
-        t_ox: finite("t_ox", t_ox)?,
-        fuel_phase: choice(
-            "fuel_phase",
-            fuel_phase,
-            &[
-                ("condensed", FuelPhaseArg::Condensed),
-                ("gas", FuelPhaseArg::Gas),
-            ],
-        )?,
-        oxidizer: choice(
-            "oxidizer",
-            oxidizer,
-            &[("co2", OxidizerArg::Co2), ("mars", OxidizerArg::Mars)],
-        )?,
-        model: choice(
-            "model",
-            model,
-            &[("cp", ModelArg::Cp), ("cv", ModelArg::Cv)],
-        )?,
-        frozen,
-        thermo: None,
-        json: true,
-    };
-    let v = py
-        .allow_threads(|| absrp_jobs::point::point_value(&args))
-        .map_err(err)?;
-    to_py(py, &v)
-}
-
 /// Chemical equilibrium of Mg + oxidizer at O/F `of`: `problem` "tp" (t_k, p_pa), "hp"
 /// (p_pa; h_j_kg defaults to the reactants'), "sp" (s_j_kg_k, p_pa), "tv" (t_k, v_m3_kg) or
 /// "uv" (v_m3_kg; u_j_kg defaults to the reactants'). Returns the state with the species mole
 /// fractions above `threshold`.
-#[pyfunction]
-#[pyo3(signature = (problem, of, *, p_pa=None, t_k=None, h_j_kg=None, s_j_kg_k=None, u_j_kg=None, v_m3_kg=None, t_fuel=298.15, t_ox=200.0, oxidizer="co2", fuel_phase="condensed", threshold=1e-6))]
-#[allow(clippy::too_many_arguments)]
-fn equilibrium(
-    py: Python<'_>,
-    problem: &str,
-    of: f64,
+/// The keywords of [`equilibrium`] (the Python wrapper passes every one).
+#[derive(FromPyObject)]
+#[pyo3(from_item_all)]
+struct EquilibriumArgs {
     p_pa: Option<f64>,
     t_k: Option<f64>,
     h_j_kg: Option<f64>,
@@ -267,18 +213,39 @@ fn equilibrium(
     v_m3_kg: Option<f64>,
     t_fuel: f64,
     t_ox: f64,
-    oxidizer: &str,
-    fuel_phase: &str,
+    oxidizer: String,
+    fuel_phase: String,
     threshold: f64,
+}
+
+#[pyfunction]
+fn equilibrium(
+    py: Python<'_>,
+    problem: &str,
+    of: f64,
+    args: EquilibriumArgs,
 ) -> PyResult<PyObject> {
+    let EquilibriumArgs {
+        p_pa,
+        t_k,
+        h_j_kg,
+        s_j_kg_k,
+        u_j_kg,
+        v_m3_kg,
+        t_fuel,
+        t_ox,
+        oxidizer,
+        fuel_phase,
+        threshold,
+    } = args;
     let ox = choice(
         "oxidizer",
-        oxidizer,
+        &oxidizer,
         &[("co2", Oxidizer::Co2), ("mars", Oxidizer::Mars)],
     )?;
     let fp = choice(
         "fuel_phase",
-        fuel_phase,
+        &fuel_phase,
         &[("condensed", FuelPhase::Condensed), ("gas", FuelPhase::Gas)],
     )?;
     let need = |name: &str, v: Option<f64>| {
@@ -679,7 +646,8 @@ fn _absrp(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("AbsrpError", m.py().get_type::<AbsrpError>())?;
     m.add("ComputationError", m.py().get_type::<ComputationError>())?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
-    m.add_function(wrap_pyfunction!(rocket, m)?)?;
+    m.add_function(wrap_pyfunction!(rocket::rocket, m)?)?;
+    m.add_function(wrap_pyfunction!(rocket::rocket_table, m)?)?;
     m.add_function(wrap_pyfunction!(equilibrium, m)?)?;
     m.add_function(wrap_pyfunction!(fly, m)?)?;
     m.add_function(wrap_pyfunction!(sweep, m)?)?;

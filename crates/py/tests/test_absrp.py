@@ -74,6 +74,50 @@ def test_rocket_equals_the_cli_json(kw):
     same(dict(absrp.rocket(**kw)), want)
 
 
+def test_rocket_by_area_ratio_equals_the_cli_json():
+    want = json.loads(
+        cli("absrp-map", "point", "--json", "--of", 4.0, "--p-comb", 1e6, "--area-ratio", 20.0).stdout
+    )
+    got = absrp.rocket(of=4.0, p_comb=1e6, area_ratio=20.0)
+    same(dict(got), want)
+    assert abs(got.exit.area_ratio - 20.0) < 1e-9
+    # solved back by pressure, the exit has that area ratio
+    by_p = absrp.rocket(of=4.0, p_comb=1e6, p_exp=got.exit.p_pa)
+    assert abs(by_p.exit.area_ratio - 20.0) < 1e-7 * 20.0
+    assert abs(by_p.isp_s - got.isp_s) < 1e-9 * got.isp_s
+
+
+def test_rocket_vectorised_broadcasts_and_equals_the_points():
+    of = np.array([2.0, 4.0, 8.0])[:, None]
+    pc = np.array([2e5, 1e6])[None, :]
+    t = absrp.rocket(of, pc, p_exp=1e3, oxidizer="mars")
+    assert t.isp_s.shape == (3, 2) and t.supersonic.dtype == bool
+    for i in range(3):
+        for j in range(2):
+            one = absrp.rocket(float(of[i, 0]), float(pc[0, j]), p_exp=1e3, oxidizer="mars")
+            assert t.isp_s[i, j] == one.isp_s
+            assert t.t_chamber_k[i, j] == one.chamber.t_k
+            assert t.area_ratio[i, j] == one.exit.area_ratio
+    # by area ratio: a sweep of nozzles on one chamber, I_SP rising with the expansion
+    eps = absrp.rocket(4.0, 1e6, area_ratio=np.array([1.0, 5.0, 20.0, 80.0]))
+    assert np.all(np.diff(eps.isp_s) > 0) and np.all(np.diff(eps.p_exit_pa) < 0)
+    assert abs(eps.p_exit_pa[0] - eps.p_throat_pa[0]) < 1e-9 * eps.p_throat_pa[0]
+    assert np.allclose(eps.area_ratio, [1.0, 5.0, 20.0, 80.0], rtol=0, atol=1e-12)
+
+
+def test_rocket_vectorised_bad_points_raise_naming_the_index():
+    with pytest.raises(absrp.AbsrpError, match=r"rocket point 1: invalid --of = -1"):
+        absrp.rocket(np.array([4.0, -1.0]), 1e6, p_exp=1e3)
+    with pytest.raises(absrp.AbsrpError, match=r"rocket point 2: invalid area_ratio = NaN"):
+        absrp.rocket(4.0, 1e6, area_ratio=[2.0, 3.0, float("nan")])
+    with pytest.raises(absrp.AbsrpError, match="area ratio must be in"):
+        absrp.rocket(4.0, 1e6, area_ratio=0.5)
+    with pytest.raises(absrp.AbsrpError, match="give one of p_exp"):
+        absrp.rocket(4.0, 1e6)
+    with pytest.raises(absrp.AbsrpError, match="give one of p_exp"):
+        absrp.rocket(4.0, 1e6, p_exp=1e3, area_ratio=10.0)
+
+
 def test_equilibrium_hp_and_tp_reproduce_the_rocket_chamber():
     r = absrp.rocket(of=4.0, p_comb=1e6, p_exp=1e3)
     hp = absrp.equilibrium("hp", 4.0, p_pa=1e6)

@@ -23,6 +23,7 @@ pub use equilibrium::{
 pub use error::{display_number, field_value, Result, ThermoError};
 pub use mixture::{Component, FuelPhase, Oxidizer, Propellant, Reactants, MARS_AIR_MOLE_FRACTIONS};
 pub use rocket::{
-    CombustionModel, Expansion, Rocket, RocketPerformance, Station, Throat, G0_M_S2, OF_MAX, OF_MIN,
+    AreaRatioExit, CombustionModel, ExitCondition, Expansion, Rocket, RocketPerformance, Station,
+    Throat, AREA_RATIO_MAX, G0_M_S2, OF_MAX, OF_MIN,
 };
 pub use species::{Phase, Species, P_STANDARD_PA, R_J_MOL_K};

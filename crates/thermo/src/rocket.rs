@@ -115,6 +115,32 @@ pub struct Throat {
     pub iterations: usize,
 }
 
+/// A station found by its area ratio ([`Rocket::expand_to_area_ratio`]).
+#[derive(Debug, Clone)]
+pub struct AreaRatioExit {
+    pub state: EquilibriumState,
+    pub velocity_m_s: f64,
+    pub mdot_per_area_kg_m2s: f64,
+    /// Exit-pressure iterations (one expansion each).
+    pub iterations: usize,
+}
+
+/// Where an exit station is given: its pressure, or its area over the throat's (supersonic).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum ExitCondition {
+    /// Exit pressure, Pa (below the chamber's).
+    Pressure(f64),
+    /// A_exit / A_throat ≥ 1, on the supersonic branch (CEA's `supar`).
+    AreaRatio(f64),
+}
+
+/// Largest area ratio accepted (CEA prints up to a few thousand; beyond 1e5 the exit
+/// pressure falls below the condensed species' data).
+pub const AREA_RATIO_MAX: f64 = 1e5;
+/// Tolerance on ln(A/A*) of an exit found by its area ratio, and its iteration cap.
+const AREA_RATIO_TOL: f64 = 1e-11;
+const AREA_RATIO_ITERATIONS: usize = 60;
+
 impl Rocket {
     /// Product system for the elements of `reactants`.
     pub fn new(db: &ThermoDb, reactants: &Reactants) -> Result<Self> {
@@ -300,6 +326,98 @@ impl Rocket {
         })
     }
 
+    /// The supersonic station whose flow area is `area_ratio` times the throat's (CEA's
+    /// `supar`): the exit pressure solving ln(ṁ/A)_throat − ln(ρu) = ln ε. Newton on ln P with
+    /// the isentropic derivative d ln(ρu)/d ln P = (1 − 1/M²)/γ_s, kept inside a bracket that
+    /// starts at the throat (bisection when a step leaves it). `area_ratio` = 1 is the throat.
+    pub fn expand_to_area_ratio(
+        &self,
+        b0: &[f64],
+        chamber: &EquilibriumState,
+        throat: &Throat,
+        area_ratio: f64,
+        expansion: Expansion,
+    ) -> Result<AreaRatioExit> {
+        if !(area_ratio.is_finite() && (1.0..=AREA_RATIO_MAX).contains(&area_ratio)) {
+            return Err(ThermoError::InvalidInput {
+                field: "area_ratio (A_exit/A_throat)",
+                value: area_ratio,
+                expected: format!("must be in [1, {AREA_RATIO_MAX:e}] (supersonic branch)"),
+            });
+        }
+        let h_c = chamber.props.h_j_kg;
+        let target = area_ratio.ln();
+        let p_t = throat.state.p_pa;
+        if target == 0.0 {
+            return Ok(AreaRatioExit {
+                state: throat.state.clone(),
+                velocity_m_s: throat.velocity_m_s,
+                mdot_per_area_kg_m2s: throat.mdot_per_area_kg_m2s,
+                iterations: 0,
+            });
+        }
+        // ln ε − ln ε_target at ln P, and its derivative in ln P
+        let eval = |lnp: f64,
+                    guess: &EquilibriumState|
+         -> Result<(f64, f64, EquilibriumState, f64, f64)> {
+            let st = self.expand(b0, chamber, lnp.exp(), expansion, Some(guess))?;
+            let u = (2.0 * (h_c - st.props.h_j_kg)).max(0.0).sqrt();
+            let flux = st.props.rho_kg_m3 * u;
+            if !(flux > 0.0) {
+                return Err(ThermoError::Infeasible(format!(
+                    "no flow at {:.6e} Pa along the expansion",
+                    lnp.exp()
+                )));
+            }
+            let mach = u / st.props.sound_speed_m_s;
+            let f = (throat.mdot_per_area_kg_m2s / flux).ln() - target;
+            let df = -(1.0 - 1.0 / (mach * mach)) / st.props.gamma_s;
+            Ok((f, df, st, u, flux))
+        };
+        // first guess: the ideal-gas supersonic relation at the throat's γ_s (P falls about
+        // as ε^-γ far from the throat), never above the throat
+        let g = throat.state.props.gamma_s.clamp(1.01, 1.7);
+        let mut lnp = p_t.ln() - g * target - 0.5;
+        // bracket in ln P: f < 0 at `hi` (towards the throat), f > 0 at `lo`
+        let mut hi = p_t.ln();
+        let mut lo = f64::NEG_INFINITY;
+        let mut guess = throat.state.clone();
+        let mut residual = f64::INFINITY;
+        for it in 1..=AREA_RATIO_ITERATIONS {
+            let (f, df, st, u, flux) = eval(lnp, &guess)?;
+            residual = f.abs();
+            if residual < AREA_RATIO_TOL {
+                return Ok(AreaRatioExit {
+                    state: st,
+                    velocity_m_s: u,
+                    mdot_per_area_kg_m2s: flux,
+                    iterations: it,
+                });
+            }
+            if f < 0.0 {
+                hi = hi.min(lnp);
+            } else {
+                lo = lo.max(lnp);
+            }
+            let newton = lnp - f / df;
+            lnp = if df < 0.0 && newton < hi && newton > lo && (newton - lnp).abs() < 3.0 {
+                newton
+            } else if lo.is_finite() {
+                0.5 * (lo + hi)
+            } else {
+                // no lower end yet: step well below the upper end
+                hi - 1.0
+            };
+            guess = st;
+        }
+        Err(ThermoError::NoConvergence {
+            solver: "exit at an area ratio",
+            iterations: AREA_RATIO_ITERATIONS,
+            residual,
+            reason: format!("|ln(A/A*) - ln {area_ratio}| did not fall below {AREA_RATIO_TOL:e}"),
+        })
+    }
+
     /// Chamber, throat and exit stations for the given exit pressures (the first one defines
     /// I_SP). Exit pressures must lie below the chamber pressure.
     pub fn performance(
@@ -311,7 +429,25 @@ impl Rocket {
         model: CombustionModel,
         expansion: Expansion,
     ) -> Result<RocketPerformance> {
-        if exit_pressures_pa.is_empty() {
+        let exits: Vec<ExitCondition> = exit_pressures_pa
+            .iter()
+            .map(|&p| ExitCondition::Pressure(p))
+            .collect();
+        self.performance_at(r, of_ratio, p_comb_pa, &exits, model, expansion)
+    }
+
+    /// Chamber, throat and exit stations for exits given by pressure or by area ratio (the
+    /// first one defines I_SP; CEA's `pi/p` and `supar`).
+    pub fn performance_at(
+        &self,
+        r: &Reactants,
+        of_ratio: f64,
+        p_comb_pa: f64,
+        exit_conditions: &[ExitCondition],
+        model: CombustionModel,
+        expansion: Expansion,
+    ) -> Result<RocketPerformance> {
+        if exit_conditions.is_empty() {
             return Err(ThermoError::InvalidInput {
                 field: "p_exp (Pa)",
                 value: 0.0,
@@ -319,35 +455,46 @@ impl Rocket {
             });
         }
         let ch = self.chamber(r, p_comb_pa, model, None)?;
-        for &pe in exit_pressures_pa {
-            if !(pe.is_finite() && pe > 0.0 && pe < ch.p_pa) {
-                return Err(ThermoError::InvalidInput {
-                    field: "p_exp (Pa)",
-                    value: pe,
-                    expected: format!(
-                        "must be > 0 and below the chamber pressure {:.6e} Pa",
-                        ch.p_pa
-                    ),
-                });
+        for e in exit_conditions {
+            if let ExitCondition::Pressure(pe) = *e {
+                if !(pe.is_finite() && pe > 0.0 && pe < ch.p_pa) {
+                    return Err(ThermoError::InvalidInput {
+                        field: "p_exp (Pa)",
+                        value: pe,
+                        expected: format!(
+                            "must be > 0 and below the chamber pressure {:.6e} Pa",
+                            ch.p_pa
+                        ),
+                    });
+                }
             }
         }
         let b0 = &r.b0_mol_kg;
         let th = self.throat(b0, &ch, expansion)?;
         let h_c = ch.props.h_j_kg;
         let mut iterations = ch.convergence.iterations + th.state.convergence.iterations;
-        let mut exits = Vec::with_capacity(exit_pressures_pa.len());
+        let mut exits = Vec::with_capacity(exit_conditions.len());
         let mut states = vec![ch.clone(), th.state.clone()];
         let mut prev = th.state.clone();
-        for &pe in exit_pressures_pa {
-            let st = self.expand(b0, &ch, pe, expansion, Some(&prev))?;
-            iterations += st.convergence.iterations;
-            let u = (2.0 * (h_c - st.props.h_j_kg)).max(0.0).sqrt();
-            let flux = st.props.rho_kg_m3 * u;
-            let area_ratio = if flux > 0.0 {
-                th.mdot_per_area_kg_m2s / flux
-            } else {
-                f64::INFINITY
+        for e in exit_conditions {
+            let (st, u, flux, area_ratio) = match *e {
+                ExitCondition::Pressure(pe) => {
+                    let st = self.expand(b0, &ch, pe, expansion, Some(&prev))?;
+                    let u = (2.0 * (h_c - st.props.h_j_kg)).max(0.0).sqrt();
+                    let flux = st.props.rho_kg_m3 * u;
+                    let area_ratio = if flux > 0.0 {
+                        th.mdot_per_area_kg_m2s / flux
+                    } else {
+                        f64::INFINITY
+                    };
+                    (st, u, flux, area_ratio)
+                }
+                ExitCondition::AreaRatio(eps) => {
+                    let x = self.expand_to_area_ratio(b0, &ch, &th, eps, expansion)?;
+                    (x.state, x.velocity_m_s, x.mdot_per_area_kg_m2s, eps)
+                }
             };
+            iterations += st.convergence.iterations;
             exits.push(self.station(&st, u, flux, area_ratio));
             prev = st.clone();
             states.push(st);
@@ -356,7 +503,10 @@ impl Rocket {
         let isp_s = e0.velocity_m_s / G0_M_S2;
         let cstar = ch.p_pa / th.mdot_per_area_kg_m2s;
         let isp_vac_s = (e0.velocity_m_s + e0.p_pa / e0.mdot_per_area_kg_m2s.max(1e-300)) / G0_M_S2;
-        let supersonic = exit_pressures_pa[0] < th.state.p_pa;
+        let supersonic = match exit_conditions[0] {
+            ExitCondition::Pressure(pe) => pe < th.state.p_pa,
+            ExitCondition::AreaRatio(_) => true,
+        };
         Ok(RocketPerformance {
             model,
             expansion,

@@ -377,3 +377,56 @@ fn throat_is_mass_flux_maximum() {
         "scan resolution"
     );
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 48, .. ProptestConfig::default() })]
+    /// An exit found by its area ratio (CEA's `supar`) is the exit found by its pressure: the
+    /// area ratio a pressure solve reports, solved back, gives that pressure (shifting and
+    /// frozen), and ε = 1 is the throat.
+    #[test]
+    fn exit_by_area_ratio_inverts_exit_by_pressure(lof in (1.0f64).ln()..(20.0f64).ln(),
+            lpc in (1e4f64).log10()..(5e6f64).log10(), lratio in 0.5f64..3.5, mars: bool,
+            frozen: bool) {
+        let of = lof.exp();
+        let pc = 10f64.powf(lpc);
+        let pe = pc / 10f64.powf(lratio);
+        let c = case(of, mars);
+        let rocket = Rocket::new(&c.db, &c.r).unwrap();
+        let expansion = if frozen { Expansion::Frozen } else { Expansion::Shifting };
+        // a frozen nozzle whose condensed phase leaves its data is refused by either solve
+        let by_p = rocket.performance(&c.r, of, pc, &[pe], CombustionModel::Cp, expansion);
+        prop_assume!(by_p.is_ok());
+        let by_p = by_p.unwrap();
+        let eps = by_p.exits[0].area_ratio;
+        prop_assume!(by_p.supersonic && eps > 1.0 + 1e-6);
+        let by_eps = rocket
+            .performance_at(&c.r, of, pc, &[ExitCondition::AreaRatio(eps), ExitCondition::AreaRatio(1.0)],
+                CombustionModel::Cp, expansion)
+            .unwrap();
+        let e = &by_eps.exits[0];
+        prop_assert!(((e.p_pa - pe) / pe).abs() < 1e-8, "OF {of} Pc {pc} Pe {pe}: {} at eps {eps}", e.p_pa);
+        prop_assert!(((by_eps.isp_s - by_p.isp_s) / by_p.isp_s).abs() < 1e-9);
+        prop_assert!(e.mach > 1.0);
+        prop_assert!((by_eps.exits[1].p_pa - by_p.throat.p_pa).abs() < 1e-12 * pc);
+    }
+}
+
+/// Area ratios below 1 (subsonic) or beyond [`AREA_RATIO_MAX`] are refused, naming the input.
+#[test]
+fn exit_by_area_ratio_refuses_out_of_range() {
+    let c = case(4.0, false);
+    let rocket = Rocket::new(&c.db, &c.r).unwrap();
+    for eps in [0.5, f64::NAN, 2.0 * AREA_RATIO_MAX] {
+        let e = rocket
+            .performance_at(
+                &c.r,
+                4.0,
+                1e6,
+                &[ExitCondition::AreaRatio(eps)],
+                CombustionModel::Cp,
+                Expansion::Shifting,
+            )
+            .unwrap_err();
+        assert!(e.to_string().contains("area_ratio"), "{e}");
+    }
+}

@@ -11,6 +11,9 @@ const ISP_RTOL: f64 = 5e-3;
 const COND_ATOL: f64 = 5e-3;
 /// c* and throat mass flux: CEA prints 5-6 digits; hold them to the I_SP tolerance.
 const CSTAR_RTOL: f64 = 5e-3;
+/// Exit pressure at CEA's area ratio, beyond the gap carried from the area ratio: the ratio's
+/// printed digits and the c* tolerance's share.
+const SUPAR_PE_RTOL: f64 = 1e-3;
 
 fn run(ox: Oxidizer, of: f64, pc: f64, pe: f64) -> RocketPerformance {
     let db = ThermoDb::embedded();
@@ -141,5 +144,92 @@ fn val_cea_generated_table() {
     println!(
         "CEA table, {n} cases: worst rel Tc {:.2e}, Isp {:.2e}, c* {:.2e}, Te {:.2e}; worst abs condensed fraction {:.2e}",
         worst[0], worst[1], worst[2], worst[4], worst[3]
+    );
+}
+
+/// CEA's `supar` problem on the same table: each row solved at CEA's printed A_e/A_t instead
+/// of its exit pressure gives CEA's exit pressure, exit temperature and I_SP. The gap in P_e
+/// is the gap in the area ratio at a given P_e times d ln P / d ln ε = −γ_s / (1 − 1/M²).
+#[test]
+fn val_cea_generated_table_by_area_ratio() {
+    let text = include_str!("../../../tests/reference/cea_mg_co2.csv");
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let (iox, iof, ipc, ipe, iae, iisp, ite) = (
+        col("oxidizer"),
+        col("of"),
+        col("pc_pa"),
+        col("pe_pa"),
+        col("ae_at"),
+        col("isp_s"),
+        col("te_k"),
+    );
+    let db = ThermoDb::embedded();
+    let mut worst = [0.0f64; 4];
+    let mut n = 0;
+    for line in lines {
+        let f: Vec<&str> = line.split(',').collect();
+        let num = |i: usize| f[i].parse::<f64>().unwrap();
+        let ox = if f[iox] == "co2" {
+            Oxidizer::Co2
+        } else {
+            Oxidizer::Mars
+        };
+        let of = num(iof);
+        let prop = Propellant::magnesium(&db, FuelPhase::Condensed, 298.15, ox, 200.0, of).unwrap();
+        let r = prop.reactants(&db).unwrap();
+        let rocket = Rocket::new(&db, &r).unwrap();
+        let p = rocket
+            .performance_at(
+                &r,
+                of,
+                num(ipc),
+                &[ExitCondition::AreaRatio(num(iae))],
+                CombustionModel::Cp,
+                Expansion::Shifting,
+            )
+            .unwrap();
+        let by_p = run(ox, of, num(ipc), num(ipe));
+        let e = [
+            rel(p.exits[0].p_pa, num(ipe)),
+            rel(p.isp_s, num(iisp)),
+            rel(p.exits[0].t_k, num(ite)),
+            rel(by_p.exits[0].area_ratio, num(iae)),
+        ];
+        // the area ratio the pressure solve gives at CEA's P_e: within 3e-4 of CEA's on every
+        // row but O/F 16 at 10 bar (1.12e-2: our throat pressure is 0.5 % below CEA's there,
+        // and C(gr) condenses in the exit)
+        let eps_tol = if of >= 16.0 { 1.5e-2 } else { 3e-4 };
+        assert!(
+            e[3] < eps_tol,
+            "{line}: A/A* at CEA's Pe {} vs {}",
+            by_p.exits[0].area_ratio,
+            num(iae)
+        );
+        // the exit pressure's gap is that gap carried through d ln P / d ln ε (below 2 here)
+        assert!(
+            e[0] < 2.0 * e[3] + SUPAR_PE_RTOL,
+            "{line}: Pe {} vs {}",
+            p.exits[0].p_pa,
+            num(ipe)
+        );
+        assert!(e[1] < ISP_RTOL, "{line}: Isp {} vs {}", p.isp_s, num(iisp));
+        assert!(
+            e[2] < TC_RTOL,
+            "{line}: Te {} vs {}",
+            p.exits[0].t_k,
+            num(ite)
+        );
+        assert!(p.supersonic && (p.exits[0].area_ratio - num(iae)).abs() < 1e-12 * num(iae));
+        for (w, v) in worst.iter_mut().zip(e) {
+            *w = w.max(v);
+        }
+        n += 1;
+    }
+    assert!(n >= 150, "reference table has {n} rows");
+    println!(
+        "CEA table by area ratio, {n} cases: worst rel Pe {:.2e}, Isp {:.2e}, Te {:.2e}; worst rel A/A* at CEA's Pe {:.2e}",
+        worst[0], worst[1], worst[2], worst[3]
     );
 }

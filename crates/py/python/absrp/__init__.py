@@ -78,27 +78,62 @@ def _wrap(v: Any) -> Any:
 
 
 def rocket(
-    of: float,
-    p_comb: float,
-    p_exp: float,
+    of: Any,
+    p_comb: Any,
+    p_exp: Any = None,
     t_fuel: float = 298.15,
     t_ox: float = 200.0,
     model: str = "cp",
     oxidizer: str = "co2",
     frozen: bool = False,
     fuel_phase: str = "condensed",
+    *,
+    area_ratio: Any = None,
 ) -> Result:
-    """One Mg/CO2 rocket point, as ``absrp-map point --json``: ``inputs``, ``chamber``,
-    ``throat`` and ``exit`` stations (T, P, ρ, h, s, M, γ_s, a, u, Mach, ṁ/A, composition),
-    ``isp_s``, ``isp_eff_s``, ``isp_vac_s``, ``cstar_m_s``, ``cf``.
+    """Mg/CO2 rocket performance.
 
-    of: oxidizer-to-fuel mass ratio; p_comb, p_exp: chamber and exit pressure (Pa);
-    t_fuel, t_ox: reactant temperatures (K); model: "cp" or "cv" chamber; oxidizer: "co2"
-    or "mars"; frozen: frozen instead of shifting expansion; fuel_phase: "condensed" or "gas".
+    of: oxidizer-to-fuel mass ratio; p_comb: chamber pressure (Pa); the exit by ``p_exp``
+    (exit pressure, Pa) or by ``area_ratio`` (A_e/A_t ≥ 1 on the supersonic branch, CEA's
+    ``supar``: the exit pressure is solved for), exactly one of them; t_fuel, t_ox:
+    reactant temperatures (K); model: "cp" or "cv" chamber; oxidizer: "co2" or "mars";
+    frozen: frozen instead of shifting expansion; fuel_phase: "condensed" or "gas".
+
+    With scalar ``of``, ``p_comb`` and exit: one point, as ``absrp-map point --json``:
+    ``inputs``, ``chamber``, ``throat`` and ``exit`` stations (T, P, ρ, h, s, M, γ_s, a, u,
+    Mach, ṁ/A, composition), ``isp_s``, ``isp_eff_s``, ``isp_vac_s``, ``cstar_m_s``, ``cf``.
+
+    With arrays (broadcast together, any shape): every point, computed in parallel, as numpy
+    arrays of the broadcast shape: ``isp_s``, ``isp_eff_s``, ``isp_vac_s``, ``cstar_m_s``,
+    ``cf``, ``t_chamber_k``, ``t_throat_k``, ``t_exit_k``, ``p_chamber_pa``,
+    ``p_throat_pa``, ``p_exit_pa``, ``area_ratio``, ``mach_exit``, ``velocity_exit_m_s``,
+    ``mdot_per_area_throat_kg_m2s``, ``gamma_s_chamber``, ``molar_mass_chamber_kg_mol``,
+    ``condensed_fraction_chamber``, ``condensed_fraction_exit``, ``supersonic``. A point
+    with bad input or no solution raises, naming its flat index.
     """
-    return Result(
-        _absrp.rocket(of, p_comb, p_exp, t_fuel, t_ox, model, oxidizer, frozen, fuel_phase)
+    if (p_exp is None) == (area_ratio is None):
+        raise AbsrpError("give one of p_exp (exit pressure, Pa) and area_ratio (A_e/A_t)")
+    options = dict(
+        t_fuel=t_fuel, t_ox=t_ox, model=model, oxidizer=oxidizer, frozen=frozen,
+        fuel_phase=fuel_phase,
     )
+    exit_ = p_exp if area_ratio is None else area_ratio
+    if all(np.ndim(x) == 0 for x in (of, p_comb, exit_)):
+        return Result(
+            _absrp.rocket(
+                float(of), float(p_comb), None if p_exp is None else float(p_exp),
+                None if area_ratio is None else float(area_ratio), options,
+            )
+        )
+    a, b, c = np.broadcast_arrays(
+        np.asarray(of, dtype=np.float64),
+        np.asarray(p_comb, dtype=np.float64),
+        np.asarray(exit_, dtype=np.float64),
+    )
+    shape = a.shape
+    cols = _absrp.rocket_table(
+        _vector(a), _vector(b), _vector(c), area_ratio is not None, options
+    )
+    return Result({k: v.reshape(shape) for k, v in cols.items()})
 
 
 def compressor_power(
@@ -122,16 +157,42 @@ def oxidizer_tank(
     return Result(_absrp.oxidizer_tank(mass_kg, state, temperature_k, pressure_pa))
 
 
-def equilibrium(problem: str, of: float, **kwargs: Any) -> Result:
+def equilibrium(
+    problem: str,
+    of: float,
+    *,
+    p_pa: Optional[float] = None,
+    t_k: Optional[float] = None,
+    h_j_kg: Optional[float] = None,
+    s_j_kg_k: Optional[float] = None,
+    u_j_kg: Optional[float] = None,
+    v_m3_kg: Optional[float] = None,
+    t_fuel: float = 298.15,
+    t_ox: float = 200.0,
+    oxidizer: str = "co2",
+    fuel_phase: str = "condensed",
+    threshold: float = 1e-6,
+) -> Result:
     """Chemical equilibrium of Mg + oxidizer at O/F ``of``.
 
     problem: "tp" (t_k, p_pa), "hp" (p_pa; h_j_kg defaults to the reactants'), "sp"
     (s_j_kg_k, p_pa), "tv" (t_k, v_m3_kg) or "uv" (v_m3_kg; u_j_kg defaults to the
-    reactants'). Keywords also: t_fuel, t_ox, oxidizer, fuel_phase, threshold (smallest mole
-    fraction listed). Returns t_k, p_pa, v_m3_kg, props (h, s, u, ρ, M, cp, γ_s, ...),
-    ``mole_fractions`` (name → fraction), convergence (iterations and residuals).
+    reactants'). t_fuel, t_ox: reactant temperatures (K); oxidizer: "co2" or "mars";
+    fuel_phase: "condensed" or "gas"; threshold: smallest mole fraction listed. Returns t_k,
+    p_pa, v_m3_kg, props (h, s, u, ρ, M, cp, γ_s, ...), ``mole_fractions`` (name →
+    fraction), convergence (iterations and residuals).
     """
-    return Result(_absrp.equilibrium(problem, of, **kwargs))
+    return Result(
+        _absrp.equilibrium(
+            problem,
+            of,
+            dict(
+                p_pa=p_pa, t_k=t_k, h_j_kg=h_j_kg, s_j_kg_k=s_j_kg_k, u_j_kg=u_j_kg,
+                v_m3_kg=v_m3_kg, t_fuel=t_fuel, t_ox=t_ox, oxidizer=oxidizer,
+                fuel_phase=fuel_phase, threshold=threshold,
+            ),
+        )
+    )
 
 
 def _vector(x: Any) -> np.ndarray:
@@ -318,6 +379,13 @@ def _path(p: Optional[Union[str, os.PathLike]]) -> Optional[str]:
     return None if p is None else os.fspath(p)
 
 
+def _run(threads, maps, shard, resume, progress) -> Dict[str, Any]:
+    """Where and how a job runs, as the extension takes it."""
+    return dict(
+        threads=threads, maps=_path(maps), shard=shard, resume=bool(resume), progress=progress
+    )
+
+
 def monte_carlo(
     config: Union[str, os.PathLike],
     out: Union[str, os.PathLike],
@@ -337,8 +405,8 @@ def monte_carlo(
     worker threads; an exception it raises is raised once the job has ended)."""
     return MonteCarlo(
         _absrp.monte_carlo(
-            os.fspath(config), os.fspath(out), runs, seed, threads, _path(maps), shard, resume,
-            progress,
+            os.fspath(config), os.fspath(out), runs, seed,
+            _run(threads, maps, shard, resume, progress),
         )
     )
 
@@ -357,7 +425,7 @@ def explore(
     :func:`monte_carlo`."""
     return Exploration(
         _absrp.explore(
-            os.fspath(out), _path(config), threads, _path(maps), shard, resume, progress
+            os.fspath(out), _path(config), _run(threads, maps, shard, resume, progress)
         )
     )
 

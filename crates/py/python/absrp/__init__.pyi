@@ -19,16 +19,22 @@ ArrayLike = Union[float, npt.ArrayLike]
 Config = Union[str, os.PathLike, Dict[str, Any]]
 
 def rocket(
-    of: float,
-    p_comb: float,
-    p_exp: float,
+    of: ArrayLike,
+    p_comb: ArrayLike,
+    p_exp: Optional[ArrayLike] = ...,
     t_fuel: float = ...,
     t_ox: float = ...,
     model: str = ...,
     oxidizer: str = ...,
     frozen: bool = ...,
     fuel_phase: str = ...,
-) -> Result: ...
+    *,
+    area_ratio: Optional[ArrayLike] = ...,
+) -> Result:
+    """One point (scalars: a dict of stations and performance) or many (arrays, broadcast:
+    numpy columns of the broadcast shape); the exit by ``p_exp`` (Pa) or ``area_ratio``
+    (A_e/A_t, CEA's ``supar``)."""
+    ...
 def equilibrium(
     problem: str,
     of: float,
