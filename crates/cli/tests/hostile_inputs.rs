@@ -148,6 +148,27 @@ fn free_text(key: &str) -> bool {
     .contains(&key)
 }
 
+/// The kind of a generated config case, from its label (`{config}: {field} = {value}`).
+fn config_case_kind(label: &str) -> &'static str {
+    if label.contains(" misspelt as ") {
+        "config key misspelt"
+    } else if label.ends_with(" = nan") {
+        "config value NaN"
+    } else if label.ends_with(" = inf") {
+        "config value infinite"
+    } else if label.ends_with("(a string)") || label.ends_with("(a number)") {
+        "config value of the wrong type"
+    } else if label.ends_with(" = -1") {
+        "config value negative"
+    } else if label.ends_with(" = 1e9") || label.ends_with(" = 1e300") {
+        "config value beyond its bound (work count, angle)"
+    } else if label.ends_with("\"no-such-choice\"") {
+        "config value: unknown choice"
+    } else {
+        "config (other)"
+    }
+}
+
 /// Generated cases for one bundled config run by `args`.
 fn config_cases(bin: &'static str, args: &[&str], config: &str, out: &mut Vec<Case>) {
     config_cases_with(bin, args, config, &[], out)
@@ -793,11 +814,31 @@ fn every_hostile_input_is_one_line_and_a_clean_exit() {
         &["fly_rocket_only.toml"],
         &mut cases,
     );
-    mc_dispersion_cases(&mut cases);
-    map_cases(&root, &mut cases);
-    flag_cases(&mut cases);
-    data_file_cases(&mut cases);
-    output_set_cases(&mut cases);
+    // the suite's size by kind of input, for its report
+    let mut kinds: std::collections::BTreeMap<&str, usize> = Default::default();
+    for c in &cases {
+        *kinds.entry(config_case_kind(&c.label)).or_default() += 1;
+    }
+    let mut tally = |kind: &'static str, cases: &mut Vec<Case>, add: &dyn Fn(&mut Vec<Case>)| {
+        let n = cases.len();
+        add(cases);
+        *kinds.entry(kind).or_default() += cases.len() - n;
+    };
+    tally(
+        "dispersion range or target",
+        &mut cases,
+        &mc_dispersion_cases,
+    );
+    tally("map file (framing, header, tables)", &mut cases, &|c| {
+        map_cases(&root, c)
+    });
+    tally("flag or argument", &mut cases, &flag_cases);
+    tally(
+        "data file (thermo, atmosphere, TOML)",
+        &mut cases,
+        &data_file_cases,
+    );
+    tally("output set or shard", &mut cases, &output_set_cases);
     // the malformed-TOML flag case reads {dir}/broken.toml too
     for c in cases
         .iter_mut()
@@ -823,6 +864,9 @@ fn every_hostile_input_is_one_line_and_a_clean_exit() {
     });
     let failures = failures.into_inner().unwrap();
     println!("{} hostile inputs, {} failed", cases.len(), failures.len());
+    for (kind, n) in &kinds {
+        println!("  {n:5}  {kind}");
+    }
     for f in &failures {
         println!("  {f}");
     }

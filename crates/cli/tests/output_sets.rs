@@ -2,8 +2,10 @@
 //! generation) is whole or absent. Killed once staged (before publishing) the old set stays
 //! byte for byte; killed between the two renames of the non-Linux path `--out` is absent and
 //! the next run puts a whole set there; of concurrent writers one publishes and the others are
-//! refused up front (exit 2); `verify` passes every published set and names an edited file; a
-//! directory of someone else's files is never replaced.
+//! refused up front (exit 2); a write that fails (a file-size limit; a full or read-only
+//! filesystem where the test may mount one) ends the run with a one-line error and leaves the
+//! old set; `verify` passes every published set and names an edited file; a directory of
+//! someone else's files is never replaced.
 
 mod common;
 
@@ -154,6 +156,31 @@ fn verify(dir: &Path) -> Output {
     sweep_bin().arg("verify").arg(dir).output().unwrap()
 }
 
+/// `cmd` run under a file-size limit of `blocks` (RLIMIT_FSIZE, `ulimit -f`) with SIGXFSZ
+/// ignored: every write past the limit fails with EFBIG ("File too large"), as a full disk
+/// fails the file being written. Needs no privilege.
+fn with_file_size_limit(cmd: &Command, blocks: u32) -> Command {
+    let mut c = Command::new("sh");
+    c.arg("-c")
+        .arg(format!(
+            "ulimit -f {blocks}; trap '' XFSZ; exec \"$0\" \"$@\""
+        ))
+        .arg(cmd.get_program())
+        .args(cmd.get_args());
+    if let Some(d) = cmd.get_current_dir() {
+        c.current_dir(d);
+    }
+    c
+}
+
+/// A failed write: exit 1, one line naming the file the run could not write.
+fn assert_failed_write(o: &Output, what: &str, cause: &str) {
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{what}: {err}");
+    assert_eq!(err.trim().lines().count(), 1, "{what}: {err}");
+    assert!(err.contains(cause) && err.contains('/'), "{what}: {err}");
+}
+
 fn run(job: &Job, out: &Path, b: bool, fault: Option<&str>) -> Output {
     let mut c = (job.cmd)(out, b);
     if let Some(f) = fault {
@@ -186,6 +213,19 @@ fn every_job_set_is_whole_or_absent_under_kills_and_concurrent_writers() {
             "{what}: the old set after a kill before publishing"
         );
         common::assert_success(&verify(&out));
+
+        // a write that fails (a file-size limit of 1 KiB, as a full disk): exit 1 naming the
+        // file, the old set byte for byte, nothing left beside it
+        let o = with_file_size_limit(&(job.cmd)(&out, true), 2)
+            .output()
+            .unwrap();
+        assert_failed_write(&o, what, "File too large");
+        assert_eq!(
+            snapshot(&out),
+            a,
+            "{what}: the old set after a failed write"
+        );
+        assert_eq!(common::file_names(&parent), ["set"], "{what}: leftovers");
 
         // killed between the renames: absent, never mixed
         let o = run(&job, &out, true, Some("aside"));
@@ -357,5 +397,91 @@ fn resume_skips_only_a_verified_set_of_the_same_job() {
     let repaired = mc(&s1, "2/2", "2");
     assert!(repaired.contains("shard 2/2: 2 of 4 runs"), "{repaired}");
     common::assert_success(&verify(&s1));
+    std::fs::remove_dir_all(&d).unwrap();
+}
+
+/// A tmpfs mounted for one test, unmounted when dropped. None where mounting is not
+/// permitted (no root or no CAP_SYS_ADMIN): the test then says so and checks nothing more.
+struct Tmpfs(PathBuf);
+
+impl Tmpfs {
+    fn mount(dir: &Path, size: &str) -> Option<Self> {
+        std::fs::create_dir_all(dir).unwrap();
+        let ok = Command::new("mount")
+            .args(["-t", "tmpfs", "-o", &format!("size={size}"), "tmpfs"])
+            .arg(dir)
+            .stderr(Stdio::null())
+            .status()
+            .is_ok_and(|s| s.success());
+        ok.then(|| Self(dir.to_path_buf()))
+    }
+
+    fn remount_read_only(&self) {
+        let s = Command::new("mount")
+            .args(["-o", "remount,ro"])
+            .arg(&self.0)
+            .status()
+            .unwrap();
+        assert!(s.success(), "remount read-only");
+    }
+}
+
+impl Drop for Tmpfs {
+    fn drop(&mut self) {
+        let _ = Command::new("umount").arg("-l").arg(&self.0).status();
+        let _ = std::fs::remove_dir(&self.0);
+    }
+}
+
+/// On a filesystem that is really full (a 16 KiB tmpfs) a job ends with exit 1 naming the
+/// file it could not write and leaves nothing there; on one that is read-only it is refused
+/// up front (exit 2) and the set already there stays byte for byte. Needs permission to
+/// mount a tmpfs (root in a container with CAP_SYS_ADMIN, as CI has); elsewhere it says so
+/// and passes without checking.
+#[test]
+fn full_and_read_only_filesystems_end_cleanly() {
+    let d = std::env::temp_dir().join(format!("absrp-fs-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    let Some(probe) = Tmpfs::mount(&d.join("probe"), "16k") else {
+        eprintln!("cannot mount a tmpfs here: full and read-only filesystems not checked");
+        std::fs::remove_dir_all(&d).unwrap();
+        return;
+    };
+    drop(probe);
+    for job in jobs(&d)
+        .into_iter()
+        .filter(|j| ["fly", "mc", "maps", "droplet"].contains(&j.name))
+    {
+        let what = job.name;
+        // full: nothing can be published, nothing is left
+        let full = Tmpfs::mount(&d.join(format!("{what}-full")), "16k").unwrap();
+        let o = run(&job, &full.0.join("set"), false, None);
+        assert_failed_write(&o, what, "No space left on device");
+        assert!(
+            common::file_names(&full.0).is_empty(),
+            "{what}: left {:?} on the full filesystem",
+            common::file_names(&full.0)
+        );
+        drop(full);
+        // read-only: refused before the work, the set there untouched
+        let ro = Tmpfs::mount(&d.join(format!("{what}-ro")), "64m").unwrap();
+        let out = ro.0.join("set");
+        common::assert_success(&run(&job, &out, false, None));
+        let a = snapshot(&out);
+        ro.remount_read_only();
+        let o = run(&job, &out, true, None);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{what}: {err}");
+        assert_eq!(err.trim().lines().count(), 1, "{what}: {err}");
+        assert!(err.contains("Read-only file system"), "{what}: {err}");
+        assert_eq!(
+            snapshot(&out),
+            a,
+            "{what}: the set on a read-only filesystem"
+        );
+        common::assert_success(&verify(&out));
+        drop(ro);
+    }
     std::fs::remove_dir_all(&d).unwrap();
 }

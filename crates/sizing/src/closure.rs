@@ -529,14 +529,17 @@ fn replan_ignition(
     let Some((m_prop, ..)) = screened.impulsive else {
         return Ok(None);
     };
+    let screen = crate::evaluate::landing::ScreenedLanding {
+        tank_pressure_pa: tank,
+        propellant_kg: m_prop,
+    };
     let v = crate::evaluate::landing::verify_landing_from(
         setup,
         arch,
         kind,
         d,
         map,
-        tank,
-        m_prop,
+        screen,
         &screened.trajectory,
     )?;
     Ok(v.landed.then_some(v.start_altitude_m))

@@ -244,7 +244,6 @@ pub fn fly_entry(
 }
 
 /// Fly one bank profile and find its best staging point on the map.
-#[allow(clippy::too_many_arguments)]
 pub fn fly_member(
     setup: &Setup,
     kind: AeroshellKind,
@@ -370,7 +369,6 @@ pub fn fly_member(
 }
 
 /// Optimise the bank profile with a seeded GA.
-#[allow(clippy::too_many_arguments)]
 pub fn optimise(
     setup: &Setup,
     kind: AeroshellKind,

@@ -321,7 +321,12 @@ pub fn run_design_candidates(
     if let Some(k) = closed_at {
         let mut out = vec![res];
         if alternatives.count > 0 && out[0].feasible {
-            let more = earlier_stagings(ctx, case, map, bank, &points, k, alternatives, &out[0])?;
+            let chosen = Chosen {
+                points: &points,
+                k,
+                result: &out[0],
+            };
+            let more = earlier_stagings(ctx, case, map, bank, chosen, alternatives)?;
             out.extend(more);
         }
         return Ok(out);
@@ -520,24 +525,34 @@ impl Alternatives {
     };
 }
 
+/// The design closed at the chosen staging point: the screened `points`, the index `k` of
+/// the chosen one, and its closed design.
+struct Chosen<'a> {
+    points: &'a [FlownPoint],
+    k: usize,
+    result: &'a DesignResult,
+}
+
 /// Up to `alt.count` more closed, feasible designs staging earlier than the chosen point
-/// `points[k]` (of `first`, its closed design) along the same entry: the latest screened
+/// `chosen.points[chosen.k]` (of `chosen.result`, its closed design) along the same entry: the latest screened
 /// point at least `j × alt.step_s` before it for j = 1, 2, … (at most 4 × count tries), each
 /// closed by the same design loop.
 /// Staging earlier costs propellant on the nominal and buys time and altitude for the
 /// descent and the landing under dispersions; which is worth more is for the Monte Carlo
 /// to judge, with the same draws for every candidate.
-#[allow(clippy::too_many_arguments)]
 fn earlier_stagings(
     ctx: &RunContext,
     case: &Case,
     map: Option<Arc<PropMap>>,
     bank: &[f64],
-    points: &[FlownPoint],
-    k: usize,
+    chosen: Chosen,
     alt: Alternatives,
-    first: &DesignResult,
 ) -> Result<Vec<DesignResult>> {
+    let Chosen {
+        points,
+        k,
+        result: first,
+    } = chosen;
     let t0 = points[k].t_s;
     let (n, step) = (alt.count, alt.step_s);
     let mut used = vec![k];

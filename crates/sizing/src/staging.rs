@@ -87,7 +87,6 @@ fn locate(ax: &[f64], x: f64) -> Option<(usize, f64)> {
 impl StagingMap {
     /// Evaluate `design` at every grid state (rayon-parallel). `heading_rad`, latitude and
     /// longitude set the direction of flight at staging.
-    #[allow(clippy::too_many_arguments)]
     pub fn build(
         setup: &Setup,
         arch: Architecture,

@@ -3,7 +3,7 @@
 //! same rocket with the closed-loop fuel-optimal guidance, ignited at the latest state of the
 //! coast from which a full-thrust burn stops it (what `absrp-sweep fly` does with `[landing]`):
 //! `cargo run --release -p absrp-traj --example entry_and_landing`.
-use absrp_traj::landing::{latest_ignition, state_of_sample};
+use absrp_traj::landing::{latest_ignition, state_of_sample, GravityTurn};
 use absrp_traj::{
     fly_landing, Aeroshell, BankProfile, Flight, Initial, LandingEngine, LandingOptions, Phase,
     Planet, Propulsion, Settings, Stop, TableAtmosphere,
@@ -65,17 +65,13 @@ fn main() -> Result<(), absrp_traj::TrajError> {
     let coast: Vec<usize> = (0..descent.samples.len())
         .filter(|&k| descent.samples[k].phase == 2)
         .collect();
-    let Some((k, _)) = latest_ignition(
-        &flight,
-        &descent,
-        &coast,
-        &engine,
-        opts.thrust_margin,
-        false,
-        0.0,
-        600.0,
-    )?
-    else {
+    let turn = GravityTurn {
+        engine: &engine,
+        thrust_fraction: opts.thrust_margin,
+        respect_storage: false,
+        t_max_s: 600.0,
+    };
+    let Some((k, _)) = latest_ignition(&flight, &descent, &coast, &turn, 0.0)? else {
         println!("no state of the coast lets the rocket stop the vehicle");
         return Ok(());
     };

@@ -6,8 +6,8 @@
 mod common;
 use absrp_traj::atmosphere::{LayeredExponential, PerturbedAtmosphere};
 use absrp_traj::landing::{
-    fly_landing, fly_landing_with, guidance_cd_area, navigated_state, plan_from, Knowledge,
-    LandingEngine, LandingOptions, NavigationError,
+    fly_landing, guidance_cd_area, navigated_state, plan_from, Knowledge, Lander, LandingEngine,
+    LandingOptions, NavigationError,
 };
 use absrp_traj::mission::{Ignition, MissionConfig};
 use absrp_traj::montecarlo::FailureCause;
@@ -143,7 +143,15 @@ fn navigation_error_changes_only_what_the_vehicle_believes() {
         atmosphere: None,
         navigation: nav,
     };
-    let l = fly_landing_with(&f, &k, &y, 0.0, &engine, 20e3, &opts, 600.0).unwrap();
+    let l = Lander {
+        flight: &f,
+        knowledge: &k,
+        engine: &engine,
+        carried_min_mass_kg: 20e3,
+        opts: &opts,
+    }
+    .fly(&y, 0.0, 600.0)
+    .unwrap();
     assert!(
         perfect.landed && l.landed,
         "{} / {}",
@@ -174,7 +182,15 @@ fn guidance_on_its_own_atmosphere_model_still_lands() {
         navigation: NavigationError::default(),
     };
     let opts = LandingOptions::default();
-    let l = fly_landing_with(&f, &k, &y, 0.0, &engine, 20e3, &opts, 600.0).unwrap();
+    let l = Lander {
+        flight: &f,
+        knowledge: &k,
+        engine: &engine,
+        carried_min_mass_kg: 20e3,
+        opts: &opts,
+    }
+    .fly(&y, 0.0, 600.0)
+    .unwrap();
     assert!(l.landed, "{}", l.reason);
 }
 
@@ -381,7 +397,15 @@ fn terminal_vertical_descent_absorbs_a_velocity_underestimate() {
         },
     };
     let fly = |opts: &LandingOptions| {
-        fly_landing_with(&f, &k, &y, 0.0, &engine, 20e3, opts, 600.0).unwrap()
+        Lander {
+            flight: &f,
+            knowledge: &k,
+            engine: &engine,
+            carried_min_mass_kg: 20e3,
+            opts,
+        }
+        .fly(&y, 0.0, 600.0)
+        .unwrap()
     };
     let opts = LandingOptions::default();
     let l = fly(&opts);

@@ -24,8 +24,8 @@ use crate::mass::{size, FlownVehicle};
 use absrp_propmap::PropMap;
 use absrp_traj::engine::AbsrpEngine;
 use absrp_traj::landing::{
-    fly_landing, latest_ignition, plan_from, state_of_sample, LandingEngine, LandingReport,
-    StoredOxidizerEngine,
+    fly_landing, latest_ignition, plan_from, state_of_sample, GravityTurn, LandingEngine,
+    LandingReport, StoredOxidizerEngine,
 };
 use absrp_traj::sim::{Flight, Trajectory};
 use serde::{Deserialize, Serialize};
@@ -55,17 +55,13 @@ pub(crate) fn place_flown(
         .collect();
     // the screening burns need only their end state
     let quiet = flight.without_log();
-    let found = latest_ignition(
-        &quiet,
-        &tr,
-        &candidates,
+    let turn = GravityTurn {
         engine,
-        setup.landing_options.thrust_margin,
-        false,
-        0.0,
-        setup.t_max_s,
-    )
-    .map_err(traj_err)?;
+        thrust_fraction: setup.landing_options.thrust_margin,
+        respect_storage: false,
+        t_max_s: setup.t_max_s,
+    };
+    let found = latest_ignition(&quiet, &tr, &candidates, &turn, 0.0).map_err(traj_err)?;
     let of = engine.of();
     let share = |m_prop: f64| match of {
         Some(of) => (m_prop / (1.0 + of), m_prop * of / (1.0 + of)),
@@ -202,31 +198,36 @@ pub fn verify_landing(
     ev: &Evaluation,
     powered: &Trajectory,
 ) -> Result<LandingVerification> {
-    verify_landing_from(
-        setup,
-        arch,
-        kind,
-        d,
-        map,
-        ev.tank_pressure_pa,
-        ev.impulsive_m_prop_kg,
-        powered,
-    )
+    let screened = ScreenedLanding {
+        tank_pressure_pa: ev.tank_pressure_pa,
+        propellant_kg: ev.impulsive_m_prop_kg,
+    };
+    verify_landing_from(setup, arch, kind, d, map, screened, powered)
 }
 
-/// [`verify_landing`] from the screen's results: the stored-oxidizer tank pressure and the
-/// screened landing propellant (reported beside the flown one).
-#[allow(clippy::too_many_arguments)]
+/// What the screen found for a design's landing.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct ScreenedLanding {
+    /// The stored-oxidizer tank pressure, Pa (the ABSRP engine's feed on stored oxidizer).
+    pub tank_pressure_pa: f64,
+    /// The screened landing propellant, kg (reported beside the flown one).
+    pub propellant_kg: f64,
+}
+
+/// [`verify_landing`] from the screen's results.
 pub(crate) fn verify_landing_from(
     setup: &Setup,
     arch: Architecture,
     kind: AeroshellKind,
     d: &Design,
     map: Option<Arc<PropMap>>,
-    tank_pressure_pa: f64,
-    screen_kg: f64,
+    screened: ScreenedLanding,
     powered: &Trajectory,
 ) -> Result<LandingVerification> {
+    let ScreenedLanding {
+        tank_pressure_pa,
+        propellant_kg: screen_kg,
+    } = screened;
     if setup.landing != LandingModel::Flown {
         return Err(SizingError::InvalidInput {
             field: "landing",

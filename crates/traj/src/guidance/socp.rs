@@ -536,21 +536,34 @@ fn cone_signature(cones: &[SupportedConeT<f64>]) -> Vec<(u8, usize)> {
         .collect()
 }
 
+/// One program's data for Clarabel: minimise qᵀx subject to A x + s = b, s in `cones`.
+struct ProgramData<'a> {
+    a: &'a CscMatrix<f64>,
+    b: &'a [f64],
+    q: &'a [f64],
+    cones: &'a [SupportedConeT<f64>],
+}
+
+/// What a kept solver must share with a new program to be reused: its interval count,
+/// tolerance and iteration cap.
+#[derive(Clone, Copy)]
+struct SolverKey {
+    n: usize,
+    tol: f64,
+    max_iter: u32,
+}
+
 impl SolverCache {
-    /// A solver holding program (`a`, `b`, `cones`) at final time `t_f_s`: a kept one whose
-    /// data could be overwritten, else a new one (which is kept).
-    #[allow(clippy::too_many_arguments)]
+    /// A solver holding program `prog` at final time `t_f_s`: a kept one whose data could be
+    /// overwritten, else a new one (which is kept).
     fn solver_for(
         &mut self,
-        n: usize,
-        tol: f64,
-        max_iter: u32,
+        key: SolverKey,
         t_f_s: f64,
-        a: &CscMatrix<f64>,
-        b: &[f64],
-        q: &[f64],
-        cones: &[SupportedConeT<f64>],
+        prog: ProgramData,
     ) -> Result<&mut DefaultSolver<f64>> {
+        let SolverKey { n, tol, max_iter } = key;
+        let ProgramData { a, b, q, cones } = prog;
         let sig = cone_signature(cones);
         let found = self.slots.iter().position(|s| {
             s.n == n
@@ -625,7 +638,16 @@ pub(super) fn solve_fixed_tf(
     let a = PATTERNS.with_borrow_mut(|pt| pt.matrix(prog.nx, rows.i, rows.j, &rows.v, m_rows));
     let mut q = vec![0.0; prog.nx];
     q[prog.z_final] = -1.0;
-    let solver = cache.solver_for(n, tol, max_iter, t_f_s, &a, &rows.b, &q, &prog.cones)?;
+    let solver = cache.solver_for(
+        SolverKey { n, tol, max_iter },
+        t_f_s,
+        ProgramData {
+            a: &a,
+            b: &rows.b,
+            q: &q,
+            cones: &prog.cones,
+        },
+    )?;
     solver.solve();
     let sol = &solver.solution;
     let status = match sol.status {

@@ -15,9 +15,8 @@ use crate::error::{Result, TrajError};
 use crate::impulsive::{solve_burn_from_start, ImpulsiveBurn};
 use crate::integrator::Settings;
 use crate::landing::{
-    fly_landing_with, gravity_turn_burn_at, latest_ignition, navigated_state, plan_with,
-    state_of_sample, Knowledge, LandingEngine, LandingOptions, NavigationError,
-    StoredOxidizerEngine,
+    latest_ignition, navigated_state, state_of_sample, GravityTurn, Knowledge, Lander,
+    LandingEngine, LandingOptions, NavigationError, StoredOxidizerEngine,
 };
 use crate::planet::Planet;
 use crate::shock::normal_shock;

@@ -165,16 +165,13 @@ impl MissionConfig {
                         tr.samples[i].phase == last_phase && tr.samples[i].altitude_m >= 0.0
                     })
                     .collect();
-                let found = latest_ignition(
-                    &quiet,
-                    tr,
-                    &candidates,
-                    &le,
-                    1.0,
-                    true,
-                    0.0,
-                    self.max_time_s,
-                )?;
+                let turn = GravityTurn {
+                    engine: &le,
+                    thrust_fraction: 1.0,
+                    respect_storage: true,
+                    t_max_s: self.max_time_s,
+                };
+                let found = latest_ignition(&quiet, tr, &candidates, &turn, 0.0)?;
                 let Some((i, _)) = found else {
                     let s = candidates.first().map(|&i| tr.samples[i]);
                     out.reason = match s {
@@ -238,16 +235,14 @@ impl MissionConfig {
         tr.samples.truncate(i + 1);
         tr.events.retain(|e| e.t_s <= s.t_s);
         let min_mass = l.min_mass_kg.unwrap_or(0.25 * s.mass_kg);
-        let f = fly_landing_with(
+        let lander = Lander {
             flight,
-            know,
-            &y,
-            s.t_s,
-            &le,
-            min_mass,
-            &l.options,
-            self.max_time_s,
-        )?;
+            knowledge: know,
+            engine: &le,
+            carried_min_mass_kg: min_mass,
+            opts: &l.options,
+        };
+        let f = lander.fly(&y, s.t_s, self.max_time_s)?;
         if let Some(first) = f.trajectory.samples.first() {
             check_join(
                 "landing ignition",
@@ -339,15 +334,13 @@ impl MissionConfig {
             next_t = s.t_s + opts.ignition_cycle_s;
             let y = state_of_sample(flight, s);
             let y_nav = navigated_state(flight, &y, &know.navigation);
-            let screen = gravity_turn_burn_at(
-                &model,
-                &y_nav,
-                s.t_s,
-                le,
-                opts.thrust_margin,
-                true,
-                self.max_time_s,
-            )?;
+            let screen = GravityTurn {
+                engine: le,
+                thrust_fraction: opts.thrust_margin,
+                respect_storage: true,
+                t_max_s: self.max_time_s,
+            }
+            .burn(&model, &y_nav, s.t_s)?;
             let Some((h_stop, _)) = screen else {
                 if screened_ok {
                     // the margin was crossed between two cycles
@@ -363,19 +356,15 @@ impl MissionConfig {
                 continue;
             }
             let cd_area = crate::landing::guidance_cd_area(flight, know, &y);
-            let predict_from = |hint: Option<f64>| {
-                plan_with(
-                    flight,
-                    know,
-                    &y,
-                    le,
-                    cd_area,
-                    0.25 * s.mass_kg,
-                    &predict,
-                    opts.thrust_margin,
-                    hint,
-                )
+            let predictor = Lander {
+                flight,
+                knowledge: know,
+                engine: le,
+                carried_min_mass_kg: 0.25 * s.mass_kg,
+                opts: &predict,
             };
+            let predict_from =
+                |hint: Option<f64>| predictor.plan(&y, cd_area, opts.thrust_margin, hint);
             let hint = prev_plan
                 .map(|(t0, tf)| tf - (s.t_s - t0))
                 .filter(|&t| t > 0.0);

@@ -1,6 +1,6 @@
 //! Why a dispersed run did not land: one cause per failed run, from the flight's own reason.
 //!
-//! The reasons are written by the flight code ([`crate::landing::fly_landing_with`], the
+//! The reasons are written by the flight code ([`crate::landing::Lander::fly`], the
 //! mission's ignition rules, [`super::fly_run`]); each starts with words that name its cause,
 //! and [`FailureCause::classify`] reads them. A reason no rule recognises is `Other` (a test
 //! keeps every reason the code writes classified).
