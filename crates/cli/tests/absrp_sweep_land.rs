@@ -201,5 +201,11 @@ fn bad_land_input_names_the_field() {
         let err = String::from_utf8_lossy(&out.stderr);
         assert_eq!(err.trim().lines().count(), 1, "{err}");
         assert!(err.contains(needle), "{needle}: {err}");
+        // numbers in exponent form, never hundreds of digits
+        assert!(
+            err.len() < 400 && !err.contains("0000000000"),
+            "{needle}: {} bytes: {err}",
+            err.len()
+        );
     }
 }

@@ -4,8 +4,8 @@
 //! checksum is valid but whose header or tables say something impossible.
 //!
 //! Each case must exit 2 (bad input) or 1 (valid input that cannot be solved), print exactly
-//! one line on standard error, never panic, and leave no file under a final name in its
-//! output directory.
+//! one line of at most 1,000 bytes on standard error, never panic, and leave no file under a
+//! final name in its output directory.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
@@ -21,6 +21,8 @@ mod maps;
 use maps::map_cases;
 
 const TIMEOUT: Duration = Duration::from_secs(60);
+/// Longest error message accepted, bytes.
+const MAX_MESSAGE_BYTES: usize = 1000;
 
 fn data(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -699,6 +701,13 @@ fn run_case(root: &Path, k: usize, c: &Case) -> Result<(), String> {
     }
     if lines.len() != 1 {
         why.push(format!("{} lines on stderr", lines.len()));
+    }
+    // a sane length: numbers in exponent form, huge inputs cut
+    if err.len() > MAX_MESSAGE_BYTES {
+        why.push(format!("a message of {} bytes", err.len()));
+    }
+    if err.contains("000000000000") || err.contains("999999999999") {
+        why.push("a number printed in full, not in exponent form".into());
     }
     if err.contains("panicked") {
         why.push("panicked".into());

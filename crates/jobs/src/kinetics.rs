@@ -172,7 +172,12 @@ fn load_mechanism(path: &Option<PathBuf>, db: &ThermoDb) -> Result<Mechanism, Jo
 }
 
 fn check_options(o: &StudyOptions) -> Result<(), JobError> {
-    let bad = |f: &str, v: f64, r: &str| JobError::input(format!("invalid options.{f} = {v}: {r}"));
+    let bad = |f: &str, v: f64, r: &str| {
+        JobError::input(format!(
+            "invalid options.{f} = {}: {r}",
+            absrp_core::display_number(v)
+        ))
+    };
     if !(o.t_cap_s > 0.0 && o.t_cap_s <= 100.0) {
         return Err(bad("t_cap_s", o.t_cap_s, "must be in (0, 100] s"));
     }

@@ -144,7 +144,10 @@ struct LandOut {
 }
 
 fn bad(field: &str, v: f64, exp: &str) -> JobError {
-    JobError::input(format!("invalid {field} = {v}: {exp}"))
+    JobError::input(format!(
+        "invalid {field} = {}: {exp}",
+        absrp_core::display_number(v)
+    ))
 }
 
 /// Heaviest vehicle `land` takes, kg (a hundred times the heaviest Mars lander studied).
@@ -307,7 +310,9 @@ fn land_out(text: &str, source: &str) -> Result<(LandOut, bool), JobError> {
                 other => other,
             };
             return Err(JobError::input(format!(
-                "invalid {f} = {value}: {expected}"
+                "invalid {} = {}: {expected}",
+                f,
+                absrp_core::display_number(value)
             )));
         }
         Err(e) => return Err(JobError::failed(e.to_string())),

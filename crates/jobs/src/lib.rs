@@ -16,7 +16,6 @@ pub mod point;
 pub mod shard;
 pub mod subsystems;
 pub mod sweep;
-pub mod sweep_job;
 pub mod sweep_maps;
 pub mod sweep_shard;
 

@@ -309,6 +309,17 @@ pub struct Study {
     files: Vec<String>,
 }
 
+/// The identity of a job's inputs: FNV-1a over the texts, in order (each after its length),
+/// as 16 hex digits.
+pub fn inputs_hash(texts: &[&str]) -> String {
+    let mut all = Vec::new();
+    for t in texts {
+        all.extend_from_slice(&(t.len() as u64).to_le_bytes());
+        all.extend_from_slice(t.as_bytes());
+    }
+    format!("{:016x}", absrp_thermo::db::fnv1a64(&all))
+}
+
 impl Study {
     /// Begin the set `out` of study `job`, whose inputs (config text, options) are `inputs`.
     pub fn begin(out: &Path, job: &'static str, inputs: &[&str]) -> Result<Self, JobError> {
@@ -316,7 +327,7 @@ impl Study {
             set: OutputSet::begin(out)?,
             out: out.to_path_buf(),
             job,
-            config_hash: crate::shard::inputs_hash(inputs),
+            config_hash: inputs_hash(inputs),
             files: Vec::new(),
         })
     }

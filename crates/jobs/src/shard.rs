@@ -111,15 +111,7 @@ pub struct ShardInfo {
 
 pub const SHARD_FILE: &str = "shard.json";
 
-/// FNV-1a over the texts, in order, as 16 hex digits.
-pub fn inputs_hash(texts: &[&str]) -> String {
-    let mut all = Vec::new();
-    for t in texts {
-        all.extend_from_slice(&(t.len() as u64).to_le_bytes());
-        all.extend_from_slice(t.as_bytes());
-    }
-    format!("{:016x}", absrp_thermo::db::fnv1a64(&all))
-}
+pub use crate::outset::inputs_hash;
 
 /// Most work items a shard file may describe (a corrupt `total` must not allocate without
 /// bound).

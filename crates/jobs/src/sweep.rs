@@ -14,7 +14,8 @@ use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-pub use crate::sweep_job::{merge_sweep, run, SweepJob};
+mod job;
+pub use job::{merge_sweep, run, SweepJob};
 
 /// The bundled default sweep (`data/config/sweep_default.toml`): the favourable designs of
 /// thesis Table 10 for every architecture and aeroshell.

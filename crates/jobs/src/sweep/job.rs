@@ -2,9 +2,9 @@
 //! whole set is written by [`crate::sweep`]'s output functions, a shard keeps its designs in
 //! `designs.cbor` ([`crate::sweep_shard`]).
 
+use super::{summary_text, write_outputs, SweepOptions, DEFAULT_SWEEP_TOML, SWEEP_SET};
 use crate::driver::{Identity, Job, Observe, Outcome, RunOptions, SetJob, Work, Written};
 use crate::shard::{Shard, ShardInfo};
-use crate::sweep::{summary_text, write_outputs, SweepOptions, DEFAULT_SWEEP_TOML, SWEEP_SET};
 use crate::JobError;
 use absrp_propmap::MapSource;
 use absrp_sizing::sweep::{DesignResult, Sweep, SweepConfig, SweepResult};
