@@ -415,17 +415,17 @@ impl Dispersions {
                 (
                     self.isp_factor.is_some() && nominal.engine.is_none(),
                     "dispersions.isp_factor",
-                    "an ABSRP [engine]",
+                    "ABSRP [engine]",
                 ),
                 (
                     self.rocket_thrust_scale.is_some() && !has_rocket,
                     "dispersions.rocket_thrust_scale",
-                    "a rocket",
+                    "rocket",
                 ),
                 (
                     self.rocket_isp_scale.is_some() && !has_rocket,
                     "dispersions.rocket_isp_scale",
-                    "a rocket",
+                    "rocket",
                 ),
             ];
             if let Some((_, field, what)) = unused.iter().find(|u| u.0) {
