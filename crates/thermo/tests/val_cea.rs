@@ -76,64 +76,86 @@ fn val_cea_issue_cases() {
     assert!(rel(p.isp_s, 153.98) < ISP_RTOL, "OF 8 Isp {}", p.isp_s);
 }
 
+/// One row of the generated CEA table (`tests/reference/cea_mg_co2.csv`).
+struct CeaRow {
+    line: &'static str,
+    ox: Oxidizer,
+    of: f64,
+    pc: f64,
+    pe: f64,
+    tc: f64,
+    te: f64,
+    isp: f64,
+    cstar: f64,
+    ae_at: f64,
+    cond: f64,
+}
+
+fn cea_rows() -> Vec<CeaRow> {
+    let text: &'static str = include_str!("../../../tests/reference/cea_mg_co2.csv");
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    lines
+        .map(|line| {
+            let f: Vec<&str> = line.split(',').collect();
+            let num = |name: &str| f[col(name)].parse::<f64>().unwrap();
+            CeaRow {
+                line,
+                ox: if f[col("oxidizer")] == "co2" {
+                    Oxidizer::Co2
+                } else {
+                    Oxidizer::Mars
+                },
+                of: num("of"),
+                pc: num("pc_pa"),
+                pe: num("pe_pa"),
+                tc: num("tc_k"),
+                te: num("te_k"),
+                isp: num("isp_s"),
+                cstar: num("cstar_m_s"),
+                ae_at: num("ae_at"),
+                cond: num("cond_frac"),
+            }
+        })
+        .collect()
+}
+
 /// Every row of the generated CEA table: O/F 1–20, Pc 0.1–50 bar, Pc/Pe 10–1000, CO2 and
 /// Mars air. Prints the worst errors.
 #[test]
 fn val_cea_generated_table() {
-    let text = include_str!("../../../tests/reference/cea_mg_co2.csv");
-    let mut lines = text.lines();
-    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
-    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
-    let (iox, iof, ipc, ipe) = (col("oxidizer"), col("of"), col("pc_pa"), col("pe_pa"));
-    let (itc, iisp, icst, icond, ite) = (
-        col("tc_k"),
-        col("isp_s"),
-        col("cstar_m_s"),
-        col("cond_frac"),
-        col("te_k"),
-    );
     let mut worst = [0.0f64; 5];
     let mut n = 0;
-    for line in lines {
-        let f: Vec<&str> = line.split(',').collect();
-        let num = |i: usize| f[i].parse::<f64>().unwrap();
-        let ox = if f[iox] == "co2" {
-            Oxidizer::Co2
-        } else {
-            Oxidizer::Mars
-        };
-        let p = run(ox, num(iof), num(ipc), num(ipe));
+    for row in cea_rows() {
+        let line = row.line;
+        let p = run(row.ox, row.of, row.pc, row.pe);
         let e = [
-            rel(p.chamber.t_k, num(itc)),
-            rel(p.isp_s, num(iisp)),
-            rel(p.cstar_m_s, num(icst)),
-            (p.chamber.condensed_mass_fraction - num(icond)).abs(),
-            rel(p.exits[0].t_k, num(ite)),
+            rel(p.chamber.t_k, row.tc),
+            rel(p.isp_s, row.isp),
+            rel(p.cstar_m_s, row.cstar),
+            (p.chamber.condensed_mass_fraction - row.cond).abs(),
+            rel(p.exits[0].t_k, row.te),
         ];
-        assert!(
-            e[0] < TC_RTOL,
-            "{line}: Tc {} vs {}",
-            p.chamber.t_k,
-            num(itc)
-        );
-        assert!(e[1] < ISP_RTOL, "{line}: Isp {} vs {}", p.isp_s, num(iisp));
+        assert!(e[0] < TC_RTOL, "{line}: Tc {} vs {}", p.chamber.t_k, row.tc);
+        assert!(e[1] < ISP_RTOL, "{line}: Isp {} vs {}", p.isp_s, row.isp);
         assert!(
             e[2] < CSTAR_RTOL,
             "{line}: c* {} vs {}",
             p.cstar_m_s,
-            num(icst)
+            row.cstar
         );
         assert!(
             e[3] < COND_ATOL,
             "{line}: cond {} vs {}",
             p.chamber.condensed_mass_fraction,
-            num(icond)
+            row.cond
         );
         assert!(
             e[4] < TC_RTOL,
             "{line}: Te {} vs {}",
             p.exits[0].t_k,
-            num(ite)
+            row.te
         );
         for (w, v) in worst.iter_mut().zip(e) {
             *w = w.max(v);
@@ -152,50 +174,31 @@ fn val_cea_generated_table() {
 /// is the gap in the area ratio at a given P_e times d ln P / d ln ε = −γ_s / (1 − 1/M²).
 #[test]
 fn val_cea_generated_table_by_area_ratio() {
-    let text = include_str!("../../../tests/reference/cea_mg_co2.csv");
-    let mut lines = text.lines();
-    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
-    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
-    let (iox, iof, ipc, ipe, iae, iisp, ite) = (
-        col("oxidizer"),
-        col("of"),
-        col("pc_pa"),
-        col("pe_pa"),
-        col("ae_at"),
-        col("isp_s"),
-        col("te_k"),
-    );
     let db = ThermoDb::embedded();
     let mut worst = [0.0f64; 4];
     let mut n = 0;
-    for line in lines {
-        let f: Vec<&str> = line.split(',').collect();
-        let num = |i: usize| f[i].parse::<f64>().unwrap();
-        let ox = if f[iox] == "co2" {
-            Oxidizer::Co2
-        } else {
-            Oxidizer::Mars
-        };
-        let of = num(iof);
-        let prop = Propellant::magnesium(&db, FuelPhase::Condensed, 298.15, ox, 200.0, of).unwrap();
+    for row in cea_rows() {
+        let (line, of) = (row.line, row.of);
+        let prop =
+            Propellant::magnesium(&db, FuelPhase::Condensed, 298.15, row.ox, 200.0, of).unwrap();
         let r = prop.reactants(&db).unwrap();
         let rocket = Rocket::new(&db, &r).unwrap();
         let p = rocket
             .performance_at(
                 &r,
                 of,
-                num(ipc),
-                &[ExitCondition::AreaRatio(num(iae))],
+                row.pc,
+                &[ExitCondition::AreaRatio(row.ae_at)],
                 CombustionModel::Cp,
                 Expansion::Shifting,
             )
             .unwrap();
-        let by_p = run(ox, of, num(ipc), num(ipe));
+        let by_p = run(row.ox, of, row.pc, row.pe);
         let e = [
-            rel(p.exits[0].p_pa, num(ipe)),
-            rel(p.isp_s, num(iisp)),
-            rel(p.exits[0].t_k, num(ite)),
-            rel(by_p.exits[0].area_ratio, num(iae)),
+            rel(p.exits[0].p_pa, row.pe),
+            rel(p.isp_s, row.isp),
+            rel(p.exits[0].t_k, row.te),
+            rel(by_p.exits[0].area_ratio, row.ae_at),
         ];
         // the area ratio the pressure solve gives at CEA's P_e: within 3e-4 of CEA's on every
         // row but O/F 16 at 10 bar (1.12e-2: our throat pressure is 0.5 % below CEA's there,
@@ -205,23 +208,23 @@ fn val_cea_generated_table_by_area_ratio() {
             e[3] < eps_tol,
             "{line}: A/A* at CEA's Pe {} vs {}",
             by_p.exits[0].area_ratio,
-            num(iae)
+            row.ae_at
         );
         // the exit pressure's gap is that gap carried through d ln P / d ln ε (below 2 here)
         assert!(
             e[0] < 2.0 * e[3] + SUPAR_PE_RTOL,
             "{line}: Pe {} vs {}",
             p.exits[0].p_pa,
-            num(ipe)
+            row.pe
         );
-        assert!(e[1] < ISP_RTOL, "{line}: Isp {} vs {}", p.isp_s, num(iisp));
+        assert!(e[1] < ISP_RTOL, "{line}: Isp {} vs {}", p.isp_s, row.isp);
         assert!(
             e[2] < TC_RTOL,
             "{line}: Te {} vs {}",
             p.exits[0].t_k,
-            num(ite)
+            row.te
         );
-        assert!(p.supersonic && (p.exits[0].area_ratio - num(iae)).abs() < 1e-12 * num(iae));
+        assert!(p.supersonic && (p.exits[0].area_ratio - row.ae_at).abs() < 1e-12 * row.ae_at);
         for (w, v) in worst.iter_mut().zip(e) {
             *w = w.max(v);
         }
