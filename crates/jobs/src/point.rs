@@ -215,15 +215,17 @@ fn oxidizer(a: &PointArgs) -> Oxidizer {
 /// The rocket performance of one point on the thermo data `db` (`a.thermo` is not read:
 /// the caller loads it once for many points), its inputs checked first.
 pub fn performance(a: &PointArgs, db: &ThermoDb) -> Result<RocketPerformance, JobError> {
-    performance_and_fuel(a, db).map(|(p, _)| p)
+    let exit = validate(a)?;
+    performance_and_fuel(a, exit, db).map(|(p, _)| p)
 }
 
-/// [`performance`] and the fuel species the reactants were formed from.
+/// The performance of the checked point `a` with its exit `exit`, and the fuel species the
+/// reactants were formed from.
 fn performance_and_fuel(
     a: &PointArgs,
+    exit: ExitCondition,
     db: &ThermoDb,
 ) -> Result<(RocketPerformance, String), JobError> {
-    let exit = validate(a)?;
     let model = match a.model {
         ModelArg::Cp => CombustionModel::Cp,
         ModelArg::Cv => CombustionModel::Cv,
@@ -242,12 +244,13 @@ fn performance_and_fuel(
 
 /// The point as text (the table, or JSON with `a.json`) or, with `as_value`, as a value.
 fn compute(a: &PointArgs, as_value: bool) -> Result<Computed, JobError> {
-    validate(a)?;
+    // the inputs before the thermo file: bad input is named before a file is read
+    let exit = validate(a)?;
     let db = match &a.thermo {
         Some(p) => ThermoDb::from_path(p)?,
         None => ThermoDb::embedded(),
     };
-    let (perf, fuel) = performance_and_fuel(a, &db)?;
+    let (perf, fuel) = performance_and_fuel(a, exit, &db)?;
     let fuel = fuel.as_str();
     let (model, expansion) = (perf.model, perf.expansion);
     let oxs = match oxidizer(a) {

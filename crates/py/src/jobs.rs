@@ -149,6 +149,21 @@ pub(crate) struct RunArgs {
     progress: Option<PyObject>,
 }
 
+impl RunArgs {
+    /// The driver's options for a job writing `out`, the map directory and the callback.
+    fn split(
+        self,
+        out: PathBuf,
+    ) -> PyResult<(
+        absrp_jobs::driver::RunOptions,
+        Option<PathBuf>,
+        Option<PyObject>,
+    )> {
+        let run = run_options(out, self.threads, self.shard.as_deref(), self.resume)?;
+        Ok((run, self.maps, self.progress))
+    }
+}
+
 /// The common part of a job's result: {"kind": "set" | "shard" | "resumed", "out", "files",
 /// "seconds"} (seconds of work; 0 when resumed).
 pub(crate) fn outcome_dict<'py, J: absrp_jobs::driver::SetJob>(
@@ -195,28 +210,21 @@ pub(crate) fn monte_carlo(
     seed: Option<u64>,
     run: RunArgs,
 ) -> PyResult<PyObject> {
-    let RunArgs {
-        threads,
-        maps,
-        shard,
-        resume,
-        progress,
-    } = run;
     use absrp_jobs::driver::Outcome;
     use absrp_jobs::mc::{McJob, McOptions};
     must_exist(&config, "config")?;
+    let (run, maps, progress) = run.split(out.clone())?;
     let o = McOptions {
         config,
         runs,
         seed,
         out_dir: out.clone(),
-        threads,
+        threads: run.threads,
         maps,
         shard: None,
         replay: None,
-        resume,
+        resume: run.resume,
     };
-    let run = run_options(out.clone(), threads, shard.as_deref(), resume)?;
     let (job, outcome) = run_job(py, &run, progress, || McJob::load(&o))?;
     let d = outcome_dict(py, &out, &outcome)?;
     d.set_item("name", job.cfg.name.clone())?;
@@ -266,19 +274,12 @@ pub(crate) fn explore(
     config: Option<PathBuf>,
     run: RunArgs,
 ) -> PyResult<PyObject> {
-    let RunArgs {
-        threads,
-        maps,
-        shard,
-        resume,
-        progress,
-    } = run;
     use absrp_jobs::driver::Outcome;
     use absrp_jobs::explore::ExploreJob;
     if let Some(c) = &config {
         must_exist(c, "config")?;
     }
-    let run = run_options(out.clone(), threads, shard.as_deref(), resume)?;
+    let (run, maps, progress) = run.split(out.clone())?;
     let (job, outcome) = run_job(py, &run, progress, || {
         ExploreJob::load(config.as_deref(), maps.as_deref())
     })?;
